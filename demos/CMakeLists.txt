@@ -1,0 +1,2 @@
+add_executable(poiseuille_demo poiseuille_demo.cpp)
+target_link_libraries(poiseuille_demo PRIVATE sph sphfsi_warnings)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian 12 machine:
+#   scripts/dev.sh demo   install missing packages, build (Release), run the default demo
+#   scripts/dev.sh test   install missing packages, build (Release), run the whole test suite
+#   scripts/dev.sh fast   same as test, but only the fast (unit) tests
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+mode="${1:-demo}"
+bash scripts/install-deps.sh
+build="${BUILD_DIR:-build}"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j"$(nproc)"
+case "$mode" in
+  demo) "$build/demos/poiseuille_demo" ;;
+  test) ctest --test-dir "$build" --output-on-failure -j2 ;;
+  fast) ctest --test-dir "$build" --output-on-failure -j2 -L fast ;;
+  *) echo "dev.sh: unknown mode '$mode' (expected demo, test or fast)" >&2; exit 2 ;;
+esac

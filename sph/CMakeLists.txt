@@ -1,0 +1,11 @@
+# The SPH fluid module. Knows nothing of Bullet.
+add_library(sph
+  src/kernels.cpp
+  src/particles.cpp
+  src/neighbor_grid.cpp
+  src/walls.cpp
+  src/fluid_system.cpp
+  src/bce.cpp
+)
+target_include_directories(sph PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(sph PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE sphfsi_warnings)

@@ -1,0 +1,50 @@
+// Basic types and the error helpers shared by the SPH module.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace sph {
+
+using Real = double;
+using Vec3 = Eigen::Vector3d;
+
+// Thrown for bad user input: the message names the thing, the value and what was expected.
+class InputError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Thrown when a running simulation's state goes bad (NaN, runaway particle, collapsing step).
+class StateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace internal {
+template <class... Args>
+std::string concat(const Args&... args) {
+  std::ostringstream os;
+  os.precision(9);
+  (os << ... << args);
+  return os.str();
+}
+inline std::string fmt(const Vec3& v) {
+  return concat("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
+}
+}  // namespace internal
+
+// require_positive("fluid.density", rho) throws "fluid.density must be > 0 (got -3)".
+inline void require_positive(const char* name, Real value) {
+  if (!(value > 0.0))
+    throw InputError(internal::concat(name, " must be > 0 (got ", value, ")"));
+}
+inline void require_non_negative(const char* name, Real value) {
+  if (!(value >= 0.0))
+    throw InputError(internal::concat(name, " must be >= 0 (got ", value, ")"));
+}
+
+}  // namespace sph

@@ -1,0 +1,162 @@
+// The weakly compressible SPH fluid with BCE-marker walls and bodies (TR-2015-09).
+//
+// Configuration (FluidParams, SolverSettings) is kept apart from state (ParticleSet and the
+// groups). One step runs these stages in order:
+//   kick+drift -> boundary motion -> sort+neighbours -> equation of state -> BCE state
+//   -> fluid forces -> marker forces -> group force reduction -> kick -> state check
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sph/boundary.hpp"
+#include "sph/equation_of_state.hpp"
+#include "sph/kernels.hpp"
+#include "sph/neighbor_grid.hpp"
+#include "sph/particles.hpp"
+
+namespace sph {
+
+struct FluidParams {
+  Real rho0 = 1000.0;  // reference density, kg/m^3
+  Real nu = 1e-6;      // kinematic viscosity, m^2/s
+  Real gamma = 7.0;    // Tait exponent
+  Real c0 = 0.0;       // speed of sound, m/s; if 0 it is c_factor * v_max
+  Real v_max = 0.0;    // stated maximum flow speed, m/s (used when c0 == 0)
+  Real c_factor = 10.0;
+
+  Real sound_speed() const { return c0 > 0.0 ? c0 : c_factor * v_max; }
+  Real mu() const { return rho0 * nu; }  // dynamic viscosity, Pa s
+};
+
+struct SolverSettings {
+  Real dx = 0.0;          // initial particle spacing, m
+  Real h_over_dx = 1.2;   // smoothing length h = h_over_dx * dx
+  KernelType kernel = KernelType::CubicSpline;
+  Domain domain;          // particles must stay inside along non-periodic axes
+
+  Vec3 body_force = Vec3::Zero();  // volumetric acceleration (gravity), m/s^2
+  // Adami et al. 2012 Sec. 6 ramp: g(t) = g (sin((-0.5 + t/T) pi) + 1) / 2 for t < T; 0: off.
+  Real body_force_ramp = 0.0;      // s
+
+  Real epsilon = 0.01;     // viscous-term regularisation, TR-2015-09 Eq. (5)
+  Real xsph = 0.0;         // XSPH coefficient zeta, Eq. (8); 0 disables
+  int shepard_every = 0;   // density re-initialisation every N steps; 0: off
+
+  Real cfl = 0.25;           // acoustic limit dt <= cfl h / (c0 + |v|max)
+  Real viscous_factor = 0.125;  // dt <= viscous_factor h^2 / nu
+  Real force_factor = 0.25;     // dt <= force_factor sqrt(h / |a|max)
+  Real fixed_dt = 0.0;          // > 0: use this step instead of the adaptive one, s
+  Real min_dt_ratio = 1e-4;     // a step below this fraction of the first one is a collapse
+  Real max_speed_ratio = 1.0;   // a fluid speed above this multiple of c0 is a runaway
+
+  int threads = 0;  // OpenMP threads; 0: OpenMP's default
+};
+
+// Wall time per stage, s, accumulated since construction.
+struct StageTimes {
+  static constexpr int kCount = 9;
+  static constexpr std::array<const char*, kCount> names{
+      "integrate", "boundary_motion", "sort", "neighbours", "eos_bce", "fluid_forces",
+      "marker_forces", "reduction", "check"};
+  std::array<double, kCount> seconds{};
+  double total() const;
+};
+
+class FluidSystem {
+ public:
+  FluidSystem(const FluidParams& fluid, const SolverSettings& settings);
+  FluidSystem(const FluidSystem&) = delete;
+  FluidSystem& operator=(const FluidSystem&) = delete;
+
+  // --- building the scene (before the first step) ---
+  // A group of markers; returns its index. Markers are added with add_marker().
+  int add_group(const BoundaryGroup& g);
+  // A marker of group g at x_G in the group's frame, with an optional Approach 1 projection
+  // point in the same frame (NaN: use the closest fluid particle).
+  void add_marker(int g, const Vec3& x_G, const Vec3& proj_G);
+  // A fluid particle of the lattice volume dx^3 at density rho.
+  void add_fluid(const Vec3& x, const Vec3& v, Real rho);
+  // Fills the box [lo, hi] with fluid on the lattice lo + (i + 1/2) dx, at rest, density rho0.
+  std::size_t add_fluid_box(const Vec3& lo, const Vec3& hi, const Vec3& v = Vec3::Zero());
+  // Sets fluid density and pressure to the hydrostatic state below a free surface at
+  // z_surface under gravity g (m/s^2, downwards positive), and masses to rho dx^3.
+  void set_hydrostatic(Real z_surface, Real g);
+
+  // Validates the scene and computes the first rates. Called by the first step() if needed.
+  void initialize();
+
+  // --- running ---
+  Real step();                  // one step; returns its dt, s
+  void advance_to(Real t_end);  // steps until time() >= t_end (the last step is shortened)
+  Real next_dt() const;         // the step the next step() would take, s
+
+  // --- state and configuration ---
+  const FluidParams& fluid() const { return fluid_; }
+  const SolverSettings& settings() const { return settings_; }
+  const Kernel& kernel() const { return kernel_; }
+  const TaitEos& eos() const { return eos_; }
+  const NeighborGrid& grid() const { return *grid_; }
+  const NeighborList& neighbors() const { return list_; }
+  ParticleSet& particles() { return ps_; }
+  const ParticleSet& particles() const { return ps_; }
+  BoundaryGroup& group(int g) { return groups_.at(g); }
+  const BoundaryGroup& group(int g) const { return groups_.at(g); }
+  int group_count() const { return static_cast<int>(groups_.size()); }
+  Real time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  Real last_dt() const { return last_dt_; }
+  Real h() const { return kernel_.h(); }
+  Real dx() const { return settings_.dx; }
+  std::size_t fluid_count() const { return n_fluid_; }
+  std::size_t marker_count() const { return ps_.size() - n_fluid_; }
+  int threads() const { return threads_; }
+  const StageTimes& stage_times() const { return times_; }
+  Vec3 body_force_at(Real t) const;
+  // Moves a moving group's markers to its current `state` (the coupling calls this after it
+  // changed group(g).state); positions, velocities, accelerations and projection points.
+  void update_group_markers(int g);
+
+  // Total linear momentum of the fluid, kg m/s, and the fluid's mass, kg.
+  Vec3 fluid_momentum() const;
+  Real fluid_mass() const;
+  // Kinetic energy-free diagnostic: largest fluid speed, m/s.
+  Real max_fluid_speed() const;
+
+ private:
+  Real step_limited(Real dt_max);
+  void evaluate();  // sort, neighbours, EOS, BCE, forces, reduction at the current state
+  void sort_and_search();
+  void compute_pressure();
+  void compute_bce();
+  void compute_fluid_rates();
+  void compute_marker_forces();
+  void reduce_group_forces();
+  void shepard_filter();
+  void check_state() const;
+
+  FluidParams fluid_;
+  SolverSettings settings_;
+  Kernel kernel_;
+  TaitEos eos_;
+  std::unique_ptr<NeighborGrid> grid_;
+  ParticleSet ps_;
+  NeighborList list_;
+  std::vector<BoundaryGroup> groups_;
+  std::vector<std::uint32_t> order_;
+  StageTimes times_;
+
+  int threads_ = 1;
+  bool initialized_ = false;
+  std::size_t n_fluid_ = 0;
+  Real time_ = 0.0;
+  std::int64_t steps_ = 0;
+  Real last_dt_ = 0.0;
+  Real first_dt_ = 0.0;
+};
+
+}  // namespace sph

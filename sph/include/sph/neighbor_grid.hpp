@@ -1,0 +1,99 @@
+// Uniform-grid neighbour search with cells of at least one support radius.
+//
+// Particles are sorted by cell with a stable counting sort (O(N + cells)), so that the cells'
+// particles lie contiguously and the force loop walks memory in order. Periodic axes use the
+// minimum image; a periodic length of two or three cells is handled by visiting each distinct
+// neighbour cell once, which is exact as long as the length is at least two radii.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sph/common.hpp"
+
+namespace sph {
+
+struct Domain {
+  Vec3 lo = Vec3::Zero();  // lower corner, m
+  Vec3 hi = Vec3::Zero();  // upper corner, m
+  std::array<bool, 3> periodic{false, false, false};
+
+  Vec3 length() const { return hi - lo; }
+  // Throws if a non-periodic coordinate of x lies outside [lo, hi].
+  bool contains(const Vec3& x) const;
+};
+
+// Neighbours in compressed rows: the neighbours of particle i are index[start[i] .. start[i+1]).
+struct NeighborList {
+  std::vector<std::uint64_t> start;
+  std::vector<std::uint32_t> index;
+  std::size_t count(std::size_t i) const { return start[i + 1] - start[i]; }
+};
+
+class NeighborGrid {
+ public:
+  // radius: the kernel support, m. Throws InputError if the domain is empty or a periodic
+  // length is shorter than two radii (the minimum image would then miss neighbours).
+  NeighborGrid(const Domain& domain, Real radius);
+
+  const Domain& domain() const { return domain_; }
+  Real radius() const { return radius_; }
+  std::array<int, 3> cells() const { return n_; }
+
+  // Minimum-image separation a - b (exact for periodic lengths >= 2 radii).
+  Vec3 separation(const Vec3& a, const Vec3& b) const {
+    Vec3 d = a - b;
+    for (int k = 0; k < 3; ++k) d[k] -= period_[k] * std::nearbyint(d[k] * inv_period_[k]);
+    return d;
+  }
+
+  // Wraps x into the domain along periodic axes.
+  Vec3 wrap(Vec3 x) const;
+
+  // Stable order of the particles by cell: after permuting by it, each cell's particles are
+  // contiguous. Also records the cell ranges for that order.
+  void sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>& order, int threads);
+
+  // Neighbours within the radius (excluding i itself), visiting cells in a fixed order, for
+  // positions already in the order of the last sort(). Where marker_flags is given, a particle
+  // i with marker_flags[i] != 0 gets only neighbours j with marker_flags[j] == 0.
+  void build_list(const std::vector<Vec3>& pos, const std::uint8_t* marker_flags,
+                  NeighborList& list, int threads) const;
+
+  // Calls f(j, d) for every particle j within the radius of point x (d = x - pos[j]).
+  template <class F>
+  void for_each_near(const Vec3& x, const std::vector<Vec3>& pos, F&& f) const {
+    const std::array<int, 3> c = cell_of(x);
+    std::array<int, 3> lo_n[3];
+    std::array<int, 3> cnt{};
+    for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], lo_n[k]);
+    const Real r2 = radius_ * radius_;
+    for (int a = 0; a < cnt[2]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int e = 0; e < cnt[0]; ++e) {
+          const std::size_t cell = flat(lo_n[0][e], lo_n[1][b], lo_n[2][a]);
+          for (std::uint32_t j = cell_start_[cell]; j < cell_start_[cell + 1]; ++j) {
+            const Vec3 d = separation(x, pos[j]);
+            if (d.squaredNorm() < r2) f(j, d);
+          }
+        }
+  }
+
+ private:
+  std::array<int, 3> cell_of(const Vec3& x) const;
+  std::size_t flat(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
+  }
+  // The distinct cells next to (and including) cell c along axis k; returns their count.
+  int neighbor_cells(int k, int c, std::array<int, 3>& out) const;
+
+  Domain domain_;
+  Real radius_;
+  std::array<int, 3> n_{};
+  Vec3 cell_size_, inv_cell_size_;
+  Vec3 period_, inv_period_;  // zero along non-periodic axes
+  std::vector<std::uint32_t> cell_start_;  // size cells + 1
+  std::vector<std::uint32_t> cell_of_particle_;
+};
+
+}  // namespace sph

@@ -1,0 +1,79 @@
+// Particle state, struct-of-arrays: one contiguous array per field.
+//
+// Every per-particle field is registered in ParticleSet::fields(), the one place that sorting,
+// resizing and output walk, so that none can be forgotten.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sph/common.hpp"
+
+namespace sph {
+
+enum class Kind : std::uint8_t {
+  Fluid = 0,
+  Wall = 1,  // marker of a static or prescribed-motion wall
+  Body = 2,  // marker of a rigid body driven from outside (the coupling)
+};
+
+inline bool is_marker(Kind k) { return k != Kind::Fluid; }
+
+class ParticleSet {
+ public:
+  // --- state of every particle ---
+  std::vector<Vec3> pos;          // position, world frame, m
+  std::vector<Vec3> vel;          // velocity, m/s (markers: the wall's own velocity)
+  std::vector<Real> rho;          // density, kg/m^3
+  std::vector<Real> p;            // pressure, Pa
+  std::vector<Real> mass;         // mass, kg
+  std::vector<Kind> kind;         // fluid, wall marker or body marker
+  std::vector<std::int32_t> group;  // boundary group index of a marker; -1 for fluid
+  std::vector<std::int64_t> id;   // stable id, survives reordering
+
+  // --- rates and integrator scratch ---
+  std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
+  std::vector<Real> drho;         // drho/dt, kg/m^3/s
+  std::vector<Vec3> xsph;         // XSPH velocity correction, m/s
+  std::vector<Vec3> vel_half;     // velocity at the half step, m/s
+  std::vector<Real> rho_half;     // density at the half step, kg/m^3
+
+  // --- marker fields (unused for fluid particles) ---
+  std::vector<Vec3> vvis;         // marker velocity in the viscous term, m/s (TR-2015-09 Eq. 9)
+  std::vector<Vec3> acc_wall;     // wall acceleration at the marker, m/s^2 (Eq. 11)
+  std::vector<Vec3> pos_body;     // marker position in its group's frame, m
+  std::vector<Vec3> proj_body;    // Approach 1 projection point in the group's frame, m (NaN: none)
+  std::vector<Vec3> proj;         // Approach 1 projection point, world frame, m
+
+  std::size_t size() const { return pos.size(); }
+
+  // A registered field: its name, and how to resize it and gather it through a permutation.
+  struct Field {
+    std::string name;
+    std::function<void(std::size_t)> resize;
+    std::function<void(const std::vector<std::uint32_t>&, int threads)> permute;
+  };
+  const std::vector<Field>& fields() const { return fields_; }
+
+  // Appends one particle; marker fields get neutral values.
+  std::size_t add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m, std::int32_t grp = -1);
+
+  // Reorders every registered field so that new[i] = old[order[i]].
+  void permute(const std::vector<std::uint32_t>& order, int threads);
+
+  ParticleSet();
+  // The registry holds pointers to the member arrays: a set is neither copied nor moved.
+  ParticleSet(const ParticleSet&) = delete;
+  ParticleSet& operator=(const ParticleSet&) = delete;
+
+ private:
+  template <class T>
+  void register_field(const char* name, std::vector<T>& f);
+  void register_all();
+
+  std::vector<Field> fields_;
+  std::int64_t next_id_ = 0;
+};
+
+}  // namespace sph

@@ -1,0 +1,81 @@
+// BCE marker state: velocity and pressure of wall and body markers from the fluid around them.
+#include <cmath>
+
+#include "sph/fluid_system.hpp"
+
+namespace sph {
+
+void FluidSystem::compute_bce() {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Vec3 g = body_force_at(time_);
+  const Kernel& K = kernel_;
+  const NeighborGrid& grid = *grid_;
+  // A marker whose kernel sum is below this sees no fluid and takes the reference state.
+  const Real w_min = 1e-9 * K.W(0.0);
+
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] == Kind::Fluid) continue;
+    const BoundaryGroup& grp = groups_[ps_.group[i]];
+    const Vec3 xi = ps_.pos[i];
+    const std::uint64_t b = list_.start[i], e = list_.start[i + 1];
+    Real p = 0.0;
+    Vec3 vvis = ps_.vel[i];
+
+    if (grp.approach == BceApproach::Adami) {
+      // TR-2015-09 Eqs. (9)-(11) (Adami et al. 2012 Eqs. (22), (23), (27)), with
+      // r_ab = x_marker - x_fluid and the wall acceleration a_w.
+      Real sw = 0.0, spw = 0.0;
+      Vec3 srw = Vec3::Zero(), svw = Vec3::Zero();
+      for (std::uint64_t k = b; k < e; ++k) {
+        const std::uint32_t j = list_.index[k];
+        const Vec3 r = grid.separation(xi, ps_.pos[j]);
+        const Real W = K.W(r.norm());
+        sw += W;
+        spw += ps_.p[j] * W;
+        srw += (ps_.rho[j] * W) * r;
+        svw += W * ps_.vel[j];
+      }
+      if (sw > w_min) {
+        p = (spw + (g - ps_.acc_wall[i]).dot(srw)) / sw;
+        vvis = 2.0 * ps_.vel[i] - svw / sw;  // Eq. (9): 2 v_wall - v_tilde
+      }
+    } else {
+      // Approach 1: the wall velocity; the pressure projected from the fluid along the wall
+      // normal, i.e. the Shepard-interpolated fluid pressure at the marker's point on the wall
+      // surface (Lee et al. 2008, TR-2015-09 Fig. 2). Without a projection point, or with no
+      // fluid around it, the pressure of the closest fluid particle.
+      bool have = false;
+      const Vec3 xp = ps_.proj[i];
+      if (std::isfinite(xp.x())) {
+        Real sw = 0.0, spw = 0.0;
+        grid.for_each_near(xp, ps_.pos, [&](std::uint32_t j, const Vec3& d) {
+          if (ps_.kind[j] != Kind::Fluid) return;
+          const Real W = K.W(d.norm());
+          sw += W;
+          spw += ps_.p[j] * W;
+        });
+        if (sw > w_min) {
+          p = spw / sw;
+          have = true;
+        }
+      }
+      if (!have && e > b) {
+        Real best = std::numeric_limits<Real>::infinity();
+        for (std::uint64_t k = b; k < e; ++k) {
+          const std::uint32_t j = list_.index[k];
+          const Real r2 = grid.separation(xi, ps_.pos[j]).squaredNorm();
+          if (r2 < best) {
+            best = r2;
+            p = ps_.p[j];
+          }
+        }
+      }
+    }
+    ps_.p[i] = p;
+    ps_.rho[i] = eos_.density(p);  // inverse equation of state
+    ps_.vvis[i] = vvis;
+  }
+}
+
+}  // namespace sph

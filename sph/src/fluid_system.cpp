@@ -1,0 +1,517 @@
+#include "sph/fluid_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <omp.h>
+
+namespace sph {
+
+using internal::concat;
+using internal::fmt;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Adds the wall time of a scope to one stage.
+class StageTimer {
+ public:
+  StageTimer(StageTimes& t, int stage) : t_(t), stage_(stage), start_(Clock::now()) {}
+  ~StageTimer() {
+    t_.seconds[stage_] += std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+
+ private:
+  StageTimes& t_;
+  int stage_;
+  Clock::time_point start_;
+};
+
+enum Stage { kIntegrate, kMotion, kSort, kNeighbours, kEosBce, kFluid, kMarker, kReduce, kCheck };
+
+FluidParams validated(const FluidParams& f) {
+  require_positive("fluid.density", f.rho0);
+  require_positive("fluid.viscosity", f.nu);
+  require_positive("fluid.gamma", f.gamma);
+  if (!(f.c0 >= 0.0)) throw InputError(concat("fluid.sound_speed must be > 0 (got ", f.c0, ")"));
+  if (f.c0 == 0.0) {
+    if (!(f.v_max > 0.0) || !(f.c_factor > 0.0))
+      throw InputError(concat("fluid.sound_speed must be > 0, or fluid.max_velocity and "
+                              "fluid.sound_speed_factor both > 0 (got sound_speed ", f.c0,
+                              ", max_velocity ", f.v_max, ", factor ", f.c_factor, ")"));
+  }
+  return f;
+}
+
+const SolverSettings& validated(const SolverSettings& s) {
+  require_positive("solver.spacing", s.dx);
+  require_positive("solver.h_over_dx", s.h_over_dx);
+  require_non_negative("solver.epsilon", s.epsilon);
+  if (!(s.xsph >= 0.0 && s.xsph <= 1.0))
+    throw InputError(concat("solver.xsph must be in [0, 1] (got ", s.xsph, ")"));
+  if (s.shepard_every < 0)
+    throw InputError(concat("solver.shepard_every must be >= 0 (got ", s.shepard_every, ")"));
+  if (!(s.cfl > 0.0 && s.cfl <= 1.0))
+    throw InputError(concat("solver.cfl must be in (0, 1] (got ", s.cfl, ")"));
+  require_positive("solver.viscous_factor", s.viscous_factor);
+  require_positive("solver.force_factor", s.force_factor);
+  require_non_negative("solver.fixed_dt", s.fixed_dt);
+  require_non_negative("solver.body_force_ramp", s.body_force_ramp);
+  if (s.threads < 0) throw InputError(concat("solver.threads must be >= 0 (got ", s.threads, ")"));
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(s.body_force[k]))
+      throw InputError(concat("solver.body_force must be finite (got ", fmt(s.body_force), ")"));
+  return s;
+}
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::Fluid: return "fluid particle";
+    case Kind::Wall: return "wall marker";
+    case Kind::Body: return "body marker";
+  }
+  return "particle";
+}
+
+bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+}  // namespace
+
+double StageTimes::total() const {
+  double s = 0.0;
+  for (double x : seconds) s += x;
+  return s;
+}
+
+const char* to_string(BceApproach a) {
+  return a == BceApproach::Projection ? "approach1" : "approach2";
+}
+
+FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& settings)
+    : fluid_(validated(fluid)),
+      settings_(validated(settings)),
+      kernel_(settings.kernel, settings.h_over_dx * settings.dx),
+      eos_(fluid.rho0, fluid_.sound_speed(), fluid.gamma) {
+  grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support());
+  threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
+}
+
+int FluidSystem::add_group(const BoundaryGroup& g) {
+  if (initialized_) throw InputError("groups must be added before the first step");
+  groups_.push_back(g);
+  groups_.back().markers = 0;
+  if (g.is_body) groups_.back().track_force = true;
+  if (g.motion) groups_.back().moving = true;
+  return static_cast<int>(groups_.size()) - 1;
+}
+
+void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
+  if (g < 0 || g >= group_count())
+    throw InputError(concat("marker group must be in [0, ", group_count(), ") (got ", g, ")"));
+  if (!finite(x_G)) throw InputError(concat("marker position must be finite (got ", fmt(x_G), ")"));
+  const BoundaryGroup& grp = groups_[g];
+  const Real m = fluid_.rho0 * std::pow(settings_.dx, 3);
+  const Vec3 x_W = grp.state.q_WG * x_G + grp.state.p_WG;
+  const std::size_t i = ps_.add(grp.is_body ? Kind::Body : Kind::Wall, x_W, grp.state.v_WG,
+                                fluid_.rho0, m, g);
+  ps_.pos_body[i] = x_G;
+  ps_.proj_body[i] = proj_G;
+  ps_.proj[i] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
+  ++groups_[g].markers;
+  initialized_ = false;
+}
+
+void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
+  require_positive("fluid particle density", rho);
+  if (!finite(x) || !finite(v))
+    throw InputError(concat("fluid particle position and velocity must be finite (got ", fmt(x),
+                            ", ", fmt(v), ")"));
+  ps_.add(Kind::Fluid, x, v, rho, rho * std::pow(settings_.dx, 3));
+  ++n_fluid_;
+  initialized_ = false;
+}
+
+std::size_t FluidSystem::add_fluid_box(const Vec3& lo, const Vec3& hi, const Vec3& v) {
+  const Real dx = settings_.dx;
+  std::array<long, 3> n{};
+  for (int k = 0; k < 3; ++k) {
+    if (!(hi[k] > lo[k]))
+      throw InputError(concat("fluid box must have hi > lo on every axis (got lo ", fmt(lo),
+                              ", hi ", fmt(hi), ")"));
+    n[k] = std::lround((hi[k] - lo[k]) / dx);
+    n[k] = std::max(1L, n[k]);
+  }
+  std::size_t added = 0;
+  for (long k = 0; k < n[2]; ++k)
+    for (long j = 0; j < n[1]; ++j)
+      for (long i = 0; i < n[0]; ++i) {
+        add_fluid(lo + dx * Vec3(i + 0.5, j + 0.5, k + 0.5), v, fluid_.rho0);
+        ++added;
+      }
+  return added;
+}
+
+void FluidSystem::set_hydrostatic(Real z_surface, Real g) {
+  const Real dx3 = std::pow(settings_.dx, 3);
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    const Real p = fluid_.rho0 * g * (z_surface - ps_.pos[i].z());
+    ps_.rho[i] = eos_.density(p);
+    ps_.p[i] = eos_.pressure(ps_.rho[i]);
+    ps_.mass[i] = ps_.rho[i] * dx3;
+  }
+}
+
+Vec3 FluidSystem::body_force_at(Real t) const {
+  const Real T = settings_.body_force_ramp;
+  if (T <= 0.0 || t >= T) return settings_.body_force;
+  return settings_.body_force * 0.5 * (std::sin((-0.5 + t / T) * std::numbers::pi) + 1.0);
+}
+
+void FluidSystem::initialize() {
+  if (n_fluid_ == 0)
+    throw InputError("the fluid is empty: add at least one fluid particle (got 0)");
+  const Domain& d = settings_.domain;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (!d.contains(ps_.pos[i]))
+      throw InputError(concat(kind_name(ps_.kind[i]), " ", ps_.id[i], " at ", fmt(ps_.pos[i]),
+                              " is outside the domain ", fmt(d.lo), " - ", fmt(d.hi),
+                              " along a non-periodic axis"));
+    ps_.pos[i] = grid_->wrap(ps_.pos[i]);
+  }
+  for (int g = 0; g < group_count(); ++g)
+    if (groups_[g].moving) update_group_markers(g);
+  evaluate();
+  initialized_ = true;
+}
+
+void FluidSystem::update_group_markers(int g) {
+  const RigidState& s = groups_.at(g).state;
+  const Eigen::Matrix3d R = s.q_WG.toRotationMatrix();
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.group[i] != g) continue;
+    const Vec3 r_W = R * ps_.pos_body[i];
+    ps_.pos[i] = grid_->wrap(s.p_WG + r_W);
+    ps_.vel[i] = s.v_WG + s.w_WG.cross(r_W);
+    ps_.acc_wall[i] = s.a_WG + s.alpha_WG.cross(r_W) + s.w_WG.cross(s.w_WG.cross(r_W));
+    if (finite(ps_.proj_body[i])) ps_.proj[i] = s.p_WG + R * ps_.proj_body[i];
+  }
+}
+
+Real FluidSystem::next_dt() const {
+  if (settings_.fixed_dt > 0.0) return settings_.fixed_dt;
+  Real v2 = 0.0, a2 = 0.0;
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : v2, a2)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    v2 = std::max(v2, ps_.vel[i].squaredNorm());
+    a2 = std::max(a2, ps_.acc[i].squaredNorm());
+  }
+  const Real h = kernel_.h();
+  Real dt = settings_.cfl * h / (eos_.c0() + std::sqrt(v2));
+  dt = std::min(dt, settings_.viscous_factor * h * h / fluid_.nu);
+  if (a2 > 0.0) dt = std::min(dt, settings_.force_factor * std::sqrt(h / std::sqrt(a2)));
+  return dt;
+}
+
+Real FluidSystem::step() { return step_limited(std::numeric_limits<Real>::infinity()); }
+
+void FluidSystem::advance_to(Real t_end) {
+  while (time_ < t_end * (1.0 - 1e-12)) step_limited(t_end - time_);
+}
+
+Real FluidSystem::step_limited(Real dt_max) {
+  if (!initialized_) initialize();
+  const Real dt_free = next_dt();
+  if (first_dt_ == 0.0) first_dt_ = dt_free;
+  if (!(dt_free >= settings_.min_dt_ratio * first_dt_))
+    throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the time step collapsed to ",
+                            dt_free, " s, below ", settings_.min_dt_ratio, " of the first step (",
+                            first_dt_, " s)"));
+  const Real dt = std::min(dt_free, dt_max);
+  const Real half = 0.5 * dt;
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  {
+    // Kick-drift: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1} = x^n + dt (v^{n+1/2} + XSPH). The
+    // rates are then evaluated at x^{n+1} with the predicted v^n + dt a^n (and likewise for the
+    // density), and the closing kick uses them: velocity Verlet with one evaluation per step.
+    StageTimer t(times_, kIntegrate);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (ps_.kind[i] != Kind::Fluid) continue;
+      ps_.vel_half[i] = ps_.vel[i] + half * ps_.acc[i];
+      ps_.rho_half[i] = ps_.rho[i] + half * ps_.drho[i];
+      ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * (ps_.vel_half[i] + ps_.xsph[i]));
+      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];
+      ps_.rho[i] = ps_.rho_half[i] + half * ps_.drho[i];
+    }
+  }
+  time_ += dt;
+  ++steps_;
+  {
+    StageTimer t(times_, kMotion);
+    for (int g = 0; g < group_count(); ++g) {
+      BoundaryGroup& grp = groups_[g];
+      if (!grp.moving || grp.is_body) continue;
+      RigidState& s = grp.state;
+      if (grp.motion) {
+        grp.motion(time_, s);
+      } else {
+        s.p_WG += dt * s.v_WG + half * dt * s.a_WG;
+        s.v_WG += dt * s.a_WG;
+        const Real angle = s.w_WG.norm() * dt;
+        if (angle > 0.0)
+          s.q_WG = (Eigen::Quaterniond(Eigen::AngleAxisd(angle, s.w_WG.normalized())) * s.q_WG)
+                       .normalized();
+        s.w_WG += dt * s.alpha_WG;
+      }
+      update_group_markers(g);
+    }
+  }
+  evaluate();
+  {
+    StageTimer t(times_, kIntegrate);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (ps_.kind[i] != Kind::Fluid) continue;
+      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];
+      ps_.rho[i] = ps_.rho_half[i] + half * ps_.drho[i];
+      ps_.p[i] = eos_.pressure(ps_.rho[i]);
+    }
+    if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) shepard_filter();
+  }
+  {
+    StageTimer t(times_, kCheck);
+    check_state();
+  }
+  last_dt_ = dt;
+  return dt;
+}
+
+void FluidSystem::evaluate() {
+  sort_and_search();
+  {
+    StageTimer t(times_, kEosBce);
+    compute_pressure();
+    compute_bce();
+  }
+  {
+    StageTimer t(times_, kFluid);
+    compute_fluid_rates();
+  }
+  {
+    StageTimer t(times_, kMarker);
+    compute_marker_forces();
+  }
+  {
+    StageTimer t(times_, kReduce);
+    reduce_group_forces();
+  }
+}
+
+void FluidSystem::sort_and_search() {
+  {
+    StageTimer t(times_, kSort);
+    grid_->sort(ps_.pos, order_, threads_);
+    ps_.permute(order_, threads_);
+  }
+  StageTimer t(times_, kNeighbours);
+  static_assert(sizeof(Kind) == 1);
+  grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
+                    threads_);
+}
+
+void FluidSystem::compute_pressure() {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i)
+    if (ps_.kind[i] == Kind::Fluid) ps_.p[i] = eos_.pressure(ps_.rho[i]);
+}
+
+void FluidSystem::compute_fluid_rates() {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Real two_mu = 2.0 * fluid_.mu();
+  const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
+  const Real zeta = settings_.xsph;
+  const Vec3 g = body_force_at(time_);
+  const Kernel& K = kernel_;
+  const NeighborGrid& grid = *grid_;
+  const auto* pos = ps_.pos.data();
+  const auto* vel = ps_.vel.data();
+  const auto* vvis = ps_.vvis.data();
+  const auto* rho = ps_.rho.data();
+  const auto* p = ps_.p.data();
+  const auto* mass = ps_.mass.data();
+  const auto* kind = ps_.kind.data();
+  const auto* start = list_.start.data();
+  const auto* nbr = list_.index.data();
+
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (kind[i] != Kind::Fluid) continue;
+    const Vec3 xi = pos[i], vi = vel[i];
+    const Real rhoi = rho[i];
+    const Real pri = p[i] / (rhoi * rhoi);
+    Vec3 a = Vec3::Zero(), xs = Vec3::Zero();
+    Real dr = 0.0;
+    for (std::uint64_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::uint32_t j = nbr[k];
+      const Vec3 d = grid.separation(xi, pos[j]);
+      const Real r2 = d.squaredNorm();
+      const Real F = K.F(std::sqrt(r2));
+      const Vec3 gradW = F * d;  // grad_a W_ab
+      const Real rhoj = rho[j];
+      const Real mj = mass[j];
+      const bool marker = kind[j] != Kind::Fluid;
+      // Continuity, TR-2015-09 Eq. (4). Markers enter with the wall's own velocity (Adami et
+      // al. 2012, Sec. 2.3: the prescribed wall velocity, not Eq. (9), in the continuity
+      // equation), so the density responds to the true wall motion.
+      dr += mj / rhoj * (vi - vel[j]).dot(gradW);
+      // Momentum, Eq. (5): pressure and laminar viscosity (Morris et al. 1997). Markers enter
+      // the viscous term with their no-slip velocity vvis (Eq. (9) for Approach 2).
+      const Vec3 vij = vi - (marker ? vvis[j] : vel[j]);
+      const Real rho_bar = 0.5 * (rhoi + rhoj);
+      const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
+      a += mj * (visc * vij - (pri + p[j] / (rhoj * rhoj)) * gradW);
+      if (zeta > 0.0 && !marker) xs += (mj / rho_bar * K.W(std::sqrt(r2))) * (vel[j] - vi);
+    }
+    ps_.acc[i] = a + g;
+    ps_.drho[i] = rhoi * dr;
+    ps_.xsph[i] = zeta * xs;
+  }
+}
+
+void FluidSystem::compute_marker_forces() {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Real two_mu = 2.0 * fluid_.mu();
+  const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
+  const Kernel& K = kernel_;
+  const NeighborGrid& grid = *grid_;
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] == Kind::Fluid) continue;
+    if (!groups_[ps_.group[i]].track_force) {
+      ps_.acc[i].setZero();
+      continue;
+    }
+    // The same pair terms as compute_fluid_rates with a and b exchanged, so the force on the
+    // marker is exactly minus the force it exerts on each fluid neighbour.
+    const Vec3 xi = ps_.pos[i], vi = ps_.vvis[i];
+    const Real rhoi = ps_.rho[i];
+    const Real pri = ps_.p[i] / (rhoi * rhoi);
+    Vec3 a = Vec3::Zero();
+    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+      const std::uint32_t j = list_.index[k];
+      const Vec3 d = grid.separation(xi, ps_.pos[j]);
+      const Real r2 = d.squaredNorm();
+      const Real F = K.F(std::sqrt(r2));
+      const Vec3 gradW = F * d;
+      const Real rhoj = ps_.rho[j];
+      const Real rho_bar = 0.5 * (rhoi + rhoj);
+      const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
+      a += ps_.mass[j] * (visc * (vi - ps_.vel[j]) - (pri + ps_.p[j] / (rhoj * rhoj)) * gradW);
+    }
+    ps_.acc[i] = a;
+  }
+}
+
+void FluidSystem::reduce_group_forces() {
+  for (BoundaryGroup& g : groups_) {
+    g.force.setZero();
+    g.torque.setZero();
+  }
+  // Serial, in particle order: the sum does not depend on the thread count.
+  const std::size_t n = ps_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] == Kind::Fluid) continue;
+    BoundaryGroup& g = groups_[ps_.group[i]];
+    if (!g.track_force) continue;
+    const Vec3 F = ps_.mass[i] * ps_.acc[i];
+    g.force += F;
+    g.torque += grid_->separation(ps_.pos[i], g.state.p_WG).cross(F);
+  }
+}
+
+void FluidSystem::shepard_filter() {
+  // rho_a = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab, over fluid and markers, self included.
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  std::vector<Real>& out = ps_.rho_half;  // scratch: the half-step density is spent by now
+  const Real w0 = kernel_.W(0.0);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
+    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+      const std::uint32_t j = list_.index[k];
+      const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
+      num += ps_.mass[j] * W;
+      den += ps_.mass[j] / ps_.rho[j] * W;
+    }
+    out[i] = num / den;
+  }
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    ps_.rho[i] = out[i];
+    ps_.p[i] = eos_.pressure(out[i]);
+  }
+}
+
+void FluidSystem::check_state() const {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Real vmax = settings_.max_speed_ratio * eos_.c0();
+  const Domain& dom = settings_.domain;
+  std::int64_t bad = n;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(min : bad)
+  for (std::int64_t i = 0; i < n; ++i) {
+    bool ok = finite(ps_.pos[i]) && finite(ps_.vel[i]) && std::isfinite(ps_.rho[i]) &&
+              std::isfinite(ps_.p[i]);
+    if (ps_.kind[i] == Kind::Fluid)
+      ok = ok && finite(ps_.acc[i]) && dom.contains(ps_.pos[i]) && ps_.vel[i].norm() <= vmax &&
+           ps_.rho[i] > 0.0;
+    if (!ok) bad = std::min(bad, i);
+  }
+  if (bad == n) return;
+  const std::size_t i = static_cast<std::size_t>(bad);
+  std::string what;
+  if (!finite(ps_.pos[i])) what = concat("has a non-finite position ", fmt(ps_.pos[i]));
+  else if (!finite(ps_.vel[i])) what = concat("has a non-finite velocity ", fmt(ps_.vel[i]));
+  else if (!std::isfinite(ps_.rho[i]) || !std::isfinite(ps_.p[i]) || !(ps_.rho[i] > 0.0))
+    what = concat("has a bad density ", ps_.rho[i], " / pressure ", ps_.p[i]);
+  else if (!finite(ps_.acc[i])) what = concat("has a non-finite acceleration ", fmt(ps_.acc[i]));
+  else if (!dom.contains(ps_.pos[i]))
+    what = concat("left the domain ", fmt(dom.lo), " - ", fmt(dom.hi), " at ", fmt(ps_.pos[i]));
+  else
+    what = concat("runs away at ", ps_.vel[i].norm(), " m/s, above ", settings_.max_speed_ratio,
+                  " x the speed of sound ", eos_.c0(), " m/s");
+  throw StateError(concat("step ", steps_, " (t = ", time_, " s): ", kind_name(ps_.kind[i]), " ",
+                          ps_.id[i], " ", what));
+}
+
+Vec3 FluidSystem::fluid_momentum() const {
+  Vec3 m = Vec3::Zero();
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.kind[i] == Kind::Fluid) m += ps_.mass[i] * ps_.vel[i];
+  return m;
+}
+
+Real FluidSystem::fluid_mass() const {
+  Real m = 0.0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.kind[i] == Kind::Fluid) m += ps_.mass[i];
+  return m;
+}
+
+Real FluidSystem::max_fluid_speed() const {
+  Real v2 = 0.0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.kind[i] == Kind::Fluid) v2 = std::max(v2, ps_.vel[i].squaredNorm());
+  return std::sqrt(v2);
+}
+
+}  // namespace sph

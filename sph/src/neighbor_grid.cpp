@@ -1,0 +1,155 @@
+#include "sph/neighbor_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <omp.h>
+
+namespace sph {
+
+using internal::concat;
+
+bool Domain::contains(const Vec3& x) const {
+  for (int k = 0; k < 3; ++k)
+    if (!periodic[k] && !(x[k] >= lo[k] && x[k] <= hi[k])) return false;
+  return true;
+}
+
+NeighborGrid::NeighborGrid(const Domain& domain, Real radius) : domain_(domain), radius_(radius) {
+  require_positive("neighbour search radius", radius);
+  static const char* axis = "xyz";
+  const Vec3 L = domain.length();
+  for (int k = 0; k < 3; ++k) {
+    if (!(L[k] > 0.0))
+      throw InputError(concat("domain length along ", axis[k], " must be > 0 (got ", L[k],
+                              " from lo ", domain.lo[k], " to hi ", domain.hi[k], ")"));
+    if (domain.periodic[k] && L[k] < 2.0 * radius)
+      throw InputError(concat("periodic length along ", axis[k], " must be at least two kernel "
+                              "supports (", 2.0 * radius, " m) (got ", L[k], " m)"));
+    const double cells = std::floor(L[k] / radius);
+    if (cells > 1e6)
+      throw InputError(concat("domain length along ", axis[k], " is ", L[k],
+                              " m, more than a million cells of ", radius, " m"));
+    n_[k] = std::max(1, static_cast<int>(cells));
+    cell_size_[k] = L[k] / n_[k];
+    inv_cell_size_[k] = 1.0 / cell_size_[k];
+    period_[k] = domain.periodic[k] ? L[k] : 0.0;
+    inv_period_[k] = domain.periodic[k] ? 1.0 / L[k] : 0.0;
+  }
+  const double total = double(n_[0]) * n_[1] * n_[2];
+  if (total > 2e8)
+    throw InputError(concat("neighbour grid would have ", total, " cells (domain ",
+                            internal::fmt(L), " m, cell ", radius, " m); expected at most 2e8"));
+  cell_start_.assign(static_cast<std::size_t>(total) + 1, 0);
+}
+
+Vec3 NeighborGrid::wrap(Vec3 x) const {
+  for (int k = 0; k < 3; ++k) {
+    if (!domain_.periodic[k]) continue;
+    const Real L = period_[k];
+    x[k] -= L * std::floor((x[k] - domain_.lo[k]) * inv_period_[k]);
+    if (x[k] >= domain_.hi[k]) x[k] -= L;  // round-off guard
+  }
+  return x;
+}
+
+std::array<int, 3> NeighborGrid::cell_of(const Vec3& x) const {
+  std::array<int, 3> c;
+  for (int k = 0; k < 3; ++k) {
+    int i = static_cast<int>(std::floor((x[k] - domain_.lo[k]) * inv_cell_size_[k]));
+    if (domain_.periodic[k]) {
+      i %= n_[k];
+      if (i < 0) i += n_[k];
+    } else {
+      i = std::clamp(i, 0, n_[k] - 1);
+    }
+    c[k] = i;
+  }
+  return c;
+}
+
+int NeighborGrid::neighbor_cells(int k, int c, std::array<int, 3>& out) const {
+  int m = 0;
+  for (int o = -1; o <= 1; ++o) {
+    int i = c + o;
+    if (domain_.periodic[k]) {
+      i = (i + n_[k]) % n_[k];
+    } else if (i < 0 || i >= n_[k]) {
+      continue;
+    }
+    bool seen = false;
+    for (int t = 0; t < m; ++t) seen = seen || out[t] == i;
+    if (!seen) out[m++] = i;
+  }
+  return m;
+}
+
+void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>& order,
+                        int threads) {
+  const std::size_t n = pos.size();
+  cell_of_particle_.resize(n);
+  const std::int64_t ni = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    const auto c = cell_of(pos[i]);
+    cell_of_particle_[i] = static_cast<std::uint32_t>(flat(c[0], c[1], c[2]));
+  }
+  // Stable counting sort.
+  std::fill(cell_start_.begin(), cell_start_.end(), 0u);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_particle_[i] + 1];
+  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  order.resize(n);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order[fill[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void NeighborGrid::build_list(const std::vector<Vec3>& pos,
+                              const std::uint8_t* is_marker, NeighborList& list,
+                              int threads) const {
+  const std::size_t n = pos.size();
+  const Real r2 = radius_ * radius_;
+  const int nt = std::max(1, threads);
+  std::vector<std::vector<std::uint32_t>> part(nt);
+  list.start.assign(n + 1, 0);
+
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    const int team = omp_get_num_threads();
+    // Contiguous chunks: chunk t's lists are appended in particle order.
+    const std::size_t b = n * t / team, e = n * (t + 1) / team;
+    std::vector<std::uint32_t>& out = part[t];
+    out.clear();
+    out.reserve((e - b) * 64);
+    std::array<int, 3> nb[3];
+    std::array<int, 3> cnt{};
+    for (std::size_t i = b; i < e; ++i) {
+      const Vec3 xi = pos[i];
+      const bool fluid_only = is_marker && is_marker[i];
+      const auto c = cell_of(xi);
+      for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
+      const std::size_t before = out.size();
+      for (int zc = 0; zc < cnt[2]; ++zc)
+        for (int yc = 0; yc < cnt[1]; ++yc)
+          for (int xc = 0; xc < cnt[0]; ++xc) {
+            const std::size_t cell = flat(nb[0][xc], nb[1][yc], nb[2][zc]);
+            const std::uint32_t j0 = cell_start_[cell], j1 = cell_start_[cell + 1];
+            for (std::uint32_t j = j0; j < j1; ++j) {
+              if (j == i) continue;
+              if (fluid_only && is_marker[j]) continue;
+              const Vec3 d = separation(xi, pos[j]);
+              if (d.squaredNorm() < r2) out.push_back(j);
+            }
+          }
+      list.start[i + 1] = out.size() - before;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] += list.start[i];
+  list.index.resize(list.start[n]);
+  std::size_t at = 0;
+  for (int t = 0; t < nt; ++t) {
+    std::copy(part[t].begin(), part[t].end(), list.index.begin() + at);
+    at += part[t].size();
+  }
+}
+
+}  // namespace sph

@@ -1,0 +1,75 @@
+#include "sph/particles.hpp"
+
+#include <limits>
+
+namespace sph {
+
+template <class T>
+void ParticleSet::register_field(const char* name, std::vector<T>& f) {
+  std::vector<T>* field = &f;
+  fields_.push_back(Field{
+      name, [field](std::size_t n) { field->resize(n); },
+      [field](const std::vector<std::uint32_t>& order, int threads) {
+        std::vector<T> out(order.size());
+        const std::int64_t n = static_cast<std::int64_t>(order.size());
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
+        field->swap(out);
+      }});
+}
+
+void ParticleSet::register_all() {
+  fields_.clear();
+  register_field("pos", pos);
+  register_field("vel", vel);
+  register_field("rho", rho);
+  register_field("p", p);
+  register_field("mass", mass);
+  register_field("kind", kind);
+  register_field("group", group);
+  register_field("id", id);
+  register_field("acc", acc);
+  register_field("drho", drho);
+  register_field("xsph", xsph);
+  register_field("vel_half", vel_half);
+  register_field("rho_half", rho_half);
+  register_field("vvis", vvis);
+  register_field("acc_wall", acc_wall);
+  register_field("pos_body", pos_body);
+  register_field("proj_body", proj_body);
+  register_field("proj", proj);
+}
+
+ParticleSet::ParticleSet() { register_all(); }
+
+std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
+                             std::int32_t grp) {
+  const std::size_t i = size();
+  for (const Field& f : fields_) f.resize(i + 1);
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  pos[i] = x;
+  vel[i] = v;
+  rho[i] = rho0;
+  p[i] = 0.0;
+  mass[i] = m;
+  kind[i] = k;
+  group[i] = k == Kind::Fluid ? -1 : grp;
+  id[i] = next_id_++;
+  acc[i].setZero();
+  drho[i] = 0.0;
+  xsph[i].setZero();
+  vel_half[i] = v;
+  rho_half[i] = rho0;
+  vvis[i] = v;
+  acc_wall[i].setZero();
+  pos_body[i] = x;
+  proj_body[i] = Vec3::Constant(nan);
+  proj[i] = Vec3::Constant(nan);
+  return i;
+}
+
+void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads) {
+  for (const Field& f : fields_) f.permute(order, threads);
+}
+
+}  // namespace sph
