@@ -1,2 +1,7 @@
+# Scene builders shared by the demos, the benchmark and the tests.
+add_library(sphcases STATIC cases/channel.cpp)
+target_include_directories(sphcases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sphcases PUBLIC sph PRIVATE sphfsi_warnings)
+
 add_executable(poiseuille_demo poiseuille_demo.cpp)
-target_link_libraries(poiseuille_demo PRIVATE sph sphfsi_warnings)
+target_link_libraries(poiseuille_demo PRIVATE sphcases sphfsi_warnings)

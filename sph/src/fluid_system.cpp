@@ -94,7 +94,11 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
       settings_(validated(settings)),
       kernel_(settings.kernel, settings.h_over_dx * settings.dx),
       eos_(fluid.rho0, fluid_.sound_speed(), fluid.gamma) {
-  grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support());
+  require_non_negative("solver.neighbor_skin", settings_.neighbor_skin);
+  if (settings_.max_list_age < 1)
+    throw InputError(concat("solver.max_list_age must be >= 1 (got ", settings_.max_list_age, ")"));
+  grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support(),
+                                         kernel_.support() * (1.0 + settings_.neighbor_skin));
   threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
 }
 
@@ -198,7 +202,7 @@ void FluidSystem::update_group_markers(int g) {
     ps_.pos[i] = grid_->wrap(s.p_WG + r_W);
     ps_.vel[i] = s.v_WG + s.w_WG.cross(r_W);
     ps_.acc_wall[i] = s.a_WG + s.alpha_WG.cross(r_W) + s.w_WG.cross(s.w_WG.cross(r_W));
-    if (finite(ps_.proj_body[i])) ps_.proj[i] = s.p_WG + R * ps_.proj_body[i];
+    if (finite(ps_.proj_body[i])) ps_.proj[i] = grid_->wrap(s.p_WG + R * ps_.proj_body[i]);
   }
 }
 
@@ -299,6 +303,7 @@ void FluidSystem::evaluate() {
     StageTimer t(times_, kEosBce);
     compute_pressure();
     compute_bce();
+    compute_p_over_rho2();
   }
   {
     StageTimer t(times_, kFluid);
@@ -315,15 +320,36 @@ void FluidSystem::evaluate() {
 }
 
 void FluidSystem::sort_and_search() {
+  const std::size_t n = ps_.size();
+  bool rebuild = list_age_ < 0 || list_age_ + 1 >= settings_.max_list_age ||
+                 pos_at_build_.size() != n;
+  if (!rebuild) {
+    StageTimer t(times_, kSort);
+    // Largest displacement since the build; order-independent, so thread-count independent.
+    Real d2 = 0.0;
+    const std::int64_t ni = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : d2)
+    for (std::int64_t i = 0; i < ni; ++i)
+      d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
+    const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
+    rebuild = d2 > half_skin * half_skin;
+  }
+  if (!rebuild) {
+    ++list_age_;
+    return;
+  }
   {
     StageTimer t(times_, kSort);
     grid_->sort(ps_.pos, order_, threads_);
     ps_.permute(order_, threads_);
+    pos_at_build_ = ps_.pos;
   }
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
                     threads_);
+  list_age_ = 0;
+  ++list_builds_;
 }
 
 void FluidSystem::compute_pressure() {
@@ -333,52 +359,72 @@ void FluidSystem::compute_pressure() {
     if (ps_.kind[i] == Kind::Fluid) ps_.p[i] = eos_.pressure(ps_.rho[i]);
 }
 
+void FluidSystem::compute_p_over_rho2() {
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  p_over_rho2_.resize(ps_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) p_over_rho2_[i] = ps_.p[i] / (ps_.rho[i] * ps_.rho[i]);
+}
+
+namespace {
+
+// The momentum-equation terms of b acting on a, per unit mass of a, TR-2015-09 Eq. (5):
+// pressure and laminar viscosity (Morris et al. 1997). Written once for the fluid and the
+// marker loops, so that the force on a marker is exactly minus the force it exerts.
+inline Vec3 pair_acceleration(const Vec3& gradW, Real F, Real r2, Real m_b, Real pr_a, Real pr_b,
+                              Real rho_a, Real rho_b, const Vec3& v_ab, Real two_mu,
+                              Real eps_h2) {
+  const Real rho_bar = 0.5 * (rho_a + rho_b);
+  const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
+  return m_b * (visc * v_ab - (pr_a + pr_b) * gradW);
+}
+
+}  // namespace
+
 void FluidSystem::compute_fluid_rates() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
   const Real zeta = settings_.xsph;
+  const Real support2 = kernel_.support() * kernel_.support();
   const Vec3 g = body_force_at(time_);
   const Kernel& K = kernel_;
   const NeighborGrid& grid = *grid_;
-  const auto* pos = ps_.pos.data();
-  const auto* vel = ps_.vel.data();
-  const auto* vvis = ps_.vvis.data();
-  const auto* rho = ps_.rho.data();
-  const auto* p = ps_.p.data();
-  const auto* mass = ps_.mass.data();
-  const auto* kind = ps_.kind.data();
-  const auto* start = list_.start.data();
-  const auto* nbr = list_.index.data();
+  const Vec3* pos = ps_.pos.data();
+  const Vec3* vel = ps_.vel.data();
+  const Vec3* vvis = ps_.vvis.data();
+  const Real* rho = ps_.rho.data();
+  const Real* pr = p_over_rho2_.data();
+  const Real* mass = ps_.mass.data();
+  const Kind* kind = ps_.kind.data();
+  const std::uint64_t* start = list_.start.data();
+  const std::uint32_t* nbr = list_.index.data();
 
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (kind[i] != Kind::Fluid) continue;
     const Vec3 xi = pos[i], vi = vel[i];
-    const Real rhoi = rho[i];
-    const Real pri = p[i] / (rhoi * rhoi);
+    const Real rhoi = rho[i], pri = pr[i];
     Vec3 a = Vec3::Zero(), xs = Vec3::Zero();
     Real dr = 0.0;
     for (std::uint64_t k = start[i]; k < start[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
       const Vec3 d = grid.separation(xi, pos[j]);
       const Real r2 = d.squaredNorm();
+      if (!(r2 < support2)) continue;  // in the list's skin (or NaN)
       const Real F = K.F(std::sqrt(r2));
       const Vec3 gradW = F * d;  // grad_a W_ab
-      const Real rhoj = rho[j];
-      const Real mj = mass[j];
       const bool marker = kind[j] != Kind::Fluid;
       // Continuity, TR-2015-09 Eq. (4). Markers enter with the wall's own velocity (Adami et
       // al. 2012, Sec. 2.3: the prescribed wall velocity, not Eq. (9), in the continuity
       // equation), so the density responds to the true wall motion.
-      dr += mj / rhoj * (vi - vel[j]).dot(gradW);
-      // Momentum, Eq. (5): pressure and laminar viscosity (Morris et al. 1997). Markers enter
-      // the viscous term with their no-slip velocity vvis (Eq. (9) for Approach 2).
+      dr += mass[j] / rho[j] * (vi - vel[j]).dot(gradW);
+      // Momentum, Eq. (5). Markers enter the viscous term with their no-slip velocity vvis
+      // (the wall velocity for Approach 1, Eq. (9) for Approach 2).
       const Vec3 vij = vi - (marker ? vvis[j] : vel[j]);
-      const Real rho_bar = 0.5 * (rhoi + rhoj);
-      const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
-      a += mj * (visc * vij - (pri + p[j] / (rhoj * rhoj)) * gradW);
-      if (zeta > 0.0 && !marker) xs += (mj / rho_bar * K.W(std::sqrt(r2))) * (vel[j] - vi);
+      a += pair_acceleration(gradW, F, r2, mass[j], pri, pr[j], rhoi, rho[j], vij, two_mu, eps_h2);
+      if (zeta > 0.0 && !marker)
+        xs += (mass[j] / (0.5 * (rhoi + rho[j])) * K.W(std::sqrt(r2))) * (vel[j] - vi);
     }
     ps_.acc[i] = a + g;
     ps_.drho[i] = rhoi * dr;
@@ -390,6 +436,7 @@ void FluidSystem::compute_marker_forces() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
+  const Real support2 = kernel_.support() * kernel_.support();
   const Kernel& K = kernel_;
   const NeighborGrid& grid = *grid_;
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
@@ -399,22 +446,17 @@ void FluidSystem::compute_marker_forces() {
       ps_.acc[i].setZero();
       continue;
     }
-    // The same pair terms as compute_fluid_rates with a and b exchanged, so the force on the
-    // marker is exactly minus the force it exerts on each fluid neighbour.
     const Vec3 xi = ps_.pos[i], vi = ps_.vvis[i];
-    const Real rhoi = ps_.rho[i];
-    const Real pri = ps_.p[i] / (rhoi * rhoi);
+    const Real rhoi = ps_.rho[i], pri = p_over_rho2_[i];
     Vec3 a = Vec3::Zero();
     for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
-      const std::uint32_t j = list_.index[k];
+      const std::uint32_t j = list_.index[k];  // fluid only
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
+      if (!(r2 < support2)) continue;
       const Real F = K.F(std::sqrt(r2));
-      const Vec3 gradW = F * d;
-      const Real rhoj = ps_.rho[j];
-      const Real rho_bar = 0.5 * (rhoi + rhoj);
-      const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
-      a += ps_.mass[j] * (visc * (vi - ps_.vel[j]) - (pri + ps_.p[j] / (rhoj * rhoj)) * gradW);
+      a += pair_acceleration(F * d, F, r2, ps_.mass[j], pri, p_over_rho2_[j], rhoi, ps_.rho[j],
+                             vi - ps_.vel[j], two_mu, eps_h2);
     }
     ps_.acc[i] = a;
   }

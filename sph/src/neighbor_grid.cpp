@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <omp.h>
 
 namespace sph {
@@ -14,7 +15,9 @@ bool Domain::contains(const Vec3& x) const {
   return true;
 }
 
-NeighborGrid::NeighborGrid(const Domain& domain, Real radius) : domain_(domain), radius_(radius) {
+NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
+    : domain_(domain), radius_(radius) {
+  require_positive("kernel support", support);
   require_positive("neighbour search radius", radius);
   static const char* axis = "xyz";
   const Vec3 L = domain.length();
@@ -22,9 +25,9 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real radius) : domain_(domain),
     if (!(L[k] > 0.0))
       throw InputError(concat("domain length along ", axis[k], " must be > 0 (got ", L[k],
                               " from lo ", domain.lo[k], " to hi ", domain.hi[k], ")"));
-    if (domain.periodic[k] && L[k] < 2.0 * radius)
+    if (domain.periodic[k] && L[k] < 2.0 * support * (1.0 - 1e-12))
       throw InputError(concat("periodic length along ", axis[k], " must be at least two kernel "
-                              "supports (", 2.0 * radius, " m) (got ", L[k], " m)"));
+                              "supports (", 2.0 * support, " m) (got ", L[k], " m)"));
     const double cells = std::floor(L[k] / radius);
     if (cells > 1e6)
       throw InputError(concat("domain length along ", axis[k], " is ", L[k],
@@ -34,6 +37,7 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real radius) : domain_(domain),
     inv_cell_size_[k] = 1.0 / cell_size_[k];
     period_[k] = domain.periodic[k] ? L[k] : 0.0;
     inv_period_[k] = domain.periodic[k] ? 1.0 / L[k] : 0.0;
+    half_period_[k] = domain.periodic[k] ? 0.5 * L[k] : std::numeric_limits<Real>::infinity();
   }
   const double total = double(n_[0]) * n_[1] * n_[2];
   if (total > 2e8)
@@ -104,11 +108,12 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
 
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
-                              int threads) const {
+                              int threads) {
   const std::size_t n = pos.size();
   const Real r2 = radius_ * radius_;
   const int nt = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>> part(nt);
+  std::vector<std::vector<std::uint32_t>>& part = scratch_;
+  part.resize(std::max<std::size_t>(part.size(), nt));
   list.start.assign(n + 1, 0);
 
 #pragma omp parallel num_threads(nt)
@@ -119,7 +124,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     const std::size_t b = n * t / team, e = n * (t + 1) / team;
     std::vector<std::uint32_t>& out = part[t];
     out.clear();
-    out.reserve((e - b) * 64);
+
     std::array<int, 3> nb[3];
     std::array<int, 3> cnt{};
     for (std::size_t i = b; i < e; ++i) {

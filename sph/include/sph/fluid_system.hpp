@@ -54,6 +54,11 @@ struct SolverSettings {
   Real min_dt_ratio = 1e-4;     // a step below this fraction of the first one is a collapse
   Real max_speed_ratio = 1.0;   // a fluid speed above this multiple of c0 is a runaway
 
+  // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
+  // cell, once any particle has moved half the skin, or every max_list_age steps.
+  Real neighbor_skin = 0.15;
+  int max_list_age = 50;
+
   int threads = 0;  // OpenMP threads; 0: OpenMP's default
 };
 
@@ -116,6 +121,7 @@ class FluidSystem {
   std::size_t marker_count() const { return ps_.size() - n_fluid_; }
   int threads() const { return threads_; }
   const StageTimes& stage_times() const { return times_; }
+  std::int64_t list_builds() const { return list_builds_; }
   Vec3 body_force_at(Real t) const;
   // Moves a moving group's markers to its current `state` (the coupling calls this after it
   // changed group(g).state); positions, velocities, accelerations and projection points.
@@ -133,6 +139,7 @@ class FluidSystem {
   void sort_and_search();
   void compute_pressure();
   void compute_bce();
+  void compute_p_over_rho2();
   void compute_fluid_rates();
   void compute_marker_forces();
   void reduce_group_forces();
@@ -148,6 +155,10 @@ class FluidSystem {
   NeighborList list_;
   std::vector<BoundaryGroup> groups_;
   std::vector<std::uint32_t> order_;
+  std::vector<Vec3> pos_at_build_;  // positions when the list was built (same order)
+  std::vector<Real> p_over_rho2_;   // p / rho^2 per particle, scratch of the force loops
+  int list_age_ = -1;               // steps since the list was built; -1: none yet
+  std::int64_t list_builds_ = 0;
   StageTimes times_;
 
   int threads_ = 1;

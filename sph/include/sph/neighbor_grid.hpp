@@ -32,18 +32,21 @@ struct NeighborList {
 
 class NeighborGrid {
  public:
-  // radius: the kernel support, m. Throws InputError if the domain is empty or a periodic
-  // length is shorter than two radii (the minimum image would then miss neighbours).
-  NeighborGrid(const Domain& domain, Real radius);
+  // support: the kernel support, m; radius: the list radius (support plus a skin), m. Throws
+  // InputError if the domain is empty or a periodic length is shorter than two supports (the
+  // minimum image would then miss neighbours).
+  NeighborGrid(const Domain& domain, Real support, Real radius);
 
   const Domain& domain() const { return domain_; }
   Real radius() const { return radius_; }
   std::array<int, 3> cells() const { return n_; }
 
-  // Minimum-image separation a - b (exact for periodic lengths >= 2 radii).
+  // Minimum-image separation a - b of two points inside the (wrapped) domain; exact for
+  // periodic lengths >= 2 radii. Branch-free: half_period_ is infinite on open axes.
   Vec3 separation(const Vec3& a, const Vec3& b) const {
     Vec3 d = a - b;
-    for (int k = 0; k < 3; ++k) d[k] -= period_[k] * std::nearbyint(d[k] * inv_period_[k]);
+    for (int k = 0; k < 3; ++k)
+      d[k] -= period_[k] * (Real(d[k] > half_period_[k]) - Real(d[k] < -half_period_[k]));
     return d;
   }
 
@@ -58,7 +61,7 @@ class NeighborGrid {
   // positions already in the order of the last sort(). Where marker_flags is given, a particle
   // i with marker_flags[i] != 0 gets only neighbours j with marker_flags[j] == 0.
   void build_list(const std::vector<Vec3>& pos, const std::uint8_t* marker_flags,
-                  NeighborList& list, int threads) const;
+                  NeighborList& list, int threads);
 
   // Calls f(j, d) for every particle j within the radius of point x (d = x - pos[j]).
   template <class F>
@@ -92,8 +95,10 @@ class NeighborGrid {
   std::array<int, 3> n_{};
   Vec3 cell_size_, inv_cell_size_;
   Vec3 period_, inv_period_;  // zero along non-periodic axes
+  Vec3 half_period_;          // infinite along non-periodic axes
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
   std::vector<std::uint32_t> cell_of_particle_;
+  std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread list buffers
 };
 
 }  // namespace sph

@@ -1,0 +1,23 @@
+include(Catch)
+
+add_library(test_main OBJECT test_main.cpp)
+target_link_libraries(test_main PUBLIC Catch2::Catch2)
+
+# Fast unit tests: seconds in all. Run alone with `ctest -L fast`.
+add_executable(unit_tests
+  test_kernels.cpp
+  test_neighbor_grid.cpp
+  test_conservation.cpp
+  test_determinism.cpp
+  test_bad_input.cpp
+)
+target_link_libraries(unit_tests PRIVATE test_main sphcases sph sphfsi_warnings Catch2::Catch2)
+catch_discover_tests(unit_tests PROPERTIES LABELS fast)
+
+# Validation against exact solutions: a minute or more each. `ctest -L validation`.
+add_executable(validation_tests
+  test_channel_flows.cpp
+  test_hydrostatic.cpp
+)
+target_link_libraries(validation_tests PRIVATE test_main sphcases sph sphfsi_warnings Catch2::Catch2)
+catch_discover_tests(validation_tests PROPERTIES LABELS validation)

@@ -1,0 +1,57 @@
+// Small scenes shared by the unit tests.
+#pragma once
+
+#include <memory>
+#include <random>
+
+#include "sph/fluid_system.hpp"
+#include "sph/walls.hpp"
+
+namespace test_scenes {
+
+// A fully periodic box of water, 10^3 particles, with random velocities of up to 0.1 m/s.
+inline std::unique_ptr<sph::FluidSystem> periodic_box(int threads, unsigned seed = 7) {
+  sph::FluidParams f;
+  f.rho0 = 1000.0;
+  f.nu = 1e-4;
+  f.c0 = 5.0;
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.threads = threads;
+  s.domain.lo = sph::Vec3::Zero();
+  s.domain.hi = sph::Vec3::Constant(0.1);
+  s.domain.periodic = {true, true, true};
+  auto sys = std::make_unique<sph::FluidSystem>(f, s);
+  sys->add_fluid_box(s.domain.lo, s.domain.hi);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (auto& v : sys->particles().vel) v = sph::Vec3(u(rng), u(rng), u(rng));
+  return sys;
+}
+
+// A small dam break in a closed-bottom tank, under gravity: walls of the given approach,
+// XSPH and Shepard filtering on so that every code path runs.
+inline std::unique_ptr<sph::FluidSystem> small_dam_break(int threads, sph::BceApproach approach) {
+  sph::FluidParams f;
+  f.rho0 = 1000.0;
+  f.nu = 1e-6;
+  f.c0 = 20.0;
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.threads = threads;
+  s.body_force = sph::Vec3(0, 0, -9.81);
+  s.xsph = 0.05;
+  s.shepard_every = 10;
+  s.domain.lo = sph::Vec3(-0.05, -0.05, -0.05);
+  s.domain.hi = sph::Vec3(0.45, 0.15, 0.35);
+  auto sys = std::make_unique<sph::FluidSystem>(f, s);
+  sys->add_fluid_box(sph::Vec3(0, 0, 0), sph::Vec3(0.15, 0.1, 0.2));
+  sys->set_hydrostatic(0.2, 9.81);
+  sph::WallOptions w;
+  w.approach = approach;
+  w.track_force = true;
+  sph::add_tank(*sys, sph::Vec3(0, 0, 0), sph::Vec3(0.4, 0.1, 0.3), false, w);
+  return sys;
+}
+
+}  // namespace test_scenes

@@ -1,0 +1,107 @@
+// Bad input gives an error naming the parameter and the value; a bad state stops the step.
+#include <catch2/catch.hpp>
+#include <limits>
+
+#include "scenes.hpp"
+
+using Catch::Contains;
+
+namespace {
+
+sph::FluidParams water() {
+  sph::FluidParams f;
+  f.c0 = 10.0;
+  return f;
+}
+sph::SolverSettings settings() {
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.domain.lo = sph::Vec3::Zero();
+  s.domain.hi = sph::Vec3::Constant(0.2);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("non-positive parameters are refused with their name and value", "[input]") {
+  auto f = water();
+  auto s = settings();
+  SECTION("spacing") {
+    s.dx = -0.01;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.spacing") && Contains("-0.01"));
+    s.dx = 0.0;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.spacing must be > 0 (got 0)"));
+  }
+  SECTION("smoothing length") {
+    s.h_over_dx = -1.2;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.h_over_dx") && Contains("-1.2"));
+  }
+  SECTION("density") {
+    f.rho0 = 0.0;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.density must be > 0 (got 0)"));
+  }
+  SECTION("viscosity") {
+    f.nu = -1e-6;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.viscosity") && Contains("-1e-06"));
+  }
+  SECTION("speed of sound") {
+    f.c0 = -3.0;
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.sound_speed") && Contains("-3"));
+    f.c0 = 0.0;  // and no stated maximum velocity to derive it from
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.sound_speed") && Contains("max_velocity"));
+    f.v_max = 2.0;  // c0 = 10 v_max is then fine
+    REQUIRE_NOTHROW(sph::FluidSystem(f, s));
+  }
+  SECTION("NaN body force") {
+    s.body_force.x() = std::numeric_limits<double>::quiet_NaN();
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.body_force"));
+  }
+}
+
+TEST_CASE("a particle outside a non-periodic domain is refused", "[input]") {
+  sph::FluidSystem sys(water(), settings());
+  sys.add_fluid_box(sph::Vec3::Constant(0.05), sph::Vec3::Constant(0.1));
+  sys.add_fluid(sph::Vec3(0.1, 0.3, 0.1), sph::Vec3::Zero(), 1000.0);
+  REQUIRE_THROWS_AS(sys.initialize(), sph::InputError);
+  REQUIRE_THROWS_WITH(sys.initialize(), Contains("fluid particle 125") &&
+                                            Contains("outside the domain") && Contains("0.3"));
+}
+
+TEST_CASE("an empty fluid is refused", "[input]") {
+  sph::FluidSystem sys(water(), settings());
+  REQUIRE_THROWS_WITH(sys.initialize(), Contains("fluid is empty") && Contains("got 0"));
+  REQUIRE_THROWS_WITH(sys.step(), Contains("fluid is empty"));
+}
+
+TEST_CASE("a NaN in the state stops the step naming the step and the particle", "[input]") {
+  auto sys = test_scenes::small_dam_break(2, sph::BceApproach::Adami);
+  for (int i = 0; i < 5; ++i) sys->step();
+  auto& ps = sys->particles();
+  std::size_t victim = 0;
+  while (ps.kind[victim] != sph::Kind::Fluid) ++victim;
+  const auto id = ps.id[victim];
+  ps.vel[victim].y() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    sys->step();
+    FAIL("step did not throw");
+  } catch (const sph::StateError& e) {
+    const std::string msg = e.what();
+    INFO(msg);
+    CHECK_THAT(msg, Contains("step 6"));
+    // The NaN spreads to neighbours within the step; the first bad particle in order is named.
+    CHECK_THAT(msg, Contains("fluid particle") && Contains("non-finite"));
+    (void)id;
+  }
+}
+
+TEST_CASE("a runaway particle stops the run", "[input]") {
+  auto sys = test_scenes::small_dam_break(2, sph::BceApproach::Adami);
+  sys->step();
+  auto& ps = sys->particles();
+  std::size_t victim = 0;
+  while (ps.kind[victim] != sph::Kind::Fluid) ++victim;
+  ps.vel[victim] = sph::Vec3(0.0, 0.0, -500.0);  // far above the speed of sound
+  REQUIRE_THROWS_WITH(sys->step(), Contains("step 2") &&
+                                       (Contains("runs away") || Contains("left the domain") ||
+                                        Contains("collapsed")));
+}

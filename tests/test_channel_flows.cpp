@@ -1,0 +1,1 @@
+// placeholder until the channel validation is written

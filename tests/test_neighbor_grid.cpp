@@ -1,0 +1,132 @@
+// Neighbour search against brute force, with and without periodic axes, including periodic
+// lengths of only two or three cells.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "sph/neighbor_grid.hpp"
+
+using sph::Domain;
+using sph::NeighborGrid;
+using sph::NeighborList;
+using sph::Vec3;
+
+namespace {
+
+// Brute-force neighbours within r by the explicit nearest image (all 27 shifts).
+std::set<std::uint32_t> brute(const std::vector<Vec3>& x, std::size_t i, double r, const Domain& d) {
+  std::set<std::uint32_t> out;
+  const Vec3 L = d.length();
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    if (j == i) continue;
+    double best = 1e300;
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int c = -1; c <= 1; ++c) {
+          const int s[3] = {a, b, c};
+          bool ok = true;
+          Vec3 shift;
+          for (int k = 0; k < 3; ++k) {
+            if (!d.periodic[k] && s[k] != 0) ok = false;
+            shift[k] = s[k] * L[k];
+          }
+          if (ok) best = std::min(best, (x[i] - x[j] + shift).norm());
+        }
+    if (best < r) out.insert(static_cast<std::uint32_t>(j));
+  }
+  return out;
+}
+
+void check_against_brute(const Domain& dom, double r, int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<Vec3> x(n);
+  for (auto& p : x)
+    for (int k = 0; k < 3; ++k)
+      p[k] = std::uniform_real_distribution<double>(dom.lo[k], dom.hi[k])(rng);
+  NeighborGrid grid(dom, r, r);
+  std::vector<std::uint32_t> order;
+  grid.sort(x, order, 2);
+  std::vector<Vec3> sorted(n);
+  for (int i = 0; i < n; ++i) sorted[i] = x[order[i]];
+  // The order is a permutation that groups cells.
+  std::vector<std::uint32_t> check = order;
+  std::sort(check.begin(), check.end());
+  for (int i = 0; i < n; ++i) REQUIRE(check[i] == std::uint32_t(i));
+  NeighborList list;
+  grid.build_list(sorted, nullptr, list, 2);
+  std::size_t total = 0;
+  for (int i = 0; i < n; ++i) {
+    std::multiset<std::uint32_t> got(list.index.begin() + list.start[i],
+                                     list.index.begin() + list.start[i + 1]);
+    const auto want = brute(sorted, i, r, dom);
+    INFO("particle " << i);
+    REQUIRE(got.size() == want.size());  // each neighbour exactly once
+    REQUIRE(std::equal(got.begin(), got.end(), want.begin()));
+    total += got.size();
+  }
+  CHECK(total > std::size_t(n));  // the sets were not trivially empty
+}
+
+}  // namespace
+
+TEST_CASE("neighbour grid matches brute force without periodic axes", "[neighbours]") {
+  Domain d;
+  d.lo = Vec3(-0.1, 0.0, 0.2);
+  d.hi = Vec3(0.5, 0.3, 0.65);
+  check_against_brute(d, 0.07, 1500, 1);
+}
+
+TEST_CASE("neighbour grid matches brute force with periodic axes", "[neighbours]") {
+  Domain d;
+  d.lo = Vec3(0.0, 0.0, 0.0);
+  d.hi = Vec3(0.4, 0.3, 0.5);
+  SECTION("x and y periodic") {
+    d.periodic = {true, true, false};
+    check_against_brute(d, 0.06, 1500, 2);
+  }
+  SECTION("all periodic") {
+    d.periodic = {true, true, true};
+    check_against_brute(d, 0.06, 1500, 3);
+  }
+  SECTION("periodic length of 2.5 supports (two cells)") {
+    d.hi = Vec3(0.4, 0.15, 0.5);
+    d.periodic = {false, true, false};
+    check_against_brute(d, 0.06, 1200, 4);
+  }
+  SECTION("periodic length of exactly two supports") {
+    d.hi = Vec3(0.12, 0.3, 0.5);
+    d.periodic = {true, false, true};
+    check_against_brute(d, 0.06, 800, 5);
+  }
+  SECTION("periodic length of three cells") {
+    d.hi = Vec3(0.4, 0.19, 0.5);
+    d.periodic = {true, true, true};
+    check_against_brute(d, 0.06, 1200, 6);
+  }
+}
+
+TEST_CASE("a periodic length shorter than two supports is refused", "[neighbours]") {
+  Domain d;
+  d.lo = Vec3::Zero();
+  d.hi = Vec3(1.0, 0.11, 1.0);
+  d.periodic = {false, true, false};
+  REQUIRE_THROWS_WITH(NeighborGrid(d, 0.06, 0.06),
+                      Catch::Contains("periodic length along y") && Catch::Contains("0.11"));
+  d.periodic = {false, false, false};
+  REQUIRE_NOTHROW(NeighborGrid(d, 0.06, 0.06));
+}
+
+TEST_CASE("minimum image separation", "[neighbours]") {
+  Domain d;
+  d.lo = Vec3::Zero();
+  d.hi = Vec3(1.0, 1.0, 1.0);
+  d.periodic = {true, false, false};
+  NeighborGrid g(d, 0.1, 0.1);
+  const Vec3 s = g.separation(Vec3(0.95, 0.5, 0.5), Vec3(0.02, 0.4, 0.1));
+  CHECK(s.x() == Approx(-0.07).epsilon(1e-12));
+  CHECK(s.y() == Approx(0.1).epsilon(1e-12));
+  CHECK(s.z() == Approx(0.4).epsilon(1e-12));
+  CHECK(g.wrap(Vec3(1.25, 0.5, 0.5)).x() == Approx(0.25).epsilon(1e-12));
+  CHECK(g.wrap(Vec3(-0.25, 0.5, 0.5)).x() == Approx(0.75).epsilon(1e-12));
+}
