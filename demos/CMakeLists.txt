@@ -1,5 +1,5 @@
 # Scene builders shared by the demos, the benchmark and the tests.
-add_library(sphcases STATIC cases/channel.cpp)
+add_library(sphcases STATIC cases/channel.cpp cases/tank.cpp)
 target_include_directories(sphcases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sphcases PUBLIC sph PRIVATE sphfsi_warnings)
 

@@ -49,6 +49,7 @@ const SolverSettings& validated(const SolverSettings& s) {
   require_positive("solver.spacing", s.dx);
   require_positive("solver.h_over_dx", s.h_over_dx);
   require_non_negative("solver.epsilon", s.epsilon);
+  require_non_negative("solver.artificial_viscosity", s.artificial_viscosity);
   if (!(s.xsph >= 0.0 && s.xsph <= 1.0))
     throw InputError(concat("solver.xsph must be in [0, 1] (got ", s.xsph, ")"));
   if (s.shepard_every < 0)
@@ -240,19 +241,32 @@ Real FluidSystem::step_limited(Real dt_max) {
   const Real dt = std::min(dt_free, dt_max);
   const Real half = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  // Kick-drift-kick (Stormer-Verlet) with the density as a configuration variable:
+  //   v^{n+1/2} = v^n + dt/2 a^n
+  //   rho^{n+1} = rho^n + dt (drho/dt)(x^{n+1/2}, v^{n+1/2})      continuity, Eq. (4)
+  //   x^{n+1}   = x^n + dt (v^{n+1/2} + XSPH)
+  //   a^{n+1}   = a(x^{n+1}, rho^{n+1}), viscous terms at v^{n+1/2} + dt/2 a^n
+  //   v^{n+1}   = v^{n+1/2} + dt/2 a^{n+1}
+  // Second order, and symplectic for the acoustic (rho, v) coupling, so sound waves neither
+  // grow nor decay numerically (Heun or midpoint updates of rho and v together amplify them).
   {
-    // Kick-drift: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1} = x^n + dt (v^{n+1/2} + XSPH). The
-    // rates are then evaluated at x^{n+1} with the predicted v^n + dt a^n (and likewise for the
-    // density), and the closing kick uses them: velocity Verlet with one evaluation per step.
+    StageTimer t(times_, kIntegrate);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t i = 0; i < n; ++i)
+      if (ps_.kind[i] == Kind::Fluid) ps_.vel_half[i] = ps_.vel[i] + half * ps_.acc[i];
+  }
+  {
+    StageTimer t(times_, kFluid);
+    compute_continuity(dt);
+  }
+  {
     StageTimer t(times_, kIntegrate);
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
-      ps_.vel_half[i] = ps_.vel[i] + half * ps_.acc[i];
-      ps_.rho_half[i] = ps_.rho[i] + half * ps_.drho[i];
+      ps_.rho[i] += dt * ps_.drho[i];
       ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * (ps_.vel_half[i] + ps_.xsph[i]));
-      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];
-      ps_.rho[i] = ps_.rho_half[i] + half * ps_.drho[i];
+      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];  // predicted, for the viscous terms
     }
   }
   time_ += dt;
@@ -284,8 +298,6 @@ Real FluidSystem::step_limited(Real dt_max) {
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
       ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];
-      ps_.rho[i] = ps_.rho_half[i] + half * ps_.drho[i];
-      ps_.p[i] = eos_.pressure(ps_.rho[i]);
     }
     if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) shepard_filter();
   }
@@ -303,7 +315,7 @@ void FluidSystem::evaluate() {
     StageTimer t(times_, kEosBce);
     compute_pressure();
     compute_bce();
-    compute_p_over_rho2();
+    compute_pair_inputs();
   }
   {
     StageTimer t(times_, kFluid);
@@ -359,11 +371,16 @@ void FluidSystem::compute_pressure() {
     if (ps_.kind[i] == Kind::Fluid) ps_.p[i] = eos_.pressure(ps_.rho[i]);
 }
 
-void FluidSystem::compute_p_over_rho2() {
+void FluidSystem::compute_pair_inputs() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   p_over_rho2_.resize(ps_.size());
+  volume_.resize(ps_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::int64_t i = 0; i < n; ++i) p_over_rho2_[i] = ps_.p[i] / (ps_.rho[i] * ps_.rho[i]);
+  for (std::int64_t i = 0; i < n; ++i) {
+    p_over_rho2_[i] = ps_.p[i] / (ps_.rho[i] * ps_.rho[i]);
+    volume_[i] = ps_.mass[i] / ps_.rho[i];
+    if (ps_.kind[i] == Kind::Fluid) ps_.vvis[i] = ps_.vel[i];  // one viscous velocity for all
+  }
 }
 
 namespace {
@@ -371,12 +388,17 @@ namespace {
 // The momentum-equation terms of b acting on a, per unit mass of a, TR-2015-09 Eq. (5):
 // pressure and laminar viscosity (Morris et al. 1997). Written once for the fluid and the
 // marker loops, so that the force on a marker is exactly minus the force it exerts.
-inline Vec3 pair_acceleration(const Vec3& gradW, Real F, Real r2, Real m_b, Real pr_a, Real pr_b,
-                              Real rho_a, Real rho_b, const Vec3& v_ab, Real two_mu,
-                              Real eps_h2) {
+// With alpha_ch = alpha c0 h > 0 it adds Monaghan's artificial viscosity (Monaghan 2005,
+// Sec. 4.1): Pi_ab = -alpha c h (v_ab . x_ab) / (rho_bar (r^2 + eps h^2)) for approaching pairs.
+inline Vec3 pair_acceleration(const Vec3& d, const Vec3& gradW, Real F, Real r2, Real m_b,
+                              Real pr_a, Real pr_b, Real rho_a, Real rho_b, const Vec3& v_ab,
+                              Real two_mu, Real eps_h2, Real alpha_ch) {
   const Real rho_bar = 0.5 * (rho_a + rho_b);
-  const Real visc = two_mu * F * r2 / (rho_bar * rho_bar * (r2 + eps_h2));
-  return m_b * (visc * v_ab - (pr_a + pr_b) * gradW);
+  const Real inv_r2e = 1.0 / (r2 + eps_h2);
+  const Real visc = two_mu * F * r2 * inv_r2e / (rho_bar * rho_bar);
+  const Real vr = std::min(v_ab.dot(d), 0.0);
+  const Real pi_ab = -alpha_ch * vr * inv_r2e / rho_bar;
+  return m_b * (visc * v_ab - (pr_a + pr_b + pi_ab) * gradW);
 }
 
 }  // namespace
@@ -385,6 +407,7 @@ void FluidSystem::compute_fluid_rates() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
+  const Real alpha_ch = settings_.artificial_viscosity * eos_.c0() * kernel_.h();
   const Real zeta = settings_.xsph;
   const Real support2 = kernel_.support() * kernel_.support();
   const Vec3 g = body_force_at(time_);
@@ -406,7 +429,6 @@ void FluidSystem::compute_fluid_rates() {
     const Vec3 xi = pos[i], vi = vel[i];
     const Real rhoi = rho[i], pri = pr[i];
     Vec3 a = Vec3::Zero(), xs = Vec3::Zero();
-    Real dr = 0.0;
     for (std::uint64_t k = start[i]; k < start[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
       const Vec3 d = grid.separation(xi, pos[j]);
@@ -414,21 +436,48 @@ void FluidSystem::compute_fluid_rates() {
       if (!(r2 < support2)) continue;  // in the list's skin (or NaN)
       const Real F = K.F(std::sqrt(r2));
       const Vec3 gradW = F * d;  // grad_a W_ab
-      const bool marker = kind[j] != Kind::Fluid;
-      // Continuity, TR-2015-09 Eq. (4). Markers enter with the wall's own velocity (Adami et
-      // al. 2012, Sec. 2.3: the prescribed wall velocity, not Eq. (9), in the continuity
-      // equation), so the density responds to the true wall motion.
-      dr += mass[j] / rho[j] * (vi - vel[j]).dot(gradW);
       // Momentum, Eq. (5). Markers enter the viscous term with their no-slip velocity vvis
       // (the wall velocity for Approach 1, Eq. (9) for Approach 2).
-      const Vec3 vij = vi - (marker ? vvis[j] : vel[j]);
-      a += pair_acceleration(gradW, F, r2, mass[j], pri, pr[j], rhoi, rho[j], vij, two_mu, eps_h2);
-      if (zeta > 0.0 && !marker)
+      a += pair_acceleration(d, gradW, F, r2, mass[j], pri, pr[j], rhoi, rho[j], vi - vvis[j],
+                             two_mu, eps_h2, alpha_ch);
+      if (zeta > 0.0 && kind[j] == Kind::Fluid)
         xs += (mass[j] / (0.5 * (rhoi + rho[j])) * K.W(std::sqrt(r2))) * (vel[j] - vi);
     }
     ps_.acc[i] = a + g;
-    ps_.drho[i] = rhoi * dr;
     ps_.xsph[i] = zeta * xs;
+  }
+}
+
+void FluidSystem::compute_continuity(Real dt) {
+  // TR-2015-09 Eq. (4) at the half step: separations x_ab + dt/2 (v_a - v_b) with the half-step
+  // velocities. Markers enter with the wall's own velocity (Adami et al. 2012, Sec. 2.3: the
+  // prescribed wall velocity, not Eq. (9), in the continuity equation), so the density responds
+  // to the true wall motion.
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Real support2 = kernel_.support() * kernel_.support();
+  const Real half = 0.5 * dt;
+  const Kernel& K = kernel_;
+  const NeighborGrid& grid = *grid_;
+  const Vec3* pos = ps_.pos.data();
+  const Vec3* vh = ps_.vel_half.data();
+  const Vec3* vel = ps_.vel.data();
+  const Real* vol = volume_.data();
+  const Kind* kind = ps_.kind.data();
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (kind[i] != Kind::Fluid) continue;
+    const Vec3 xi = pos[i], vi = vh[i];
+    Real dr = 0.0;
+    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+      const std::uint32_t j = list_.index[k];
+      const Vec3 vj = kind[j] == Kind::Fluid ? vh[j] : vel[j];
+      const Vec3 vij = vi - vj;
+      const Vec3 d = grid.separation(xi, pos[j]) + half * vij;
+      const Real r2 = d.squaredNorm();
+      if (!(r2 < support2)) continue;
+      dr += vol[j] * K.F(std::sqrt(r2)) * vij.dot(d);
+    }
+    ps_.drho[i] = ps_.rho[i] * dr;
   }
 }
 
@@ -436,6 +485,7 @@ void FluidSystem::compute_marker_forces() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
+  const Real alpha_ch = settings_.artificial_viscosity * eos_.c0() * kernel_.h();
   const Real support2 = kernel_.support() * kernel_.support();
   const Kernel& K = kernel_;
   const NeighborGrid& grid = *grid_;
@@ -455,8 +505,8 @@ void FluidSystem::compute_marker_forces() {
       const Real r2 = d.squaredNorm();
       if (!(r2 < support2)) continue;
       const Real F = K.F(std::sqrt(r2));
-      a += pair_acceleration(F * d, F, r2, ps_.mass[j], pri, p_over_rho2_[j], rhoi, ps_.rho[j],
-                             vi - ps_.vel[j], two_mu, eps_h2);
+      a += pair_acceleration(d, F * d, F, r2, ps_.mass[j], pri, p_over_rho2_[j], rhoi,
+                             ps_.rho[j], vi - ps_.vel[j], two_mu, eps_h2, alpha_ch);
     }
     ps_.acc[i] = a;
   }
@@ -482,7 +532,8 @@ void FluidSystem::reduce_group_forces() {
 void FluidSystem::shepard_filter() {
   // rho_a = sum_b m_b W_ab / sum_b (m_b / rho_b) W_ab, over fluid and markers, self included.
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
-  std::vector<Real>& out = ps_.rho_half;  // scratch: the half-step density is spent by now
+  std::vector<Real>& out = shepard_scratch_;
+  out.resize(ps_.size());
   const Real w0 = kernel_.W(0.0);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -501,6 +552,7 @@ void FluidSystem::shepard_filter() {
     if (ps_.kind[i] != Kind::Fluid) continue;
     ps_.rho[i] = out[i];
     ps_.p[i] = eos_.pressure(out[i]);
+    volume_[i] = ps_.mass[i] / out[i];
   }
 }
 

@@ -8,6 +8,7 @@ Kernel::Kernel(KernelType type, Real h) : type_(type), h_(h) {
   const Real h3 = h * h * h;
   norm_ = type == KernelType::CubicSpline ? 1.0 / (4.0 * std::numbers::pi * h3)
                                           : 21.0 / (16.0 * std::numbers::pi * h3);
+  norm_inv_h2_ = norm_ * inv_h_ * inv_h_;
 }
 
 const char* to_string(KernelType k) {

@@ -32,7 +32,6 @@ void ParticleSet::register_all() {
   register_field("drho", drho);
   register_field("xsph", xsph);
   register_field("vel_half", vel_half);
-  register_field("rho_half", rho_half);
   register_field("vvis", vvis);
   register_field("acc_wall", acc_wall);
   register_field("pos_body", pos_body);
@@ -59,7 +58,6 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   drho[i] = 0.0;
   xsph[i].setZero();
   vel_half[i] = v;
-  rho_half[i] = rho0;
   vvis[i] = v;
   acc_wall[i].setZero();
   pos_body[i] = x;

@@ -65,14 +65,21 @@ int add_tank(FluidSystem& sys, const Vec3& lo, const Vec3& hi, bool closed_top,
   const int g = group_for(sys, opt);
   const long L = opt.layers > 0 ? opt.layers : layers_for_support(sys);
   const Real dx = sys.dx();
-  const long nx = cells(lo.x(), hi.x(), dx, "tank x");
-  const long ny = cells(lo.y(), hi.y(), dx, "tank y");
-  const long nz = cells(lo.z(), hi.z(), dx, "tank z");
-  const Vec3 top = lo + dx * Vec3(nx, ny, nz);
-  for (long k = -L; k < nz + (closed_top ? L : 0); ++k)
-    for (long j = -L; j < ny + L; ++j)
-      for (long i = -L; i < nx + L; ++i) {
-        const bool inside = i >= 0 && i < nx && j >= 0 && j < ny && k >= 0 && k < nz;
+  const long n[3] = {cells(lo.x(), hi.x(), dx, "tank x"), cells(lo.y(), hi.y(), dx, "tank y"),
+                     cells(lo.z(), hi.z(), dx, "tank z")};
+  // Along a periodic axis the tank has no walls: it is a slab of the periodic length.
+  const auto& periodic = sys.settings().domain.periodic;
+  long first[3], last[3];
+  for (int a = 0; a < 3; ++a) {
+    first[a] = periodic[a] ? 0 : -L;
+    last[a] = periodic[a] ? n[a] : n[a] + L;
+  }
+  if (!closed_top && !periodic[2]) last[2] = n[2];
+  const Vec3 top = lo + dx * Vec3(n[0], n[1], n[2]);
+  for (long k = first[2]; k < last[2]; ++k)
+    for (long j = first[1]; j < last[1]; ++j)
+      for (long i = first[0]; i < last[0]; ++i) {
+        const bool inside = i >= 0 && i < n[0] && j >= 0 && j < n[1] && k >= 0 && k < n[2];
         if (inside) continue;
         const Vec3 x = lo + dx * Vec3(i + 0.5, j + 0.5, k + 0.5);
         const Vec3 proj = x.cwiseMax(lo).cwiseMin(top);  // nearest point of the fluid region

@@ -44,6 +44,9 @@ struct SolverSettings {
   Real body_force_ramp = 0.0;      // s
 
   Real epsilon = 0.01;     // viscous-term regularisation, TR-2015-09 Eq. (5)
+  // Monaghan (2005) artificial viscosity alpha, added to Eq. (5) for approaching pairs; 0: off.
+  // Free-surface scenes with water's tiny viscosity need it (or a viscous fluid) to settle.
+  Real artificial_viscosity = 0.0;
   Real xsph = 0.0;         // XSPH coefficient zeta, Eq. (8); 0 disables
   int shepard_every = 0;   // density re-initialisation every N steps; 0: off
 
@@ -139,8 +142,9 @@ class FluidSystem {
   void sort_and_search();
   void compute_pressure();
   void compute_bce();
-  void compute_p_over_rho2();
+  void compute_pair_inputs();  // p / rho^2, m / rho, fluid vvis = vel
   void compute_fluid_rates();
+  void compute_continuity(Real dt);
   void compute_marker_forces();
   void reduce_group_forces();
   void shepard_filter();
@@ -157,6 +161,8 @@ class FluidSystem {
   std::vector<std::uint32_t> order_;
   std::vector<Vec3> pos_at_build_;  // positions when the list was built (same order)
   std::vector<Real> p_over_rho2_;   // p / rho^2 per particle, scratch of the force loops
+  std::vector<Real> volume_;        // m / rho per particle, scratch of the force loops
+  std::vector<Real> shepard_scratch_;
   int list_age_ = -1;               // steps since the list was built; -1: none yet
   std::int64_t list_builds_ = 0;
   StageTimes times_;

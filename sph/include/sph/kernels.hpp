@@ -1,6 +1,7 @@
 // Smoothing kernels with compact support 2h (3D).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -38,26 +39,24 @@ class Kernel {
     return norm_ * a2 * a2 * (2.0 * q + 1.0);
   }
 
-  // (dW/dr) / r; finite at r = 0.
+  // (dW/dr) / r; finite at r = 0. Branch-free (selects, no jumps) for the pair loops.
   Real F(Real r) const {
     const Real q = r * inv_h_;
-    if (q >= 2.0) return 0.0;
     if (type_ == KernelType::CubicSpline) {
-      const Real a = 2.0 - q;
-      if (q < 1.0) {
-        // d/dq [(2-q)^3 - 4(1-q)^3] = -3(2-q)^2 + 12(1-q)^2 = 9q^2 - 12q  ->  divided by q: 9q - 12
-        return norm_ * inv_h_ * inv_h_ * (9.0 * q - 12.0);
-      }
-      return -3.0 * norm_ * a * a * inv_h_ / r;
+      // q < 1: d/dq [(2-q)^3 - 4(1-q)^3] / q = 9q - 12;  1 <= q < 2: -3 (2-q)^2 / q.
+      const Real a = std::max(2.0 - q, 0.0);
+      const Real inner = 9.0 * q - 12.0;
+      const Real outer = -3.0 * a * a / std::max(q, 1.0);
+      return norm_inv_h2_ * (q < 1.0 ? inner : outer);
     }
-    // d/dq [(1-q/2)^4 (2q+1)] = -5 q (1-q/2)^3  ->  divided by q: -5 (1-q/2)^3
-    const Real a = 1.0 - 0.5 * q;
-    return -5.0 * norm_ * a * a * a * inv_h_ * inv_h_;
+    // d/dq [(1-q/2)^4 (2q+1)] / q = -5 (1-q/2)^3
+    const Real a = std::max(1.0 - 0.5 * q, 0.0);
+    return -5.0 * norm_inv_h2_ * a * a * a;
   }
 
  private:
   KernelType type_;
-  Real h_, inv_h_, norm_;
+  Real h_, inv_h_, norm_, norm_inv_h2_;
 };
 
 }  // namespace sph

@@ -37,7 +37,6 @@ class ParticleSet {
   std::vector<Real> drho;         // drho/dt, kg/m^3/s
   std::vector<Vec3> xsph;         // XSPH velocity correction, m/s
   std::vector<Vec3> vel_half;     // velocity at the half step, m/s
-  std::vector<Real> rho_half;     // density at the half step, kg/m^3
 
   // --- marker fields (unused for fluid particles) ---
   std::vector<Vec3> vvis;         // marker velocity in the viscous term, m/s (TR-2015-09 Eq. 9)

@@ -27,8 +27,9 @@ int layers_for_support(const FluidSystem& sys);
 int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3& lo,
                    const Vec3& hi, const WallOptions& opt = {});
 
-// A tank: fluid region [lo, hi] (x, y, z), walls on all sides; the top (z = hi.z) is open
-// unless closed_top. Each marker projects onto the nearest point of the fluid region.
+// A tank: fluid region [lo, hi] (x, y, z), walls on all sides but along periodic axes of the
+// domain (a quasi-2D slab); the top (z = hi.z) is open unless closed_top. Each marker projects
+// onto the nearest point of the fluid region.
 int add_tank(FluidSystem& sys, const Vec3& lo, const Vec3& hi, bool closed_top,
              const WallOptions& opt = {});
 
