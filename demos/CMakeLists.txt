@@ -1,7 +1,10 @@
 # Scene builders shared by the demos, the benchmark and the tests.
-add_library(sphcases STATIC cases/channel.cpp cases/tank.cpp)
+add_library(sphcases STATIC cases/channel.cpp cases/tank.cpp cases/dam_break.cpp)
 target_include_directories(sphcases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sphcases PUBLIC sph PRIVATE sphfsi_warnings)
 
 add_executable(poiseuille_demo poiseuille_demo.cpp)
 target_link_libraries(poiseuille_demo PRIVATE sphcases sphfsi_warnings)
+
+add_executable(bench_dam_break bench_dam_break.cpp)
+target_link_libraries(bench_dam_break PRIVATE sphcases sphfsi_warnings)

@@ -2,7 +2,11 @@
 // water), for Approach 1 and Approach 2: prints the RMS velocity error against the exact series
 // at each check time and writes the layer profiles for the plot.
 //
-//   poiseuille_demo [--nz N] [--out FILE.csv] [--approach 1|2|both] [--couette V0]
+//   poiseuille_demo [--full] [--nz N] [--out FILE.csv] [--approach 1|2|both] [--couette V0]
+//                   [--h-over-dx R] [--c-factor C] [--kernel cubic_spline|wendland_c2] [--end T]
+//
+// By default the periodic slab is 0.2 x 0.2 mm (the flow does not vary along x); --full runs
+// the report's 1 mm long channel.
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -10,11 +14,12 @@
 
 #include "cases/channel.hpp"
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   cases::ChannelSpec spec;
   std::string out = "poiseuille_profiles.csv";
   std::string which = "both";
   double t_end = 1.0;
+  bool full = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -22,6 +27,7 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--nz") spec.nz = std::stoi(next());
+    else if (a == "--full") full = true;
     else if (a == "--out") out = next();
     else if (a == "--approach") which = next();
     else if (a == "--couette") { spec.top_velocity = std::stod(next()); spec.force = 0.0; }
@@ -32,11 +38,14 @@ int main(int argc, char** argv) {
     else if (a == "--end") t_end = std::stod(next());
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
+  spec.lx = full ? 1e-3 : 0.2e-3;
   const double times[] = {0.05, 0.1, 0.2, 0.5, 1.0};
   std::ofstream csv(out);
   csv << "approach,t,z,u_sph,u_exact\n";
   const char* title = spec.top_velocity != 0.0 ? "Couette" : "Poiseuille";
-  std::printf("Transient %s flow, %d particles across, u_max = %.6g m/s\n", title, spec.nz, spec.u_max());
+  std::printf("Transient %s flow, channel %.2g x %.2g x %.2g mm, %d particles across, h = %.3g dx, "
+              "u_max = %.6g m/s\n", title, spec.lx * 1e3, spec.ly * 1e3, spec.L * 1e3, spec.nz,
+              spec.h_over_dx, spec.u_max());
   for (int ap = 1; ap <= 2; ++ap) {
     if (which != "both" && which != std::to_string(ap)) continue;
     spec.approach = ap == 1 ? sph::BceApproach::Projection : sph::BceApproach::Adami;
@@ -59,4 +68,15 @@ int main(int argc, char** argv) {
   }
   std::printf("profiles written to %s\n", out.c_str());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::invalid_argument& e) {  // sph::InputError, or a number that did not parse
+    std::fprintf(stderr, "poiseuille_demo: bad input: %s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "poiseuille_demo: %s\n", e.what());
+  }
+  return 1;
 }

@@ -12,7 +12,9 @@ build="${BUILD_DIR:-build}"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j"$(nproc)"
 case "$mode" in
-  demo) "$build/demos/poiseuille_demo" ;;
+  demo)
+    "$build/demos/poiseuille_demo" --out "$build/poiseuille_profiles.csv"
+    /usr/bin/python3 scripts/plot_poiseuille.py "$build/poiseuille_profiles.csv" "$build/poiseuille.png" ;;
   test) ctest --test-dir "$build" --output-on-failure -j2 ;;
   fast) ctest --test-dir "$build" --output-on-failure -j2 -L fast ;;
   *) echo "dev.sh: unknown mode '$mode' (expected demo, test or fast)" >&2; exit 2 ;;

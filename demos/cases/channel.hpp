@@ -19,7 +19,7 @@ struct ChannelSpec {
   double nu = 1e-6;       // kinematic viscosity, m^2/s
   double rho0 = 1000.0;   // density, kg/m^3
   double c_factor = 10.0; // c0 = c_factor * the flow's maximum speed
-  double h_over_dx = 1.2;
+  double h_over_dx = 1.5;  // cubic spline: the lattice Laplacian is within 0.1% (2.7% low at 1.2)
   sph::KernelType kernel = sph::KernelType::CubicSpline;
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;

@@ -17,6 +17,7 @@ std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& s) {
   st.dx = dx;
   st.h_over_dx = s.h_over_dx;
   st.artificial_viscosity = s.alpha;
+  st.shepard_every = s.shepard_every;
   st.kernel = s.kernel;
   st.body_force = sph::Vec3(0, 0, -s.g);
   st.body_force_ramp = s.ramp;

@@ -16,9 +16,10 @@ struct TankSpec {
   double g = 9.81;        // gravity, m/s^2
   double nu = 1e-6;       // kinematic viscosity, m^2/s
   double c_factor = 10.0; // c0 = c_factor sqrt(g H)
-  double h_over_dx = 1.5;
+  double h_over_dx = 1.2;
   sph::KernelType kernel = sph::KernelType::CubicSpline;
   double alpha = 0.0;     // artificial viscosity (Monaghan 2005)
+  int shepard_every = 0;  // density re-initialisation period, steps; 0: off
   double ramp = 0.0;      // gravity ramp time, s (Adami et al. 2012); 0: start hydrostatic
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;

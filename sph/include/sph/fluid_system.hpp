@@ -59,7 +59,7 @@ struct SolverSettings {
 
   // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
   // cell, once any particle has moved half the skin, or every max_list_age steps.
-  Real neighbor_skin = 0.15;
+  Real neighbor_skin = 0.1;
   int max_list_age = 50;
 
   int threads = 0;  // OpenMP threads; 0: OpenMP's default

@@ -1,0 +1,104 @@
+// Throughput benchmark: the standard 3D dam break (DualSPHysics's), K steps per thread count.
+//
+//   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
+//
+// Prints particle counts, mean neighbours, steps/s, fluid-particle-steps/s, neighbour
+// interactions/s, wall seconds per simulated second, peak memory and bytes per particle, and
+// the time per stage.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cases/dam_break.hpp"
+
+namespace {
+
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * static_cast<double>(u.ru_maxrss);
+}
+
+// Pairs within the kernel support, per fluid particle (the list also holds the skin).
+double mean_fluid_neighbours(const sph::FluidSystem& sys) {
+  const auto& ps = sys.particles();
+  const auto& nl = sys.neighbors();
+  const double s2 = sys.kernel().support() * sys.kernel().support();
+  double pairs = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != sph::Kind::Fluid) continue;
+    ++n;
+    for (auto k = nl.start[i]; k < nl.start[i + 1]; ++k)
+      pairs += sys.grid().separation(ps.pos[i], ps.pos[nl.index[k]]).squaredNorm() < s2;
+  }
+  return pairs / n;
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  cases::DamBreakSpec spec;
+  int steps = 100, warmup = 5;
+  std::vector<int> threads{1, 2};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) { std::fprintf(stderr, "%s needs a value\n", a.c_str()); return 2; }
+    const std::string v = argv[++i];
+    if (a == "--dx") spec.dx = std::stod(v);
+    else if (a == "--h-over-dx") spec.h_over_dx = std::stod(v);
+    else if (a == "--steps") steps = std::stoi(v);
+    else if (a == "--warmup") warmup = std::stoi(v);
+    else if (a == "--threads") {
+      threads.clear();
+      std::stringstream ss(v);
+      std::string t;
+      while (std::getline(ss, t, ',')) threads.push_back(std::stoi(t));
+    } else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+  }
+  for (int nt : threads) {
+    spec.threads = nt;
+    auto sys = cases::make_dam_break(spec);
+    for (int s = 0; s < warmup; ++s) sys->step();
+    const auto before = sys->stage_times();
+    const double t0 = sys->time();
+    const auto start = std::chrono::steady_clock::now();
+    for (int s = 0; s < steps; ++s) sys->step();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double sim = sys->time() - t0;
+    const double nf = static_cast<double>(sys->fluid_count());
+    const double nb = mean_fluid_neighbours(*sys);
+    const double rss = peak_rss_bytes();
+    std::printf("dam break dx %.4g m, h/dx %.3g, threads %d\n", spec.dx, spec.h_over_dx, nt);
+    std::printf("  fluid particles          %zu\n", sys->fluid_count());
+    std::printf("  wall markers             %zu\n", sys->marker_count());
+    std::printf("  mean neighbours (fluid)  %.1f\n", nb);
+    std::printf("  steps per second         %.2f\n", steps / wall);
+    std::printf("  fluid-particle-steps/s   %.4g\n", nf * steps / wall);
+    std::printf("  neighbour interactions/s %.4g\n", nf * nb * steps / wall);
+    std::printf("  wall s per simulated s   %.4g (dt %.3g s)\n", wall / sim, sim / steps);
+    std::printf("  peak memory              %.1f MB, %.0f bytes per particle\n", rss / 1e6,
+                rss / static_cast<double>(sys->particles().size()));
+    std::printf("  list rebuilds            %lld of %d steps\n", (long long)sys->list_builds(), steps + warmup);
+    const auto& st = sys->stage_times();
+    std::printf("  stage share:");
+    for (int k = 0; k < sph::StageTimes::kCount; ++k)
+      std::printf(" %s %.1f%%", st.names[k], 100.0 * (st.seconds[k] - before.seconds[k]) / wall);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_dam_break: %s\n", e.what());
+  }
+  return 1;
+}
