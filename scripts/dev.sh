@@ -15,7 +15,11 @@ case "$mode" in
   demo)
     "$build/demos/poiseuille_demo" --out "$build/poiseuille_profiles.csv"
     /usr/bin/python3 scripts/plot_poiseuille.py "$build/poiseuille_profiles.csv" "$build/poiseuille.png" ;;
-  test) ctest --test-dir "$build" --output-on-failure -j2 ;;
+  # Unit tests two at a time; validation tests one at a time, each on all cores (two OpenMP
+  # teams on two cores would spin against each other).
+  test)
+    ctest --test-dir "$build" --output-on-failure -j2 -L fast
+    ctest --test-dir "$build" --output-on-failure -L validation ;;
   fast) ctest --test-dir "$build" --output-on-failure -j2 -L fast ;;
   *) echo "dev.sh: unknown mode '$mode' (expected demo, test or fast)" >&2; exit 2 ;;
 esac
