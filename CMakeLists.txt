@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(SPHFSI_NATIVE "Compile for the host CPU (-march=native)" OFF)
+# The pair loops are written for the compiler to vectorise (gathers need AVX2 or AVX-512); a
+# build for other machines turns this off and runs the same code with SSE2.
+option(SPHFSI_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(SPHFSI_BUILD_TESTS "Build the test suite" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -8,4 +8,6 @@ add_library(sph
   src/bce.cpp
 )
 target_include_directories(sph PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# sqrt without errno, so that the pair loops vectorise; nothing here reads errno.
+target_compile_options(sph PRIVATE -fno-math-errno)
 target_link_libraries(sph PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE sphfsi_warnings)

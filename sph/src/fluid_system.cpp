@@ -232,6 +232,12 @@ void FluidSystem::advance_to(Real t_end) {
 
 Real FluidSystem::step_limited(Real dt_max) {
   if (!initialized_) initialize();
+  {
+    // The state as the user (or the coupling) left it: a NaN put in between steps is named
+    // here, before the pair loops spread it to the neighbours.
+    StageTimer t(times_, kCheck);
+    check_state(steps_ + 1);
+  }
   const Real dt_free = next_dt();
   if (first_dt_ == 0.0) first_dt_ = dt_free;
   if (!(dt_free >= settings_.min_dt_ratio * first_dt_))
@@ -303,7 +309,7 @@ Real FluidSystem::step_limited(Real dt_max) {
   }
   {
     StageTimer t(times_, kCheck);
-    check_state();
+    check_state(steps_);
   }
   last_dt_ = dt;
   return dt;
@@ -403,19 +409,58 @@ inline Vec3 pair_acceleration(const Vec3& d, const Vec3& gradW, Real F, Real r2,
 
 }  // namespace
 
+namespace {
+
+// The pair loops run over a particle's neighbours in blocks of kLanes, each lane accumulating
+// its own partial sums, which are added in lane order at the end. The compiler vectorises the
+// lane loop (gathers on AVX2/AVX-512); the summation order is fixed by the list alone, so the
+// result does not depend on alignment, vector width or thread count.
+constexpr int kLanes = 8;
+
+// (dW/dr)/r for the kernel KT, q = r/h; norm_inv_h2 = kernel normalisation / h^2.
+template <KernelType KT>
+inline Real kernel_F(Real q, Real norm_inv_h2) {
+  if constexpr (KT == KernelType::CubicSpline) {
+    const Real a = std::max(2.0 - q, 0.0);
+    const Real inner = 9.0 * q - 12.0;
+    const Real outer = -3.0 * a * a / std::max(q, 1.0);
+    return norm_inv_h2 * (q < 1.0 ? inner : outer);
+  } else {
+    const Real a = std::max(1.0 - 0.5 * q, 0.0);
+    return -5.0 * norm_inv_h2 * a * a * a;
+  }
+}
+
+// Minimum image along one axis (see NeighborGrid::separation).
+inline Real min_image(Real d, Real period, Real half) {
+  return d - period * (Real(d > half) - Real(d < -half));
+}
+
+}  // namespace
+
 void FluidSystem::compute_fluid_rates() {
+  if (kernel_.type() == KernelType::CubicSpline)
+    fluid_rates_impl<KernelType::CubicSpline>();
+  else
+    fluid_rates_impl<KernelType::WendlandC2>();
+  if (settings_.xsph > 0.0) compute_xsph();
+}
+
+template <KernelType KT>
+void FluidSystem::fluid_rates_impl() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
   const Real alpha_ch = settings_.artificial_viscosity * eos_.c0() * kernel_.h();
-  const Real zeta = settings_.xsph;
   const Real support2 = kernel_.support() * kernel_.support();
+  const Real inv_h = 1.0 / kernel_.h();
+  const Real nh2 = kernel_.norm_inv_h2();
   const Vec3 g = body_force_at(time_);
-  const Kernel& K = kernel_;
-  const NeighborGrid& grid = *grid_;
-  const Vec3* pos = ps_.pos.data();
-  const Vec3* vel = ps_.vel.data();
-  const Vec3* vvis = ps_.vvis.data();
+  const Real gx0 = g.x(), gy0 = g.y(), gz0 = g.z();
+  const Real Lx = grid_->period()[0], Ly = grid_->period()[1], Lz = grid_->period()[2];
+  const Real Hx = grid_->half_period()[0], Hy = grid_->half_period()[1], Hz = grid_->half_period()[2];
+  const Real* pos = ps_.pos.data()->data();    // x, y, z of particle j at 3j, 3j+1, 3j+2
+  const Real* vvis = ps_.vvis.data()->data();
   const Real* rho = ps_.rho.data();
   const Real* pr = p_over_rho2_.data();
   const Real* mass = ps_.mass.data();
@@ -423,60 +468,158 @@ void FluidSystem::compute_fluid_rates() {
   const std::uint64_t* start = list_.start.data();
   const std::uint32_t* nbr = list_.index.data();
 
+#pragma omp parallel num_threads(threads_)
+  {
+    // Per-thread staging: the neighbours' data gathered into contiguous arrays, padded to a
+    // whole block of lanes with entries that contribute exactly zero (mass 0, separation 0).
+    std::vector<Real> buf;
+    enum { DX, DY, DZ, VX, VY, VZ, RHO, PR, M, kFields };
+#pragma omp for schedule(dynamic, 256)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (kind[i] != Kind::Fluid) continue;
+      const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+      const Real ui = vvis[3 * i], vi = vvis[3 * i + 1], wi = vvis[3 * i + 2];  // = vel (fluid)
+      const Real rhoi = rho[i], pri = pr[i];
+      const std::uint64_t b = start[i];
+      const std::size_t nn = start[i + 1] - b;
+      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
+      if (buf.size() < padded * kFields) buf.resize(2 * padded * kFields);
+      Real* f[kFields];
+      for (int q = 0; q < kFields; ++q) f[q] = buf.data() + q * padded;
+      for (std::size_t k = 0; k < nn; ++k) {
+        const std::uint32_t j = nbr[b + k];
+        f[DX][k] = min_image(xi - pos[3 * j], Lx, Hx);
+        f[DY][k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
+        f[DZ][k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
+        // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
+        // for Approach 1, Eq. (9) for Approach 2).
+        f[VX][k] = ui - vvis[3 * j];
+        f[VY][k] = vi - vvis[3 * j + 1];
+        f[VZ][k] = wi - vvis[3 * j + 2];
+        f[RHO][k] = rho[j];
+        f[PR][k] = pr[j];
+        f[M][k] = mass[j];
+      }
+      for (std::size_t k = nn; k < padded; ++k) {
+        for (int q = 0; q < kFields; ++q) f[q][k] = 0.0;
+        f[RHO][k] = rhoi;
+      }
+      Real ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+      for (std::size_t k0 = 0; k0 < padded; k0 += kLanes) {
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+          const std::size_t k = k0 + l;
+          const Real dx = f[DX][k], dy = f[DY][k], dz = f[DZ][k];
+          const Real vx = f[VX][k], vy = f[VY][k], vz = f[VZ][k];
+          const Real r2 = dx * dx + dy * dy + dz * dz;
+          const Real in = Real(r2 < support2);  // 0 in the list's skin
+          const Real F = kernel_F<KT>(std::sqrt(r2) * inv_h, nh2);
+          // Momentum, TR-2015-09 Eq. (5), term by term as pair_acceleration (which the marker
+          // loop uses), so both give bitwise opposite pair forces.
+          const Real gx = F * dx, gy = F * dy, gz = F * dz;
+          const Real rho_bar = 0.5 * (rhoi + f[RHO][k]);
+          const Real inv_r2e = 1.0 / (r2 + eps_h2);
+          const Real visc = two_mu * F * r2 * inv_r2e / (rho_bar * rho_bar);
+          const Real vd = vx * dx + vy * dy + vz * dz;
+          const Real vr = vd < 0.0 ? vd : 0.0;
+          const Real pi_ab = -alpha_ch * vr * inv_r2e / rho_bar;
+          const Real c = pri + f[PR][k] + pi_ab;
+          const Real mj = f[M][k];
+          // Masked by multiplication: a NaN neighbour spreads, so step() checks the state for
+          // NaN before it starts and names the particle that brought it.
+          ax[l] += in * (mj * (visc * vx - c * gx));
+          ay[l] += in * (mj * (visc * vy - c * gy));
+          az[l] += in * (mj * (visc * vz - c * gz));
+        }
+      }
+      Real sx = gx0, sy = gy0, sz = gz0;
+      for (int l = 0; l < kLanes; ++l) {
+        sx += ax[l];
+        sy += ay[l];
+        sz += az[l];
+      }
+      ps_.acc[i] = Vec3(sx, sy, sz);
+    }
+  }
+}
+
+void FluidSystem::compute_xsph() {
+  // TR-2015-09 Eq. (8), over fluid neighbours.
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const Real support2 = kernel_.support() * kernel_.support();
+  const Real zeta = settings_.xsph;
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (kind[i] != Kind::Fluid) continue;
-    const Vec3 xi = pos[i], vi = vel[i];
-    const Real rhoi = rho[i], pri = pr[i];
-    Vec3 a = Vec3::Zero(), xs = Vec3::Zero();
-    for (std::uint64_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::uint32_t j = nbr[k];
-      const Vec3 d = grid.separation(xi, pos[j]);
-      const Real r2 = d.squaredNorm();
-      if (!(r2 < support2)) continue;  // in the list's skin (or NaN)
-      const Real F = K.F(std::sqrt(r2));
-      const Vec3 gradW = F * d;  // grad_a W_ab
-      // Momentum, Eq. (5). Markers enter the viscous term with their no-slip velocity vvis
-      // (the wall velocity for Approach 1, Eq. (9) for Approach 2).
-      a += pair_acceleration(d, gradW, F, r2, mass[j], pri, pr[j], rhoi, rho[j], vi - vvis[j],
-                             two_mu, eps_h2, alpha_ch);
-      if (zeta > 0.0 && kind[j] == Kind::Fluid)
-        xs += (mass[j] / (0.5 * (rhoi + rho[j])) * K.W(std::sqrt(r2))) * (vel[j] - vi);
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    Vec3 xs = Vec3::Zero();
+    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+      const std::uint32_t j = list_.index[k];
+      if (ps_.kind[j] != Kind::Fluid) continue;
+      const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
+      if (!(r2 < support2)) continue;
+      xs += (ps_.mass[j] / (0.5 * (ps_.rho[i] + ps_.rho[j])) * kernel_.W(std::sqrt(r2))) *
+            (ps_.vel[j] - ps_.vel[i]);
     }
-    ps_.acc[i] = a + g;
     ps_.xsph[i] = zeta * xs;
   }
 }
 
 void FluidSystem::compute_continuity(Real dt) {
+  if (kernel_.type() == KernelType::CubicSpline)
+    continuity_impl<KernelType::CubicSpline>(dt);
+  else
+    continuity_impl<KernelType::WendlandC2>(dt);
+}
+
+template <KernelType KT>
+void FluidSystem::continuity_impl(Real dt) {
   // TR-2015-09 Eq. (4) at the half step: separations x_ab + dt/2 (v_a - v_b) with the half-step
   // velocities. Markers enter with the wall's own velocity (Adami et al. 2012, Sec. 2.3: the
   // prescribed wall velocity, not Eq. (9), in the continuity equation), so the density responds
-  // to the true wall motion.
+  // to the true wall motion. vel_half of a marker is its wall velocity (set here).
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real support2 = kernel_.support() * kernel_.support();
   const Real half = 0.5 * dt;
-  const Kernel& K = kernel_;
-  const NeighborGrid& grid = *grid_;
-  const Vec3* pos = ps_.pos.data();
-  const Vec3* vh = ps_.vel_half.data();
-  const Vec3* vel = ps_.vel.data();
+  const Real inv_h = 1.0 / kernel_.h();
+  const Real nh2 = kernel_.norm_inv_h2();
+  const Real Lx = grid_->period()[0], Ly = grid_->period()[1], Lz = grid_->period()[2];
+  const Real Hx = grid_->half_period()[0], Hy = grid_->half_period()[1], Hz = grid_->half_period()[2];
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i)
+    if (ps_.kind[i] != Kind::Fluid) ps_.vel_half[i] = ps_.vel[i];
+  const Real* pos = ps_.pos.data()->data();
+  const Real* vh = ps_.vel_half.data()->data();
   const Real* vol = volume_.data();
   const Kind* kind = ps_.kind.data();
+  const std::uint64_t* start = list_.start.data();
+  const std::uint32_t* nbr = list_.index.data();
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (kind[i] != Kind::Fluid) continue;
-    const Vec3 xi = pos[i], vi = vh[i];
-    Real dr = 0.0;
-    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
-      const std::uint32_t j = list_.index[k];
-      const Vec3 vj = kind[j] == Kind::Fluid ? vh[j] : vel[j];
-      const Vec3 vij = vi - vj;
-      const Vec3 d = grid.separation(xi, pos[j]) + half * vij;
-      const Real r2 = d.squaredNorm();
-      if (!(r2 < support2)) continue;
-      dr += vol[j] * K.F(std::sqrt(r2)) * vij.dot(d);
+    const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+    const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
+    Real acc[kLanes] = {};
+    const std::uint64_t b = start[i], e = start[i + 1];
+    for (std::uint64_t k0 = b; k0 < e; k0 += kLanes) {
+      const std::uint64_t m = e - k0;
+#pragma omp simd
+      for (int l = 0; l < kLanes; ++l) {
+        const bool valid = static_cast<std::uint64_t>(l) < m;
+        const std::uint32_t jl = nbr[k0 + l];  // the list is padded: always readable
+        const std::uint32_t j = valid ? jl : static_cast<std::uint32_t>(i);
+        const Real vx = ui - vh[3 * j], vy = vi - vh[3 * j + 1], vz = wi - vh[3 * j + 2];
+        const Real dx = min_image(xi - pos[3 * j], Lx, Hx) + half * vx;
+        const Real dy = min_image(yi - pos[3 * j + 1], Ly, Hy) + half * vy;
+        const Real dz = min_image(zi - pos[3 * j + 2], Lz, Hz) + half * vz;
+        const Real r2 = dx * dx + dy * dy + dz * dz;
+        const bool in = valid & (r2 < support2);
+        const Real F = kernel_F<KT>(std::sqrt(r2) * inv_h, nh2);
+        const Real term = vol[j] * F * (vx * dx + vy * dy + vz * dz);
+        acc[l] += in ? term : 0.0;
+      }
     }
+    Real dr = 0.0;
+    for (int l = 0; l < kLanes; ++l) dr += acc[l];
     ps_.drho[i] = ps_.rho[i] * dr;
   }
 }
@@ -556,7 +699,7 @@ void FluidSystem::shepard_filter() {
   }
 }
 
-void FluidSystem::check_state() const {
+void FluidSystem::check_state(std::int64_t step) const {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real vmax = settings_.max_speed_ratio * eos_.c0();
   const Domain& dom = settings_.domain;
@@ -583,7 +726,7 @@ void FluidSystem::check_state() const {
   else
     what = concat("runs away at ", ps_.vel[i].norm(), " m/s, above ", settings_.max_speed_ratio,
                   " x the speed of sound ", eos_.c0(), " m/s");
-  throw StateError(concat("step ", steps_, " (t = ", time_, " s): ", kind_name(ps_.kind[i]), " ",
+  throw StateError(concat("step ", step, " (t = ", time_, " s): ", kind_name(ps_.kind[i]), " ",
                           ps_.id[i], " ", what));
 }
 

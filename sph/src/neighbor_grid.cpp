@@ -149,7 +149,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     }
   }
   for (std::size_t i = 0; i < n; ++i) list.start[i + 1] += list.start[i];
-  list.index.resize(list.start[n]);
+  // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
+  list.index.assign(list.start[n] + NeighborList::kPadding, 0u);
   std::size_t at = 0;
   for (int t = 0; t < nt; ++t) {
     std::copy(part[t].begin(), part[t].end(), list.index.begin() + at);

@@ -144,11 +144,16 @@ class FluidSystem {
   void compute_bce();
   void compute_pair_inputs();  // p / rho^2, m / rho, fluid vvis = vel
   void compute_fluid_rates();
+  template <KernelType KT>
+  void fluid_rates_impl();
+  void compute_xsph();
   void compute_continuity(Real dt);
+  template <KernelType KT>
+  void continuity_impl(Real dt);
   void compute_marker_forces();
   void reduce_group_forces();
   void shepard_filter();
-  void check_state() const;
+  void check_state(std::int64_t step) const;  // throws StateError naming `step`
 
   FluidParams fluid_;
   SolverSettings settings_;

@@ -23,6 +23,7 @@ class Kernel {
   KernelType type() const { return type_; }
   Real h() const { return h_; }
   Real support() const { return 2.0 * h_; }
+  Real norm_inv_h2() const { return norm_inv_h2_; }  // normalisation / h^2
 
   Real W(Real r) const {
     const Real q = r * inv_h_;

@@ -25,6 +25,7 @@ struct Domain {
 
 // Neighbours in compressed rows: the neighbours of particle i are index[start[i] .. start[i+1]).
 struct NeighborList {
+  static constexpr std::size_t kPadding = 16;  // readable entries past the last list
   std::vector<std::uint64_t> start;
   std::vector<std::uint32_t> index;
   std::size_t count(std::size_t i) const { return start[i + 1] - start[i]; }
@@ -49,6 +50,9 @@ class NeighborGrid {
       d[k] -= period_[k] * (Real(d[k] > half_period_[k]) - Real(d[k] < -half_period_[k]));
     return d;
   }
+
+  const Vec3& period() const { return period_; }            // 0 on open axes
+  const Vec3& half_period() const { return half_period_; }  // infinite on open axes
 
   // Wraps x into the domain along periodic axes.
   Vec3 wrap(Vec3 x) const;
