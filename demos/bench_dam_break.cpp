@@ -1,6 +1,7 @@
 // Throughput benchmark: the standard 3D dam break (DualSPHysics's), K steps per thread count.
 //
 //   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
+//                   [--list-age N]   (N = 1: rebuild the neighbour list every step, the worst case)
 //
 // Prints particle counts, mean neighbours, steps/s, fluid-particle-steps/s, neighbour
 // interactions/s, wall seconds per simulated second, peak memory and bytes per particle, and
@@ -44,6 +45,7 @@ double mean_fluid_neighbours(const sph::FluidSystem& sys) {
 int run(int argc, char** argv) {
   cases::DamBreakSpec spec;
   int steps = 100, warmup = 5;
+  int list_age = 0;  // > 0: rebuild the neighbour list at least every N steps
   std::vector<int> threads{1, 2};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,6 +55,7 @@ int run(int argc, char** argv) {
     else if (a == "--h-over-dx") spec.h_over_dx = std::stod(v);
     else if (a == "--steps") steps = std::stoi(v);
     else if (a == "--warmup") warmup = std::stoi(v);
+    else if (a == "--list-age") list_age = std::stoi(v);
     else if (a == "--threads") {
       threads.clear();
       std::stringstream ss(v);
@@ -62,6 +65,7 @@ int run(int argc, char** argv) {
   }
   for (int nt : threads) {
     spec.threads = nt;
+    spec.max_list_age = list_age;
     auto sys = cases::make_dam_break(spec);
     for (int s = 0; s < warmup; ++s) sys->step();
     const auto before = sys->stage_times();

@@ -18,6 +18,7 @@ std::unique_ptr<sph::FluidSystem> make_dam_break(const DamBreakSpec& s) {
   st.artificial_viscosity = s.alpha;
   st.body_force = sph::Vec3(0, 0, -g);
   st.threads = s.threads;
+  if (s.max_list_age > 0) st.max_list_age = s.max_list_age;
   const double m = 5.0 * s.dx;
   st.domain.lo = sph::Vec3(-m, -m, -m);
   st.domain.hi = sph::Vec3(1.6 + m, 0.67 + m, 0.6);

@@ -15,6 +15,7 @@ struct DamBreakSpec {
   double alpha = 0.1;  // artificial viscosity
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;
+  int max_list_age = 0;  // > 0: overrides SolverSettings::max_list_age
 };
 
 std::unique_ptr<sph::FluidSystem> make_dam_break(const DamBreakSpec& spec);
