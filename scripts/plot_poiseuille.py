@@ -33,7 +33,7 @@ for (ap, t), pts in sorted(rows.items()):
         ax.plot([p[2] for p in pts], z, "-", color=c, lw=1.2, label=f"exact, t = {t:g} s")
 ax.set_xlabel("u [mm/s]")
 ax.set_ylabel("z [mm]")
-ax.set_title("Transient Poiseuille flow (TR-2015-09 Sec. 3.1): SPH against the exact series")
+ax.set_title("Transient Poiseuille flow (TR-2015-09 Sec. 3.1): SPH against the exact series", fontsize=10)
 ax.legend(fontsize=8, loc="upper left")
 ax.grid(alpha=0.3)
 fig.tight_layout()
