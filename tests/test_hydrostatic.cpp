@@ -4,7 +4,7 @@
 // The tank starts in the hydrostatic state on the lattice. The lattice is not the particles'
 // equilibrium arrangement: they rearrange in the first 0.1 s and the motion this releases is
 // damped by Monaghan's artificial viscosity (alpha = 0.1); water's own viscosity would take
-// minutes. The density is re-initialised by the Shepard filter every 20 steps, which removes
+// minutes; after 3 s the largest speed is below 1% of sqrt(g H). The density is re-initialised by the Shepard filter every 20 steps, which removes
 // most of the pressure noise. Pressure is compared layer by layer (means over dx-thick slices).
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -13,6 +13,9 @@
 #include "cases/tank.hpp"
 
 namespace {
+
+// Settling time, s: the largest speed falls below 1% of sqrt(g H) after about 2.5 s.
+constexpr double kSettle = 3.0;
 
 cases::HydrostaticError settle(cases::TankSpec spec, double t_end) {
   spec.alpha = 0.1;
@@ -38,22 +41,18 @@ cases::TankSpec quasi_2d(sph::BceApproach a) {
 
 }  // namespace
 
-TEST_CASE("hydrostatic tank Approach 2: pressure rho g (H - z) and no leak", "[validation][hydrostatic]") {
+TEST_CASE("hydrostatic tank Approach 2: pressure rho g (H - z) at rest and no leak",
+          "[validation][hydrostatic]") {
   const auto spec = quasi_2d(sph::BceApproach::Adami);
-  const auto e = settle(spec, 1.0);
+  const auto e = settle(spec, kSettle);
   CHECK(e.max_layer_error < 0.02 * 1000.0 * spec.g * spec.depth);
-  CHECK(e.crossed == 0);
-}
-
-TEST_CASE("hydrostatic tank Approach 2: at rest", "[validation][hydrostatic][!mayfail]") {
-  const auto spec = quasi_2d(sph::BceApproach::Adami);
-  const auto e = settle(spec, 1.0);
   CHECK(e.max_speed < 0.01 * std::sqrt(spec.g * spec.depth));
+  CHECK(e.crossed == 0);
 }
 
 TEST_CASE("hydrostatic tank Approach 1 (reported)", "[validation][hydrostatic][!mayfail]") {
   const auto spec = quasi_2d(sph::BceApproach::Projection);
-  const auto e = settle(spec, 1.0);
+  const auto e = settle(spec, kSettle);
   CHECK(e.max_layer_error < 0.02 * 1000.0 * spec.g * spec.depth);
   CHECK(e.max_speed < 0.01 * std::sqrt(spec.g * spec.depth));
   CHECK(e.crossed == 0);

@@ -109,12 +109,16 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
                               int threads) {
+  // Particles that are not markers scan the cells around them. Markers want only their fluid
+  // neighbours, which is the transpose of the fluid's marker neighbours (the distance test is
+  // symmetric), so they do not scan at all: walls are often half of all particles.
   const std::size_t n = pos.size();
   const Real r2 = radius_ * radius_;
   const int nt = std::max(1, threads);
   std::vector<std::vector<std::uint32_t>>& part = scratch_;
   part.resize(std::max<std::size_t>(part.size(), nt));
-  list.start.assign(n + 1, 0);
+  std::vector<std::uint32_t> count(n, 0);
+  std::vector<std::size_t> chunk_begin(nt + 1, n);
 
 #pragma omp parallel num_threads(nt)
   {
@@ -122,14 +126,14 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     const int team = omp_get_num_threads();
     // Contiguous chunks: chunk t's lists are appended in particle order.
     const std::size_t b = n * t / team, e = n * (t + 1) / team;
+    chunk_begin[t] = b;
     std::vector<std::uint32_t>& out = part[t];
     out.clear();
-
     std::array<int, 3> nb[3];
     std::array<int, 3> cnt{};
     for (std::size_t i = b; i < e; ++i) {
+      if (is_marker && is_marker[i]) continue;
       const Vec3 xi = pos[i];
-      const bool fluid_only = is_marker && is_marker[i];
       const auto c = cell_of(xi);
       for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
       const std::size_t before = out.size();
@@ -140,21 +144,46 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             const std::uint32_t j0 = cell_start_[cell], j1 = cell_start_[cell + 1];
             for (std::uint32_t j = j0; j < j1; ++j) {
               if (j == i) continue;
-              if (fluid_only && is_marker[j]) continue;
               const Vec3 d = separation(xi, pos[j]);
               if (d.squaredNorm() < r2) out.push_back(j);
             }
           }
-      list.start[i + 1] = out.size() - before;
+      count[i] = static_cast<std::uint32_t>(out.size() - before);
+    }
+    if (t == team - 1) chunk_begin[team] = n;
+  }
+  // Marker lists: count the fluid that sees each marker (integer sums: order-independent).
+  if (is_marker) {
+    for (int t = 0; t < nt; ++t) {
+      const std::vector<std::uint32_t>& out = part[t];
+      for (std::uint32_t j : out)
+        if (is_marker[j]) ++count[j];
     }
   }
-  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] += list.start[i];
+  list.start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
   list.index.assign(list.start[n] + NeighborList::kPadding, 0u);
-  std::size_t at = 0;
+  // Scanned lists into place, in parallel by chunk.
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
   for (int t = 0; t < nt; ++t) {
-    std::copy(part[t].begin(), part[t].end(), list.index.begin() + at);
-    at += part[t].size();
+    const std::vector<std::uint32_t>& out = part[t];
+    std::size_t at = 0;
+    for (std::size_t i = chunk_begin[t]; i < chunk_begin[t + 1] && i < n; ++i) {
+      if (is_marker && is_marker[i]) continue;
+      std::copy(out.begin() + at, out.begin() + at + count[i], list.index.begin() + list.start[i]);
+      at += count[i];
+    }
+  }
+  if (!is_marker) return;
+  // Transposed lists of the markers, filled in ascending fluid order (deterministic).
+  std::vector<std::uint32_t> fill(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (is_marker[i]) continue;
+    for (std::uint64_t k = list.start[i]; k < list.start[i + 1]; ++k) {
+      const std::uint32_t j = list.index[k];
+      if (is_marker[j]) list.index[list.start[j] + fill[j]++] = static_cast<std::uint32_t>(i);
+    }
   }
 }
 
