@@ -117,8 +117,25 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const int nt = std::max(1, threads);
   std::vector<std::vector<std::uint32_t>>& part = scratch_;
   part.resize(std::max<std::size_t>(part.size(), nt));
-  std::vector<std::uint32_t> count(n, 0);
+  std::vector<std::uint32_t>& count = count_;
+  count.assign(n, 0);
   std::vector<std::size_t> chunk_begin(nt + 1, n);
+
+  // Positions staged as three arrays for the distance filter below.
+  px_.resize(n);
+  py_.resize(n);
+  pz_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(nt)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    px_[i] = pos[i].x();
+    py_[i] = pos[i].y();
+    pz_[i] = pos[i].z();
+  }
+  const Real* X = px_.data();
+  const Real* Y = py_.data();
+  const Real* Z = pz_.data();
+  const Real Lx = period_[0], Ly = period_[1], Lz = period_[2];
+  const Real Hx = half_period_[0], Hy = half_period_[1], Hz = half_period_[2];
 
 #pragma omp parallel num_threads(nt)
   {
@@ -128,28 +145,56 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     const std::size_t b = n * t / team, e = n * (t + 1) / team;
     chunk_begin[t] = b;
     std::vector<std::uint32_t>& out = part[t];
-    out.clear();
+    std::size_t used = 0;
     std::array<int, 3> nb[3];
     std::array<int, 3> cnt{};
     for (std::size_t i = b; i < e; ++i) {
       if (is_marker && is_marker[i]) continue;
-      const Vec3 xi = pos[i];
-      const auto c = cell_of(xi);
+      const Real xi = X[i], yi = Y[i], zi = Z[i];
+      const auto c = cell_of(pos[i]);
       for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
-      const std::size_t before = out.size();
+      // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3 cells,
+      // sorted by insertion).
+      int xs[3];
+      for (int a = 0; a < cnt[0]; ++a) {
+        int v = nb[0][a], p = a;
+        while (p > 0 && xs[p - 1] > v) {
+          xs[p] = xs[p - 1];
+          --p;
+        }
+        xs[p] = v;
+      }
+      int run_lo[3], run_hi[3], runs = 0;
+      for (int a = 0; a < cnt[0]; ++a) {
+        if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
+          run_hi[runs - 1] = xs[a];
+        } else {
+          run_lo[runs] = run_hi[runs] = xs[a];
+          ++runs;
+        }
+      }
+      const std::size_t before = used;
       for (int zc = 0; zc < cnt[2]; ++zc)
         for (int yc = 0; yc < cnt[1]; ++yc)
-          for (int xc = 0; xc < cnt[0]; ++xc) {
-            const std::size_t cell = flat(nb[0][xc], nb[1][yc], nb[2][zc]);
-            const std::uint32_t j0 = cell_start_[cell], j1 = cell_start_[cell + 1];
+          for (int r = 0; r < runs; ++r) {
+            const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
+            const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
+            if (used + (j1 - j0) > out.size())
+              out.resize(std::max<std::size_t>(2 * out.size(), used + (j1 - j0) + 4096));
+            std::uint32_t* o = out.data();
+            // Branch-free: write every candidate, advance past the ones within the radius.
             for (std::uint32_t j = j0; j < j1; ++j) {
-              if (j == i) continue;
-              const Vec3 d = separation(xi, pos[j]);
-              if (d.squaredNorm() < r2) out.push_back(j);
+              Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+              dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
+              dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
+              dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+              o[used] = j;
+              used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
             }
           }
-      count[i] = static_cast<std::uint32_t>(out.size() - before);
+      count[i] = static_cast<std::uint32_t>(used - before);
     }
+    out.resize(used);
     if (t == team - 1) chunk_begin[team] = n;
   }
   // Marker lists: count the fluid that sees each marker (integer sums: order-independent).
@@ -163,7 +208,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   list.start.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
-  list.index.assign(list.start[n] + NeighborList::kPadding, 0u);
+  list.index.resize(list.start[n] + NeighborList::kPadding);
+  std::fill(list.index.end() - NeighborList::kPadding, list.index.end(), 0u);
   // Scanned lists into place, in parallel by chunk.
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
   for (int t = 0; t < nt; ++t) {
@@ -177,7 +223,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   }
   if (!is_marker) return;
   // Transposed lists of the markers, filled in ascending fluid order (deterministic).
-  std::vector<std::uint32_t> fill(n, 0);
+  std::vector<std::uint32_t>& fill = fill_;
+  fill.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (is_marker[i]) continue;
     for (std::uint64_t k = list.start[i]; k < list.start[i + 1]; ++k) {

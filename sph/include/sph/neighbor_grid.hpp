@@ -103,6 +103,8 @@ class NeighborGrid {
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
   std::vector<std::uint32_t> cell_of_particle_;
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread list buffers
+  std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
+  std::vector<std::uint32_t> count_, fill_;         // per-particle list sizes, scratch
 };
 
 }  // namespace sph
