@@ -35,7 +35,8 @@ if(SPHFSI_NATIVE)
 endif()
 
 add_subdirectory(sph)
-# rigid/ and fsi/ arrive with the coupling issue (#3).
+add_subdirectory(rigid)
+# fsi/ arrives with the coupling (issue #3).
 add_subdirectory(demos)
 
 if(SPHFSI_BUILD_TESTS)

@@ -10,8 +10,9 @@ add_executable(unit_tests
   test_conservation.cpp
   test_determinism.cpp
   test_bad_input.cpp
+  test_rigid.cpp
 )
-target_link_libraries(unit_tests PRIVATE test_main sphcases sph sphfsi_warnings Catch2::Catch2)
+target_link_libraries(unit_tests PRIVATE test_main sphcases sph rigid sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(unit_tests PROPERTIES LABELS fast)
 
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.

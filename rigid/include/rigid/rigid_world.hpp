@@ -1,0 +1,126 @@
+// A thin double-precision layer over Bullet: a rigid world that owns its
+// btDiscreteDynamicsWorld or attaches to one the user owns. Knows nothing of SPH.
+//
+// Bodies are referred to by small value handles (BodyId), not by pointers to our internals.
+// The world is stepped exactly once per call (stepSimulation(dt, 0)): no internal substeps,
+// no interpolated motion states, so an outer solver (the fluid) stays in step with it.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+class btDiscreteDynamicsWorld;
+class btRigidBody;
+class btCollisionShape;
+class btDefaultCollisionConfiguration;
+class btCollisionDispatcher;
+class btBroadphaseInterface;
+class btSequentialImpulseConstraintSolver;
+
+namespace rigid {
+
+using Vec3 = Eigen::Vector3d;
+using Quat = Eigen::Quaterniond;
+
+class InputError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct BodyId {
+  int index = -1;
+  bool valid() const { return index >= 0; }
+  friend bool operator==(BodyId a, BodyId b) { return a.index == b.index; }
+};
+
+enum class Motion { Static, Dynamic, Kinematic };
+
+enum class ShapeKind { Box, Sphere, Cylinder, Capsule };
+
+// A body's description. Mass comes from `mass` if > 0, else from `density` and the shape's
+// volume; the inertia is the exact one of a homogeneous solid of that shape.
+struct BodyDesc {
+  std::string name = "body";
+  ShapeKind shape = ShapeKind::Box;
+  Vec3 half_extents = Vec3::Constant(0.05);  // box half sizes, m
+  double radius = 0.05;                      // sphere, cylinder, capsule radius, m
+  double half_height = 0.05;                 // cylinder / capsule half length along z (capsule: of the cylinder part), m
+  Motion motion = Motion::Dynamic;
+  double density = 0.0;  // kg/m^3
+  double mass = 0.0;     // kg
+  Vec3 position = Vec3::Zero();              // centre of mass, world, m
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();              // m/s
+  Vec3 angular_velocity = Vec3::Zero();      // rad/s
+  double friction = 0.5;
+  double restitution = 0.0;
+  double margin = 0.0;  // collision margin, m; 0: 1% of the smallest dimension (at most 4 mm)
+};
+
+// Volume (m^3) and principal inertia per unit mass (m^2) of a homogeneous shape, z its axis.
+struct MassProperties {
+  double volume = 0.0;
+  Vec3 inertia_per_mass = Vec3::Zero();
+};
+MassProperties mass_properties(const BodyDesc& d);
+
+// World-frame state of a body's centre of mass.
+struct BodyState {
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+};
+
+class RigidWorld {
+ public:
+  // Owns a new world with gravity g (m/s^2).
+  explicit RigidWorld(const Vec3& gravity = Vec3(0, 0, -9.81));
+  // Attaches to a world the caller owns; the caller keeps its world and its bodies.
+  explicit RigidWorld(btDiscreteDynamicsWorld* world);
+  ~RigidWorld();
+  RigidWorld(const RigidWorld&) = delete;
+  RigidWorld& operator=(const RigidWorld&) = delete;
+
+  BodyId add_body(const BodyDesc& d);
+  // Registers a body the caller created (and owns) in the attached world.
+  BodyId adopt(btRigidBody* body, const std::string& name);
+
+  // Applies a force (N) at the centre of mass and a torque (N m), world frame, for the next step.
+  void apply(BodyId b, const Vec3& force, const Vec3& torque);
+  // One Bullet step of dt seconds, exactly one internal substep.
+  void step(double dt);
+
+  BodyState state(BodyId b) const;
+  double mass(BodyId b) const;
+  const std::string& name(BodyId b) const;
+  int body_count() const { return static_cast<int>(bodies_.size()); }
+  btRigidBody* bullet_body(BodyId b) const;
+  btDiscreteDynamicsWorld* bullet_world() const { return world_; }
+  double time() const { return time_; }
+
+ private:
+  struct Body {
+    std::string name;
+    btRigidBody* body = nullptr;
+    bool owned = false;
+  };
+  const Body& get(BodyId b) const;
+
+  // Owned Bullet objects (empty when attached).
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
+  std::unique_ptr<btDiscreteDynamicsWorld> owned_world_;
+  btDiscreteDynamicsWorld* world_ = nullptr;
+  std::vector<Body> bodies_;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  double time_ = 0.0;
+};
+
+}  // namespace rigid
