@@ -36,7 +36,7 @@ endif()
 
 add_subdirectory(sph)
 add_subdirectory(rigid)
-# fsi/ arrives with the coupling (issue #3).
+add_subdirectory(fsi)
 add_subdirectory(demos)
 
 if(SPHFSI_BUILD_TESTS)

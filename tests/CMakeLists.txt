@@ -11,14 +11,16 @@ add_executable(unit_tests
   test_determinism.cpp
   test_bad_input.cpp
   test_rigid.cpp
+  test_fsi.cpp
 )
-target_link_libraries(unit_tests PRIVATE test_main sphcases sph rigid sphfsi_warnings Catch2::Catch2)
+target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(unit_tests PROPERTIES LABELS fast)
 
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.
 add_executable(validation_tests
   test_channel_flows.cpp
   test_hydrostatic.cpp
+  test_buoyancy.cpp
 )
-target_link_libraries(validation_tests PRIVATE test_main sphcases sph sphfsi_warnings Catch2::Catch2)
+target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)

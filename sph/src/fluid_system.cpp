@@ -107,7 +107,7 @@ int FluidSystem::add_group(const BoundaryGroup& g) {
   if (initialized_) throw InputError("groups must be added before the first step");
   groups_.push_back(g);
   groups_.back().markers = 0;
-  if (g.is_body) groups_.back().track_force = true;
+  if (g.is_body) groups_.back().track_force = groups_.back().moving = true;
   if (g.motion) groups_.back().moving = true;
   return static_cast<int>(groups_.size()) - 1;
 }
@@ -225,6 +225,27 @@ Real FluidSystem::next_dt() const {
 }
 
 Real FluidSystem::step() { return step_limited(std::numeric_limits<Real>::infinity()); }
+Real FluidSystem::step(Real dt_max) { return step_limited(dt_max); }
+
+std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>& inside) {
+  if (initialized_ && steps_ > 0) throw InputError("fluid can only be removed before the first step");
+  std::vector<std::uint32_t> keep;
+  keep.reserve(ps_.size());
+  std::size_t removed = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (ps_.kind[i] == Kind::Fluid && inside(ps_.pos[i])) {
+      ++removed;
+      continue;
+    }
+    keep.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (removed == 0) return 0;
+  ps_.permute(keep, threads_);
+  n_fluid_ -= removed;
+  initialized_ = false;
+  list_age_ = -1;
+  return removed;
+}
 
 void FluidSystem::advance_to(Real t_end) {
   while (time_ < t_end * (1.0 - 1e-12)) step_limited(t_end - time_);
@@ -281,9 +302,11 @@ Real FluidSystem::step_limited(Real dt_max) {
     StageTimer t(times_, kMotion);
     for (int g = 0; g < group_count(); ++g) {
       BoundaryGroup& grp = groups_[g];
-      if (!grp.moving || grp.is_body) continue;
+      if (!grp.moving) continue;
       RigidState& s = grp.state;
-      if (grp.motion) {
+      if (grp.is_body) {
+        // The coupling has set the body's state at the end of this step (time_).
+      } else if (grp.motion) {
         grp.motion(time_, s);
       } else {
         s.p_WG += dt * s.v_WG + half * dt * s.a_WG;

@@ -95,11 +95,16 @@ class FluidSystem {
   // z_surface under gravity g (m/s^2, downwards positive), and masses to rho dx^3.
   void set_hydrostatic(Real z_surface, Real g);
 
+  // Removes the fluid particles for which inside(x) is true (before the first step): fluid that
+  // a body's markers would overlap. Returns how many.
+  std::size_t remove_fluid_if(const std::function<bool(const Vec3&)>& inside);
+
   // Validates the scene and computes the first rates. Called by the first step() if needed.
   void initialize();
 
   // --- running ---
   Real step();                  // one step; returns its dt, s
+  Real step(Real dt_max);       // one step of at most dt_max, s (the coupling fixes the step)
   void advance_to(Real t_end);  // steps until time() >= t_end (the last step is shortened)
   Real next_dt() const;         // the step the next step() would take, s
 

@@ -1,0 +1,166 @@
+// BCE markers on bodies and the fluid-body force exchange.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "fsi/coupling.hpp"
+#include "sph/walls.hpp"
+
+using Catch::Contains;
+using fsi::Vec3;
+using rigid::BodyDesc;
+using rigid::ShapeKind;
+
+namespace {
+
+// Volume of the shell between the surface and the depth `depth` inside it, by fine lattice.
+double shell_volume(const BodyDesc& s, double d_out, double d_in) {
+  const double R = 0.2;
+  const int n = 240;
+  const double h = 2.0 * R / n;
+  double v = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const Vec3 x = Vec3(-R, -R, -R) + h * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        const double sd = fsi::signed_distance(s, x);
+        if (sd <= d_out && sd > d_in) v += h * h * h;
+      }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][markers]") {
+  const double dx = 0.01;
+  const int layers = 3;
+  BodyDesc box;
+  box.shape = ShapeKind::Box;
+  box.half_extents = Vec3(0.1, 0.06, 0.05);
+  BodyDesc sphere;
+  sphere.shape = ShapeKind::Sphere;
+  sphere.radius = 0.08;
+  BodyDesc cyl;
+  cyl.shape = ShapeKind::Cylinder;
+  cyl.radius = 0.06;
+  cyl.half_height = 0.09;
+  BodyDesc cap;
+  cap.shape = ShapeKind::Capsule;
+  cap.radius = 0.05;
+  cap.half_height = 0.06;
+  BodyDesc thin;  // thinner than the shell: filled completely
+  thin.shape = ShapeKind::Box;
+  thin.half_extents = Vec3(0.1, 0.1, 0.02);
+  for (const BodyDesc& s : {box, sphere, cyl, cap, thin}) {
+    const auto m = fsi::sample_markers(s, dx, layers);
+    // On a box whose sides are whole spacings the lattice cells of the markers tile the shell
+    // from the surface to layers*dx deep exactly. A curved surface cannot put its outer layer
+    // at exactly dx/2 everywhere: the markers fill the band from dx/2 to dx/2 + layers*dx
+    // inside, which is what the count must match (that band is 15% smaller than the surface
+    // shell for the sphere of 8 dx radius here).
+    const bool aligned = s.shape == ShapeKind::Box;
+    const double want = aligned ? shell_volume(s, 0.0, -layers * dx)
+                                : shell_volume(s, -0.5 * dx, -(0.5 + layers) * dx);
+    const double got = m.pos.size() * dx * dx * dx;
+    INFO("shape " << int(s.shape) << ": " << m.pos.size() << " markers, volume " << got
+                  << " m^3, shell " << want << " m^3");
+    CHECK(got == Approx(want).epsilon(0.06));
+    double worst = -1.0;
+    for (const Vec3& x : m.pos) worst = std::max(worst, fsi::signed_distance(s, x));
+    CHECK(worst <= -0.5 * dx + 1e-12);  // none outside, the outer layer half a spacing in
+    for (std::size_t k = 0; k < m.pos.size(); ++k)
+      CHECK(std::abs(fsi::signed_distance(s, m.proj[k])) < 1e-12);  // projections on the surface
+  }
+}
+
+namespace {
+
+struct BoxInBox {
+  std::unique_ptr<sph::FluidSystem> fluid;
+  std::unique_ptr<rigid::RigidWorld> world;
+  std::unique_ptr<fsi::FsiSystem> fsi;
+  fsi::FsiBodyId body;
+};
+
+// A free box in a fully periodic box of fluid moving at 0.1 m/s, no gravity.
+BoxInBox periodic_push(sph::BceApproach approach, int threads) {
+  BoxInBox s;
+  sph::FluidParams f;
+  f.nu = 1e-4;
+  f.c0 = 5.0;
+  sph::SolverSettings st;
+  st.dx = 0.01;
+  st.threads = threads;
+  st.fixed_dt = 4e-4;
+  st.domain.lo = Vec3::Zero();
+  st.domain.hi = Vec3::Constant(0.16);
+  st.domain.periodic = {true, true, true};
+  s.fluid = std::make_unique<sph::FluidSystem>(f, st);
+  s.fluid->add_fluid_box(st.domain.lo, st.domain.hi, Vec3(0.1, 0.0, 0.0));
+  s.world = std::make_unique<rigid::RigidWorld>(Vec3::Zero());
+  BodyDesc d;
+  d.name = "cube";
+  d.shape = ShapeKind::Box;
+  d.half_extents = Vec3::Constant(0.03);
+  d.density = 1000.0;
+  d.position = Vec3::Constant(0.08);
+  const auto id = s.world->add_body(d);
+  s.fsi = std::make_unique<fsi::FsiSystem>(*s.fluid, *s.world);
+  fsi::CouplingOptions o;
+  o.approach = approach;
+  s.body = s.fsi->add_body(id, d, o);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("fluid-on-body force is minus body-on-fluid force to round-off", "[fsi][momentum]") {
+  for (auto approach : {sph::BceApproach::Projection, sph::BceApproach::Adami}) {
+    auto s = periodic_push(approach, 2);
+    CHECK(s.fsi->removed_fluid() > 0);
+    for (int k = 0; k < 20; ++k) {
+      s.fsi->step();
+      // No gravity, no walls: the fluid's total force is the force of the body's markers.
+      const auto& ps = s.fluid->particles();
+      Vec3 on_fluid = Vec3::Zero();
+      double scale = 0.0;
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != sph::Kind::Fluid) continue;
+        on_fluid += ps.mass[i] * ps.acc[i];
+        scale += ps.mass[i] * ps.acc[i].norm();
+      }
+      const Vec3 on_body = s.fsi->fluid_force(s.body);
+      INFO(sph::to_string(approach) << " step " << k << ": on body " << on_body.transpose()
+                                    << ", on fluid " << on_fluid.transpose());
+      CHECK(on_body.norm() > 1e-6 * scale);  // the body is being pushed
+      CHECK((on_body + on_fluid).norm() < 1e-12 * scale);
+    }
+  }
+}
+
+TEST_CASE("a body whose markers would overlap the fluid is refused when asked", "[fsi][input]") {
+  sph::FluidParams f;
+  f.c0 = 5.0;
+  sph::SolverSettings st;
+  st.dx = 0.01;
+  st.domain.lo = Vec3::Zero();
+  st.domain.hi = Vec3::Constant(0.2);
+  sph::FluidSystem fluid(f, st);
+  fluid.add_fluid_box(Vec3::Zero(), Vec3::Constant(0.2));
+  rigid::RigidWorld world;
+  BodyDesc d;
+  d.name = "intruder";
+  d.density = 500.0;
+  d.position = Vec3::Constant(0.1);
+  const auto id = world.add_body(d);
+  fsi::FsiSystem fsi(fluid, world);
+  fsi::CouplingOptions o;
+  o.remove_overlap = false;
+  REQUIRE_THROWS_WITH(fsi.add_body(id, d, o), Contains("body 'intruder' overlaps fluid particle"));
+  o.remove_overlap = true;
+  const std::size_t before = fluid.fluid_count();
+  fsi.add_body(id, d, o);
+  // A 0.1 m cube on the fluid lattice: its 10^3 particles go, and none outside it.
+  CHECK(before - fluid.fluid_count() == 1000);
+}
