@@ -21,6 +21,7 @@ add_executable(validation_tests
   test_channel_flows.cpp
   test_hydrostatic.cpp
   test_buoyancy.cpp
+  test_floating.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)

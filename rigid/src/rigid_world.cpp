@@ -151,6 +151,8 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
     body->setActivationState(DISABLE_DEACTIVATION);
     body->setLinearVelocity(bt(d.velocity));
     body->setAngularVelocity(bt(d.angular_velocity));
+    body->setLinearFactor(bt(d.linear_factor));
+    body->setAngularFactor(bt(d.angular_factor));
   }
   world_->addRigidBody(body);
   shapes_.push_back(std::move(shape));

@@ -59,6 +59,10 @@ struct BodyDesc {
   double friction = 0.5;
   double restitution = 0.0;
   double margin = 0.0;  // collision margin, m; 0: 1% of the smallest dimension (at most 4 mm)
+  // Per-axis factors on the linear and angular motion (1: free, 0: locked), e.g. motion in the
+  // x-z plane for a quasi-2D scene: linear (1, 0, 1), angular (0, 1, 0).
+  Vec3 linear_factor = Vec3::Ones();
+  Vec3 angular_factor = Vec3::Ones();
 };
 
 // Volume (m^3) and principal inertia per unit mass (m^2) of a homogeneous shape, z its axis.
