@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "fsi/coupling.hpp"
-#include "sph/walls.hpp"
+#include "cases/tank.hpp"
 
 using fsi::Vec3;
 
@@ -18,21 +18,17 @@ struct Result {
 
 Result submerged_box(sph::BceApproach approach) {
   const double g = 9.81, H = 0.15, W = 0.2, dx = 0.005, ly = 6 * dx;
-  sph::FluidParams f;
-  f.c0 = 10.0 * std::sqrt(g * H);
-  sph::SolverSettings st;
-  st.dx = dx;
-  st.body_force = Vec3(0, 0, -g);
-  st.artificial_viscosity = 0.1;
-  st.shepard_every = 20;
-  st.domain.lo = Vec3(-4 * dx, 0.0, -4 * dx);
-  st.domain.hi = Vec3(W + 4 * dx, ly, H + 0.05);
-  st.domain.periodic = {false, true, false};
-  sph::FluidSystem fluid(f, st);
-  fluid.add_fluid_box(Vec3::Zero(), Vec3(W, ly, H));
-  sph::WallOptions w;
-  w.approach = approach;
-  sph::add_tank(fluid, Vec3::Zero(), Vec3(W, ly, H + 0.02), false, w);
+  // The quasi-2D tank of the hydrostatic test: slab 6 dx thick, alpha 0.1, Shepard every 20 steps.
+  cases::TankSpec tank;
+  tank.width = W;
+  tank.depth = H;
+  tank.height = H + 0.02;
+  tank.nz = static_cast<int>(std::lround(H / dx));
+  tank.alpha = 0.1;
+  tank.shepard_every = 20;
+  tank.approach = approach;
+  auto fluid_ptr = cases::make_tank(tank);
+  sph::FluidSystem& fluid = *fluid_ptr;
   rigid::RigidWorld world(Vec3(0, 0, -g));
   rigid::BodyDesc d;
   d.name = "submerged box";
@@ -45,7 +41,6 @@ Result submerged_box(sph::BceApproach approach) {
   fsi::CouplingOptions o;
   o.approach = approach;
   const auto b = fsi.add_body(id, d, o);
-  fluid.set_hydrostatic(H, g);
   fsi.advance_to(0.8);
   // Average over the last 0.2 s: the remaining acoustic oscillation averages out.
   Vec3 F = Vec3::Zero(), T = Vec3::Zero();

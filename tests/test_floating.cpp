@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "fsi/coupling.hpp"
-#include "sph/walls.hpp"
+#include "cases/tank.hpp"
 
 using fsi::Vec3;
 
@@ -17,21 +17,17 @@ struct Float {
 
 Float floating_box(sph::BceApproach approach, double t_end) {
   const double g = 9.81, H = 0.15, W = 0.3, dx = 0.005, ly = 6 * dx, half = 0.025;
-  sph::FluidParams f;
-  f.c0 = 10.0 * std::sqrt(g * H);
-  sph::SolverSettings st;
-  st.dx = dx;
-  st.body_force = Vec3(0, 0, -g);
-  st.artificial_viscosity = 0.1;
-  st.shepard_every = 20;
-  st.domain.lo = Vec3(-4 * dx, 0.0, -4 * dx);
-  st.domain.hi = Vec3(W + 4 * dx, ly, H + 0.1);
-  st.domain.periodic = {false, true, false};
-  sph::FluidSystem fluid(f, st);
-  fluid.add_fluid_box(Vec3::Zero(), Vec3(W, ly, H));
-  sph::WallOptions w;
-  w.approach = approach;
-  sph::add_tank(fluid, Vec3::Zero(), Vec3(W, ly, H + 0.05), false, w);
+  // The quasi-2D tank of the hydrostatic test: slab 6 dx thick, alpha 0.1, Shepard every 20 steps.
+  cases::TankSpec tank;
+  tank.width = W;
+  tank.depth = H;
+  tank.height = H + 0.05;
+  tank.nz = static_cast<int>(std::lround(H / dx));
+  tank.alpha = 0.1;
+  tank.shepard_every = 20;
+  tank.approach = approach;
+  auto fluid_ptr = cases::make_tank(tank);
+  sph::FluidSystem& fluid = *fluid_ptr;
   rigid::RigidWorld world(Vec3(0, 0, -g));
   rigid::BodyDesc d;
   d.name = "floating box";
@@ -49,7 +45,6 @@ Float floating_box(sph::BceApproach approach, double t_end) {
   fsi.add_body(id, d, o);
   // The fluid the box displaces at equilibrium was removed with the overlap: the free surface
   // stays at H, and the draft is H - (z_centre - half).
-  fluid.set_hydrostatic(H, g);
   Float r;
   r.expected = 0.5 * 2.0 * half;
   double sum = 0.0;
