@@ -164,3 +164,58 @@ TEST_CASE("a body whose markers would overlap the fluid is refused when asked", 
   // A 0.1 m cube on the fluid lattice: its 10^3 particles go, and none outside it.
   CHECK(before - fluid.fluid_count() == 1000);
 }
+
+TEST_CASE("a kinematic cylinder rotating in fluid: markers move at w x r and the torque opposes",
+          "[fsi][kinematic]") {
+  sph::FluidParams f;
+  f.nu = 1e-4;
+  f.c0 = 5.0;
+  sph::SolverSettings st;
+  st.dx = 0.01;
+  st.threads = 2;
+  st.domain.lo = Vec3::Zero();
+  st.domain.hi = Vec3(0.3, 0.3, 0.06);
+  st.domain.periodic = {true, true, true};
+  sph::FluidSystem fluid(f, st);
+  fluid.add_fluid_box(st.domain.lo, st.domain.hi);
+  rigid::RigidWorld world(Vec3::Zero());
+  BodyDesc d;
+  d.name = "rotor";
+  d.shape = ShapeKind::Cylinder;
+  d.motion = rigid::Motion::Kinematic;
+  d.radius = 0.06;
+  d.half_height = 0.03;  // spans the periodic height: a 2D rotor
+  d.position = Vec3(0.15, 0.15, 0.03);
+  const auto id = world.add_body(d);
+  fsi::FsiSystem fsi(fluid, world);
+  const auto b = fsi.add_body(id, d);
+  const double omega = 2.0;  // rad/s about z
+  double worst = 0.0;
+  Vec3 torque = Vec3::Zero();
+  for (int k = 0; k < 200; ++k) {
+    const double t_next = fluid.time() + fluid.next_dt();
+    rigid::BodyState s;
+    s.position = d.position;
+    s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(omega * t_next, Vec3::UnitZ()));
+    s.angular_velocity = Vec3(0, 0, omega);
+    world.set_kinematic_state(id, s);
+    fsi.step();
+    // Bullet derives a kinematic body's velocities from the change of its pose over the step,
+    // so its angular velocity is omega to ~1e-9; the markers must move at exactly w x r with
+    // the body's own w.
+    const rigid::BodyState now = world.state(id);
+    CHECK((now.angular_velocity - Vec3(0, 0, omega)).norm() < 1e-7 * omega);
+    const auto& ps = fluid.particles();
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (ps.kind[i] != sph::Kind::Body) continue;
+      const Vec3 r = ps.pos[i] - now.position;
+      worst = std::max(worst, (ps.vel[i] - now.angular_velocity.cross(r)).norm());
+    }
+    torque = fsi.fluid_torque(b);
+  }
+  INFO("torque " << torque.transpose() << " N m after " << fluid.time() << " s");
+  CHECK(worst < 1e-14);         // v = w x r exactly (to round-off: |v| ~ 0.1 m/s)
+  CHECK(torque.z() < 0.0);      // the fluid brakes the rotor
+  CHECK(std::abs(torque.z()) > 10.0 * std::hypot(torque.x(), torque.y()));
+  CHECK(fsi.marker_count(b) > 0);
+}

@@ -180,6 +180,20 @@ void RigidWorld::apply(BodyId b, const Vec3& force, const Vec3& torque) {
   body->applyTorque(bt(torque));
 }
 
+void RigidWorld::set_kinematic_state(BodyId b, const BodyState& s) {
+  btRigidBody* body = get(b).body;
+  if (!body->isKinematicObject())
+    throw InputError(concat("body '", get(b).name, "' is not kinematic: its motion cannot be prescribed"));
+  btTransform T;
+  T.setOrigin(bt(s.position));
+  const Quat q = s.orientation.normalized();
+  T.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  body->setCenterOfMassTransform(T);
+  if (body->getMotionState()) body->getMotionState()->setWorldTransform(T);
+  body->setLinearVelocity(bt(s.velocity));
+  body->setAngularVelocity(bt(s.angular_velocity));
+}
+
 void RigidWorld::step(double dt) {
   if (!(dt > 0.0)) throw InputError(concat("rigid step dt must be > 0 (got ", dt, ")"));
   // Exactly one internal step of dt: maxSubSteps = 0 makes Bullet step by dt itself.

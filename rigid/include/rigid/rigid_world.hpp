@@ -96,6 +96,9 @@ class RigidWorld {
 
   // Applies a force (N) at the centre of mass and a torque (N m), world frame, for the next step.
   void apply(BodyId b, const Vec3& force, const Vec3& torque);
+  // Sets a kinematic body's pose and velocities (its prescribed motion at the end of the next
+  // step); Bullet moves it there and uses the velocities in contacts.
+  void set_kinematic_state(BodyId b, const BodyState& s);
   // One Bullet step of dt seconds, exactly one internal substep.
   void step(double dt);
 
