@@ -18,15 +18,7 @@ struct Result {
 
 Result submerged_box(sph::BceApproach approach) {
   const double g = 9.81, H = 0.15, W = 0.2, dx = 0.005, ly = 6 * dx;
-  // The quasi-2D tank of the hydrostatic test: slab 6 dx thick, alpha 0.1, Shepard every 20 steps.
-  cases::TankSpec tank;
-  tank.width = W;
-  tank.depth = H;
-  tank.height = H + 0.02;
-  tank.nz = static_cast<int>(std::lround(H / dx));
-  tank.alpha = 0.1;
-  tank.shepard_every = 20;
-  tank.approach = approach;
+  const auto tank = cases::damped_tank(W, H, H + 0.02, static_cast<int>(std::lround(H / dx)), approach);
   auto fluid_ptr = cases::make_tank(tank);
   sph::FluidSystem& fluid = *fluid_ptr;
   rigid::RigidWorld world(Vec3(0, 0, -g));

@@ -38,6 +38,18 @@ std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& s) {
   return sys;
 }
 
+TankSpec damped_tank(double width, double depth, double height, int nz, sph::BceApproach a) {
+  TankSpec t;
+  t.width = width;
+  t.depth = depth;
+  t.height = height;
+  t.nz = nz;
+  t.alpha = 0.1;
+  t.shepard_every = 20;
+  t.approach = a;
+  return t;
+}
+
 HydrostaticError hydrostatic_error(const sph::FluidSystem& sys, const TankSpec& spec) {
   const auto& ps = sys.particles();
   const double dx = sys.dx(), rho0 = sys.fluid().rho0;

@@ -27,6 +27,10 @@ struct TankSpec {
 
 std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& spec);
 
+// The settled quasi-2D tank of the hydrostatic and body tests: dx = depth / nz, slab 6 dx thick,
+// artificial viscosity 0.1 and Shepard re-initialisation every 20 steps.
+TankSpec damped_tank(double width, double depth, double height, int nz, sph::BceApproach a);
+
 struct HydrostaticError {
   double max_layer_error = 0.0;  // largest |layer-mean p - rho g (H - z)| below the top two layers, Pa
   double rms_error = 0.0;        // RMS over particles below the top two layers, Pa
