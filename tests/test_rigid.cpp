@@ -186,3 +186,187 @@ TEST_CASE("bad bodies are refused naming the body and the value", "[rigid][input
   REQUIRE_THROWS_WITH(world.state(rigid::BodyId{7}), Contains("body handle 7"));
   REQUIRE_THROWS_WITH(world.step(0.0), Contains("dt must be > 0"));
 }
+
+TEST_CASE("prescribed kinematic motions: the state after each step is the analytic one",
+          "[rigid][kinematic]") {
+  rigid::RigidWorld world(Vec3(0, 0, -9.81));
+  BodyDesc d;
+  d.shape = ShapeKind::Box;
+  d.motion = rigid::Motion::Kinematic;
+  d.position = Vec3(0.1, 0.2, 0.3);
+  d.name = "slider";
+  d.kinematic = rigid::KinematicMotion::linear(Vec3(0.5, 0, -0.2));
+  const auto lin = world.add_body(d);
+  d.name = "piston";
+  d.kinematic = rigid::KinematicMotion::sinusoidal(Vec3(0.04, 0, 0), 1.5, 0.3);
+  const auto sine = world.add_body(d);
+  d.name = "paddle";
+  const Vec3 pivot(0.1, 0.2, 0.0), w(0, 1.2, 0);
+  d.kinematic = rigid::KinematicMotion::rotation(w, pivot);
+  const auto rot = world.add_body(d);
+  d.name = "held";
+  d.kinematic = rigid::KinematicMotion::hold();
+  const auto held = world.add_body(d);
+
+  const double dt = 1e-3, pi = std::numbers::pi;
+  double worst_x = 0.0, worst_v = 0.0, worst_q = 0.0;
+  for (int k = 1; k <= 500; ++k) {
+    world.step(dt);
+    const double t = k * dt;
+    const auto check = [&](rigid::BodyId b, const Vec3& x, const Vec3& v, const Eigen::Quaterniond& q,
+                           const Vec3& om) {
+      const rigid::BodyState s = world.state(b);
+      worst_x = std::max(worst_x, (s.position - x).norm());
+      worst_v = std::max({worst_v, (s.velocity - v).norm(), (s.angular_velocity - om).norm()});
+      worst_q = std::max(worst_q, s.orientation.angularDistance(q));
+    };
+    const Eigen::Quaterniond I = Eigen::Quaterniond::Identity();
+    check(lin, d.position + t * Vec3(0.5, 0, -0.2), Vec3(0.5, 0, -0.2), I, Vec3::Zero());
+    const double ph = 2 * pi * 1.5 * t + 0.3;
+    check(sine, d.position + std::sin(ph) * Vec3(0.04, 0, 0),
+          2 * pi * 1.5 * std::cos(ph) * Vec3(0.04, 0, 0), I, Vec3::Zero());
+    const Eigen::Quaterniond R(Eigen::AngleAxisd(1.2 * t, Vec3::UnitY()));
+    const Vec3 x = pivot + R * (d.position - pivot);
+    check(rot, x, w.cross(x - pivot), R, w);
+    check(held, d.position, Vec3::Zero(), I, Vec3::Zero());
+  }
+  INFO("position " << worst_x << " m, velocity " << worst_v << ", angle " << worst_q << " rad");
+  CHECK(worst_x < 1e-12);
+  CHECK(worst_v < 1e-12);
+  CHECK(worst_q < 1e-9);
+}
+
+TEST_CASE("a kinematic paddle pushes a dynamic box through contact", "[rigid][kinematic]") {
+  rigid::RigidWorld world(Vec3(0, 0, -9.81));
+  BodyDesc floor;
+  floor.name = "floor";
+  floor.motion = rigid::Motion::Static;
+  floor.half_extents = Vec3(1, 1, 0.05);
+  floor.position = Vec3(0, 0, -0.05);
+  world.add_body(floor);
+  BodyDesc box;
+  box.name = "box";
+  box.half_extents = Vec3::Constant(0.02);
+  box.density = 500;
+  box.friction = 0.0;
+  box.position = Vec3(0.1, 0, 0.02);
+  const auto b = world.add_body(box);
+  BodyDesc paddle = box;
+  paddle.name = "paddle";
+  paddle.motion = rigid::Motion::Kinematic;
+  paddle.position = Vec3(0.0, 0, 0.03);
+  paddle.half_extents = Vec3(0.01, 0.05, 0.03);
+  paddle.kinematic = rigid::KinematicMotion::linear(Vec3(0.2, 0, 0));
+  world.add_body(paddle);
+  for (int k = 0; k < 1000; ++k) world.step(1e-3);  // 1 s: the paddle travels 0.2 m
+  // The frictionless box ends ahead of the paddle's face (at 0.21 m) and moves at least as fast.
+  const rigid::BodyState s = world.state(b);
+  INFO("box at " << s.position.transpose() << " moving " << s.velocity.transpose());
+  CHECK(s.position.x() >= 0.21 + 0.02 - 2e-3);
+  CHECK(s.velocity.x() >= 0.2 - 1e-3);
+}
+
+TEST_CASE("joints: a hinged and a ball-jointed pendulum swing with the physical-pendulum period",
+          "[rigid][joint]") {
+  // Small swings of a body of mass m hanging a distance l below its pivot: T = 2 pi sqrt(I_p / (m g l))
+  // with I_p = I_cm + m l^2 about the pivot.
+  const double g = 9.81, l = 0.2, a = 0.02;
+  for (const rigid::JointKind kind : {rigid::JointKind::Hinge, rigid::JointKind::PointToPoint}) {
+    rigid::RigidWorld world(Vec3(0, 0, -g));
+    BodyDesc bob;
+    bob.name = "bob";
+    bob.shape = ShapeKind::Sphere;
+    bob.radius = a;
+    bob.density = 1000;
+    const double th0 = 0.05;  // rad
+    bob.position = Vec3(l * std::sin(th0), 0, -l * std::cos(th0));
+    const auto b = world.add_body(bob);
+    rigid::JointDesc j;
+    j.name = "pivot";
+    j.kind = kind;
+    j.a = b;
+    j.pivot = Vec3::Zero();
+    j.axis = Vec3::UnitY();
+    world.add_joint(j);
+    const double T = 2 * std::numbers::pi * std::sqrt((0.4 * a * a + l * l) / (g * l));
+    // Time the downward zero crossings of x over three periods.
+    const double dt = 1e-4;
+    std::vector<double> crossings;
+    double x_prev = world.state(b).position.x();
+    for (int k = 1; k * dt < 3.2 * T; ++k) {
+      world.step(dt);
+      const double x = world.state(b).position.x();
+      if (x_prev > 0.0 && x <= 0.0) crossings.push_back((k - 1) * dt + dt * x_prev / (x_prev - x));
+      x_prev = x;
+    }
+    REQUIRE(crossings.size() >= 3);
+    const double T_sim = (crossings.back() - crossings.front()) / (crossings.size() - 1);
+    const rigid::BodyState s = world.state(b);
+    INFO(static_cast<int>(kind) << ": period " << T_sim << " s, expected " << T << " s; bob "
+                                << s.position.transpose());
+    CHECK(std::abs(T_sim / T - 1.0) < 0.005);               // finite amplitude adds ~th0^2/16
+    CHECK(std::abs(s.position.norm() - l) < 1e-4 * l);      // stays on its arm
+  }
+}
+
+TEST_CASE("joints: a slider follows its axis and a fixed joint keeps two bodies together",
+          "[rigid][joint]") {
+  const double g = 9.81;
+  rigid::RigidWorld world(Vec3(0, 0, -g));
+  BodyDesc d;
+  d.name = "carriage";
+  d.half_extents = Vec3::Constant(0.02);
+  d.density = 800;
+  const auto car = world.add_body(d);
+  rigid::JointDesc rail;
+  rail.name = "rail";
+  rail.kind = rigid::JointKind::Slider;
+  rail.a = car;
+  rail.axis = Vec3(1, 0, -1);  // 45 degrees down
+  world.add_joint(rail);
+  d.name = "rider";
+  d.position = Vec3(0, 0.1, 0);
+  const auto r1 = world.add_body(d);
+  d.name = "rider2";
+  d.position = Vec3(0.05, 0.1, 0.02);
+  const auto r2 = world.add_body(d);
+  rigid::JointDesc weld;
+  weld.name = "weld";
+  weld.kind = rigid::JointKind::Fixed;
+  weld.a = r1;
+  weld.b = r2;
+  world.add_joint(weld);
+  const double dt = 1e-3, t = 0.5;
+  for (int k = 0; k < 500; ++k) world.step(dt);
+  // Frictionless slide: s = g sin(45) t^2 / 2 along the axis, nothing across it.
+  const Vec3 n = Vec3(1, 0, -1).normalized();
+  const Vec3 x = world.state(car).position;
+  const double s_exact = 0.5 * g * std::sqrt(0.5) * t * t;
+  INFO("slid " << x.dot(n) << " m, expected " << s_exact << " m; off-axis " << (x - x.dot(n) * n).norm());
+  CHECK(std::abs(x.dot(n) / s_exact - 1.0) < 0.01);
+  CHECK((x - x.dot(n) * n).norm() < 1e-3 * s_exact);
+  CHECK(world.state(car).orientation.angularDistance(Eigen::Quaterniond::Identity()) < 1e-6);
+  // The welded pair falls freely together: the same free fall, and the same offset.
+  const Vec3 gap = world.state(r2).position - world.state(r1).position;
+  CHECK((gap - Vec3(0.05, 0, 0.02)).norm() < 1e-6);
+  CHECK(std::abs(world.state(r1).position.z() + 0.5 * g * t * t) < 0.01 * 0.5 * g * t * t);
+}
+
+TEST_CASE("bad joints and motions are refused naming the joint and the value", "[rigid][input]") {
+  rigid::RigidWorld world;
+  BodyDesc d;
+  d.density = 1000;
+  const auto b = world.add_body(d);
+  rigid::JointDesc j;
+  j.name = "gate hinge";
+  j.a = b;
+  j.axis = Vec3::Zero();
+  CHECK_THROWS_WITH(world.add_joint(j), Contains("gate hinge") && Contains("axis"));
+  j.axis = Vec3::UnitY();
+  j.b = b;
+  CHECK_THROWS_WITH(world.add_joint(j), Contains("gate hinge") && Contains("differ"));
+  CHECK_THROWS_WITH(rigid::KinematicMotion::sinusoidal(Vec3(0.1, 0, 0), -2.0),
+                    Contains("frequency") && Contains("-2"));
+  CHECK_THROWS_WITH(world.set_motion(b, rigid::KinematicMotion::hold()),
+                    Contains("not kinematic"));
+}

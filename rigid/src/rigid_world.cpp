@@ -37,7 +37,100 @@ double smallest_dimension(const BodyDesc& d) {
   return 0.0;
 }
 
+btTransform bt(const Vec3& p, const Quat& q) {
+  const Quat u = q.normalized();
+  return btTransform(btQuaternion(u.x(), u.y(), u.z(), u.w()), bt(p));
+}
+
+// The shortest rotation taking unit vector a onto unit vector b (Eigen's FromTwoVectors goes
+// through an SVD, which GCC 12 warns about under AVX-512).
+Quat rotation_between(const Vec3& a, const Vec3& b) {
+  const double c = a.dot(b);
+  if (c < -1.0 + 1e-12) {  // opposite: half a turn about any axis normal to a
+    const Vec3 n = std::abs(a.x()) < 0.9 ? a.cross(Vec3::UnitX()) : a.cross(Vec3::UnitY());
+    return Quat(Eigen::AngleAxisd(std::numbers::pi, n.normalized()));
+  }
+  const Vec3 v = a.cross(b);
+  return Quat(1.0 + c, v.x(), v.y(), v.z()).normalized();
+}
+
+void require_finite(const char* what, const Vec3& v) {
+  if (!v.allFinite())
+    throw InputError(concat(what, " must be finite (got ", v.transpose(), ")"));
+}
+
 }  // namespace
+
+KinematicMotion KinematicMotion::hold() { return KinematicMotion(); }
+
+KinematicMotion KinematicMotion::linear(const Vec3& velocity) {
+  require_finite("linear motion velocity", velocity);
+  KinematicMotion m;
+  m.kind_ = Kind::Linear;
+  m.vec_ = velocity;
+  return m;
+}
+
+KinematicMotion KinematicMotion::sinusoidal(const Vec3& amplitude, double frequency_hz, double phase) {
+  require_finite("sinusoidal motion amplitude", amplitude);
+  if (!(frequency_hz > 0.0) || !std::isfinite(frequency_hz))
+    throw InputError(concat("sinusoidal motion frequency must be > 0 Hz (got ", frequency_hz, ")"));
+  if (!std::isfinite(phase)) throw InputError(concat("sinusoidal motion phase must be finite (got ", phase, ")"));
+  KinematicMotion m;
+  m.kind_ = Kind::Sinusoidal;
+  m.vec_ = amplitude;
+  m.freq_ = frequency_hz;
+  m.phase_ = phase;
+  return m;
+}
+
+KinematicMotion KinematicMotion::rotation(const Vec3& angular_velocity, const Vec3& pivot) {
+  require_finite("rotation angular velocity", angular_velocity);
+  require_finite("rotation pivot", pivot);
+  KinematicMotion m;
+  m.kind_ = Kind::Rotation;
+  m.vec_ = angular_velocity;
+  m.pivot_ = pivot;
+  return m;
+}
+
+KinematicMotion KinematicMotion::callback(std::function<BodyState(double)> f) {
+  if (!f) throw InputError("callback motion: the function must not be empty");
+  KinematicMotion m;
+  m.kind_ = Kind::Callback;
+  m.f_ = std::move(f);
+  return m;
+}
+
+BodyState KinematicMotion::at(double t, const BodyState& s0) const {
+  BodyState s = s0;
+  s.velocity.setZero();
+  s.angular_velocity.setZero();
+  switch (kind_) {
+    case Kind::Hold: break;
+    case Kind::Linear:
+      s.position = s0.position + t * vec_;
+      s.velocity = vec_;
+      break;
+    case Kind::Sinusoidal: {
+      const double w = 2.0 * std::numbers::pi * freq_;
+      s.position = s0.position + std::sin(w * t + phase_) * vec_;
+      s.velocity = w * std::cos(w * t + phase_) * vec_;
+      break;
+    }
+    case Kind::Rotation: {
+      const double rate = vec_.norm();
+      const Quat R = rate > 0.0 ? Quat(Eigen::AngleAxisd(rate * t, vec_ / rate)) : Quat::Identity();
+      s.position = pivot_ + R * (s0.position - pivot_);
+      s.orientation = (R * s0.orientation).normalized();
+      s.velocity = vec_.cross(s.position - pivot_);
+      s.angular_velocity = vec_;
+      break;
+    }
+    case Kind::Callback: s = f_(t); break;
+  }
+  return s;
+}
 
 MassProperties mass_properties(const BodyDesc& d) {
   const double pi = std::numbers::pi;
@@ -99,6 +192,7 @@ RigidWorld::RigidWorld(btDiscreteDynamicsWorld* world) : world_(world) {
 }
 
 RigidWorld::~RigidWorld() {
+  for (auto& j : joints_) world_->removeConstraint(j.get());
   for (Body& b : bodies_) {
     if (!b.owned) continue;
     world_->removeRigidBody(b.body);
@@ -156,15 +250,35 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
   }
   world_->addRigidBody(body);
   shapes_.push_back(std::move(shape));
-  bodies_.push_back(Body{d.name, body, true});
+  Body b;
+  b.name = d.name;
+  b.body = body;
+  b.owned = true;
+  if (d.motion == Motion::Kinematic) {
+    b.prescribed = true;
+    b.motion = d.kinematic;
+    b.s0 = BodyState{d.position, q, d.velocity, d.angular_velocity};
+    b.t0 = time_;
+    const BodyState s = b.motion.at(0.0, b.s0);
+    body->setLinearVelocity(bt(s.velocity));
+    body->setAngularVelocity(bt(s.angular_velocity));
+  }
+  bodies_.push_back(std::move(b));
   return BodyId{static_cast<int>(bodies_.size()) - 1};
 }
 
 BodyId RigidWorld::adopt(btRigidBody* body, const std::string& name) {
   if (!body) throw InputError(concat("adopt: body '", name, "' must not be null"));
   body->setActivationState(DISABLE_DEACTIVATION);
-  bodies_.push_back(Body{name, body, false});
+  Body b;
+  b.name = name;
+  b.body = body;
+  bodies_.push_back(std::move(b));
   return BodyId{static_cast<int>(bodies_.size()) - 1};
+}
+
+RigidWorld::Body& RigidWorld::get(BodyId b) {
+  return const_cast<Body&>(static_cast<const RigidWorld&>(*this).get(b));
 }
 
 const RigidWorld::Body& RigidWorld::get(BodyId b) const {
@@ -181,24 +295,160 @@ void RigidWorld::apply(BodyId b, const Vec3& force, const Vec3& torque) {
 }
 
 void RigidWorld::set_kinematic_state(BodyId b, const BodyState& s) {
-  btRigidBody* body = get(b).body;
-  if (!body->isKinematicObject())
-    throw InputError(concat("body '", get(b).name, "' is not kinematic: its motion cannot be prescribed"));
-  btTransform T;
-  T.setOrigin(bt(s.position));
-  const Quat q = s.orientation.normalized();
-  T.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
-  body->setCenterOfMassTransform(T);
-  if (body->getMotionState()) body->getMotionState()->setWorldTransform(T);
-  body->setLinearVelocity(bt(s.velocity));
-  body->setAngularVelocity(bt(s.angular_velocity));
+  Body& body = get(b);
+  if (!body.body->isKinematicObject())
+    throw InputError(concat("body '", body.name, "' is not kinematic: its motion cannot be prescribed"));
+  body.prescribed = false;  // the caller drives it from now on
+  move_kinematic(body, s);
+}
+
+void RigidWorld::move_kinematic(Body& b, const BodyState& s) {
+  const btTransform T = bt(s.position, s.orientation);
+  b.body->setCenterOfMassTransform(T);
+  if (b.body->getMotionState()) b.body->getMotionState()->setWorldTransform(T);
+  b.body->setLinearVelocity(bt(s.velocity));
+  b.body->setAngularVelocity(bt(s.angular_velocity));
+}
+
+void RigidWorld::set_motion(BodyId id, const KinematicMotion& m) {
+  Body& b = get(id);
+  if (!b.body->isKinematicObject())
+    throw InputError(concat("body '", b.name, "' is not kinematic: its motion cannot be prescribed"));
+  b.prescribed = true;
+  b.motion = m;
+  b.s0 = state(id);
+  b.t0 = time_;
 }
 
 void RigidWorld::step(double dt) {
-  if (!(dt > 0.0)) throw InputError(concat("rigid step dt must be > 0 (got ", dt, ")"));
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError(concat("rigid step dt must be > 0 (got ", dt, ")"));
+  // Prescribed bodies go to their pose at the end of the step; Bullet derives their velocity
+  // over the step from the change of pose and uses it in contacts.
+  for (Body& b : bodies_)
+    if (b.prescribed) move_kinematic(b, b.motion.at(time_ + dt - b.t0, b.s0));
   // Exactly one internal step of dt: maxSubSteps = 0 makes Bullet step by dt itself.
   world_->stepSimulation(dt, 0);
   time_ += dt;
+  // Their state after the step is the exact prescribed one, not the difference quotient.
+  for (Body& b : bodies_) {
+    if (!b.prescribed) continue;
+    const BodyState s = b.motion.at(time_ - b.t0, b.s0);
+    b.body->setLinearVelocity(bt(s.velocity));
+    b.body->setAngularVelocity(bt(s.angular_velocity));
+  }
+}
+
+JointId RigidWorld::add_joint(const JointDesc& j) {
+  const auto fail = [&](const std::string& what) {
+    throw InputError(concat("joint '", j.name, "': ", what));
+  };
+  if (!j.a.valid()) fail("body a must be a body of this world (got an invalid handle)");
+  btRigidBody* A = get(j.a).body;
+  btRigidBody* B = j.b.valid() ? get(j.b).body : &btTypedConstraint::getFixedBody();
+  if (A == B) fail(concat("bodies a and b must differ (both are '", get(j.a).name, "')"));
+  if (A->isStaticObject() && B->isStaticObject()) fail("at least one of its bodies must be movable");
+  require_finite("joint pivot", j.pivot);
+  const double len = j.axis.norm();
+  if ((j.kind == JointKind::Hinge || j.kind == JointKind::Slider) && !(len > 0.0 && std::isfinite(len)))
+    fail(concat("axis must be a non-zero finite vector (got ", j.axis.transpose(), ")"));
+  if (!std::isfinite(j.lower) || !std::isfinite(j.upper))
+    fail(concat("limits must be finite (got ", j.lower, ", ", j.upper, ")"));
+  // The joint frame in the world: origin at the pivot; Bullet's hinge turns about the frame's z
+  // axis and its slider moves along the frame's x axis.
+  const Vec3 n = len > 0.0 ? Vec3(j.axis / len) : Vec3::UnitZ();
+  const Vec3 frame_axis = j.kind == JointKind::Slider ? Vec3::UnitX() : Vec3::UnitZ();
+  const btTransform T_WJ = bt(j.pivot, rotation_between(frame_axis, n));
+  const btTransform T_AJ = A->getCenterOfMassTransform().inverse() * T_WJ;
+  const btTransform T_BJ = B->getCenterOfMassTransform().inverse() * T_WJ;
+  std::unique_ptr<btTypedConstraint> c;
+  switch (j.kind) {
+    case JointKind::Fixed: c = std::make_unique<btFixedConstraint>(*A, *B, T_AJ, T_BJ); break;
+    case JointKind::Hinge: {
+      auto h = std::make_unique<btHingeConstraint>(*A, *B, T_AJ, T_BJ);
+      if (j.lower <= j.upper) h->setLimit(j.lower, j.upper);
+      c = std::move(h);
+      break;
+    }
+    case JointKind::Slider: {
+      auto s = std::make_unique<btSliderConstraint>(*A, *B, T_AJ, T_BJ, true);
+      if (j.lower <= j.upper) {
+        s->setLowerLinLimit(j.lower);
+        s->setUpperLinLimit(j.upper);
+      } else {  // free translation: Bullet's "lower > upper" convention
+        s->setLowerLinLimit(1.0);
+        s->setUpperLinLimit(-1.0);
+      }
+      s->setLowerAngLimit(0.0);
+      s->setUpperAngLimit(0.0);
+      c = std::move(s);
+      break;
+    }
+    case JointKind::PointToPoint:
+      c = std::make_unique<btPoint2PointConstraint>(*A, *B, T_AJ.getOrigin(), T_BJ.getOrigin());
+      break;
+  }
+  world_->addConstraint(c.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
+  joints_.push_back(std::move(c));
+  joint_names_.push_back(j.name);
+  return JointId{static_cast<int>(joints_.size()) - 1};
+}
+
+btTypedConstraint* RigidWorld::bullet_constraint(JointId j) const {
+  if (j.index < 0 || j.index >= joint_count())
+    throw InputError(concat("joint handle ", j.index, " is not a joint of this world (",
+                            joint_count(), " joints)"));
+  return joints_[j.index].get();
+}
+
+RigidWorld::ShapeOf RigidWorld::shape_of(BodyId id) const {
+  const Body& b = get(id);
+  const btCollisionShape* sh = b.body->getCollisionShape();
+  ShapeOf out;
+  out.desc.name = b.name;
+  const auto turn = [&](int up_axis) {  // Bullet's shape axis -> our z
+    if (up_axis == 0) out.q_BS = rotation_between(Vec3::UnitZ(), Vec3::UnitX());
+    if (up_axis == 1) out.q_BS = rotation_between(Vec3::UnitZ(), Vec3::UnitY());
+  };
+  switch (sh->getShapeType()) {
+    case BOX_SHAPE_PROXYTYPE:
+      out.desc.shape = ShapeKind::Box;
+      out.desc.half_extents = eig(static_cast<const btBoxShape*>(sh)->getHalfExtentsWithMargin());
+      break;
+    case SPHERE_SHAPE_PROXYTYPE:
+      out.desc.shape = ShapeKind::Sphere;
+      out.desc.radius = static_cast<const btSphereShape*>(sh)->getRadius();
+      break;
+    case CYLINDER_SHAPE_PROXYTYPE: {
+      const auto* c = static_cast<const btCylinderShape*>(sh);
+      const int up = c->getUpAxis();
+      const Vec3 e = eig(c->getHalfExtentsWithMargin());
+      out.desc.shape = ShapeKind::Cylinder;
+      out.desc.radius = e[(up + 1) % 3];
+      out.desc.half_height = e[up];
+      turn(up);
+      break;
+    }
+    case CAPSULE_SHAPE_PROXYTYPE: {
+      const auto* c = static_cast<const btCapsuleShape*>(sh);
+      out.desc.shape = ShapeKind::Capsule;
+      out.desc.radius = c->getRadius();
+      out.desc.half_height = c->getHalfHeight();
+      turn(c->getUpAxis());
+      break;
+    }
+    default:
+      throw InputError(concat("body '", b.name, "' has a Bullet collision shape of type ",
+                              sh->getShapeType(), " (", sh->getName(),
+                              "): expected a box, sphere, cylinder or capsule"));
+  }
+  out.desc.motion = b.body->isKinematicObject() ? Motion::Kinematic
+                    : b.body->isStaticObject()  ? Motion::Static
+                                                : Motion::Dynamic;
+  const BodyState s = state(id);
+  out.desc.position = s.position;
+  out.desc.orientation = s.orientation;
+  out.desc.mass = mass(id);
+  return out;
 }
 
 BodyState RigidWorld::state(BodyId b) const {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,7 @@ class btDefaultCollisionConfiguration;
 class btCollisionDispatcher;
 class btBroadphaseInterface;
 class btSequentialImpulseConstraintSolver;
+class btTypedConstraint;
 
 namespace rigid {
 
@@ -38,6 +40,48 @@ struct BodyId {
 };
 
 enum class Motion { Static, Dynamic, Kinematic };
+
+// World-frame state of a body's centre of mass.
+struct BodyState {
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+};
+
+// The prescribed motion of a kinematic body, as a function of time from its initial state s0
+// (the pose it was created with, at t = 0). Bullet moves the body there each step and uses the
+// velocity over the step in contacts; the state read back after the step is the exact one.
+class KinematicMotion {
+ public:
+  enum class Kind { Hold, Linear, Sinusoidal, Rotation, Callback };
+
+  // Stays at its initial pose, at rest.
+  static KinematicMotion hold();
+  // x = x0 + v t, orientation fixed.
+  static KinematicMotion linear(const Vec3& velocity);
+  // x = x0 + A sin(2 pi f t + phase), orientation fixed (a piston wavemaker). f in Hz, phase in rad.
+  static KinematicMotion sinusoidal(const Vec3& amplitude, double frequency_hz, double phase = 0.0);
+  // Rotation at the constant angular velocity w (rad/s, world) about the world point `pivot`.
+  static KinematicMotion rotation(const Vec3& angular_velocity, const Vec3& pivot);
+  // Any motion: f(t) gives the centre of mass's pose and velocities at time t.
+  static KinematicMotion callback(std::function<BodyState(double t)> f);
+
+  // The state at time t of a body whose state at t = 0 is s0.
+  BodyState at(double t, const BodyState& s0) const;
+  Kind kind() const { return kind_; }
+  const Vec3& vector() const { return vec_; }  // velocity, amplitude or angular velocity
+  const Vec3& pivot() const { return pivot_; }
+  double frequency() const { return freq_; }
+  double phase() const { return phase_; }
+
+ private:
+  Kind kind_ = Kind::Hold;
+  Vec3 vec_ = Vec3::Zero();
+  Vec3 pivot_ = Vec3::Zero();
+  double freq_ = 0.0, phase_ = 0.0;
+  std::function<BodyState(double)> f_;
+};
 
 enum class ShapeKind { Box, Sphere, Cylinder, Capsule };
 
@@ -63,6 +107,31 @@ struct BodyDesc {
   // x-z plane for a quasi-2D scene: linear (1, 0, 1), angular (0, 1, 0).
   Vec3 linear_factor = Vec3::Ones();
   Vec3 angular_factor = Vec3::Ones();
+  KinematicMotion kinematic;  // the prescribed motion of a Motion::Kinematic body
+};
+
+// Joints through Bullet constraints. The pivot and axis are given in the world frame at the
+// time the joint is made; b invalid joins a to the world.
+enum class JointKind {
+  Fixed,         // no relative motion
+  Hinge,         // rotation about `axis` through `pivot`; limits in rad
+  Slider,        // translation along `axis`, no rotation; limits in m
+  PointToPoint,  // a ball joint at `pivot`
+};
+
+struct JointId {
+  int index = -1;
+  bool valid() const { return index >= 0; }
+};
+
+struct JointDesc {
+  std::string name = "joint";
+  JointKind kind = JointKind::Hinge;
+  BodyId a;
+  BodyId b;                      // invalid: the world
+  Vec3 pivot = Vec3::Zero();     // m, world
+  Vec3 axis = Vec3::UnitZ();     // world; hinge axis or slider direction
+  double lower = 1.0, upper = -1.0;  // limits of the hinge angle or slider offset; lower > upper: none
 };
 
 // Volume (m^3) and principal inertia per unit mass (m^2) of a homogeneous shape, z its axis.
@@ -71,14 +140,6 @@ struct MassProperties {
   Vec3 inertia_per_mass = Vec3::Zero();
 };
 MassProperties mass_properties(const BodyDesc& d);
-
-// World-frame state of a body's centre of mass.
-struct BodyState {
-  Vec3 position = Vec3::Zero();
-  Quat orientation = Quat::Identity();
-  Vec3 velocity = Vec3::Zero();
-  Vec3 angular_velocity = Vec3::Zero();
-};
 
 class RigidWorld {
  public:
@@ -96,6 +157,14 @@ class RigidWorld {
 
   // Applies a force (N) at the centre of mass and a torque (N m), world frame, for the next step.
   void apply(BodyId b, const Vec3& force, const Vec3& torque);
+  // Gives a kinematic body (one of ours or an adopted one) a prescribed motion that starts now:
+  // its current state is the motion's s0 and the motion's clock starts at the current time.
+  void set_motion(BodyId b, const KinematicMotion& m);
+  // A Bullet constraint between two bodies (or a body and the world); owned by this world.
+  JointId add_joint(const JointDesc& j);
+  btTypedConstraint* bullet_constraint(JointId j) const;
+  int joint_count() const { return static_cast<int>(joints_.size()); }
+
   // Sets a kinematic body's pose and velocities (its prescribed motion at the end of the next
   // step); Bullet moves it there and uses the velocities in contacts.
   void set_kinematic_state(BodyId b, const BodyState& s);
@@ -103,6 +172,14 @@ class RigidWorld {
   void step(double dt);
 
   BodyState state(BodyId b) const;
+  // The collision shape of a body as a BodyDesc (sizes and shape kind, body frame), with the
+  // rotation q_BS from the shape's own frame to the body frame (Bullet's Y-axis cylinders and
+  // capsules are our Z-axis ones turned). Throws for shapes with no BodyDesc equivalent.
+  struct ShapeOf {
+    BodyDesc desc;
+    Quat q_BS = Quat::Identity();
+  };
+  ShapeOf shape_of(BodyId b) const;
   double mass(BodyId b) const;
   const std::string& name(BodyId b) const;
   int body_count() const { return static_cast<int>(bodies_.size()); }
@@ -115,8 +192,14 @@ class RigidWorld {
     std::string name;
     btRigidBody* body = nullptr;
     bool owned = false;
+    bool prescribed = false;  // follows `motion` from `s0` at time `t0`
+    KinematicMotion motion;
+    BodyState s0;
+    double t0 = 0.0;
   };
   const Body& get(BodyId b) const;
+  Body& get(BodyId b);
+  static void move_kinematic(Body& b, const BodyState& s);
 
   // Owned Bullet objects (empty when attached).
   std::unique_ptr<btDefaultCollisionConfiguration> config_;
@@ -127,6 +210,8 @@ class RigidWorld {
   btDiscreteDynamicsWorld* world_ = nullptr;
   std::vector<Body> bodies_;
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  std::vector<std::unique_ptr<btTypedConstraint>> joints_;
+  std::vector<std::string> joint_names_;
   double time_ = 0.0;
 };
 
