@@ -84,7 +84,7 @@ struct BoxInBox {
 };
 
 // A free box in a fully periodic box of fluid moving at 0.1 m/s, no gravity.
-BoxInBox periodic_push(sph::BceApproach approach, int threads) {
+BoxInBox periodic_push(sph::BceApproach approach, int threads, double fixed_dt = 4e-4) {
   BoxInBox s;
   sph::FluidParams f;
   f.nu = 1e-4;
@@ -92,7 +92,7 @@ BoxInBox periodic_push(sph::BceApproach approach, int threads) {
   sph::SolverSettings st;
   st.dx = 0.01;
   st.threads = threads;
-  st.fixed_dt = 4e-4;
+  st.fixed_dt = fixed_dt;
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3::Constant(0.16);
   st.domain.periodic = {true, true, true};
@@ -218,4 +218,42 @@ TEST_CASE("a kinematic cylinder rotating in fluid: markers move at w x r and the
   CHECK(torque.z() < 0.0);      // the fluid brakes the rotor
   CHECK(std::abs(torque.z()) > 10.0 * std::hypot(torque.x(), torque.y()));
   CHECK(fsi.marker_count(b) > 0);
+}
+
+TEST_CASE("fluid plus a free body keep their total momentum over 1000 steps of varying length",
+          "[fsi][momentum]") {
+  // The coupled leapfrog (fsi/coupling.hpp) gives fluid and body equal and opposite impulses in
+  // every step, also when the adaptive step changes length.
+  for (auto approach : {sph::BceApproach::Projection, sph::BceApproach::Adami}) {
+    auto s = periodic_push(approach, 2, 0.0);
+    const double m_body = s.world->mass(s.fsi->rigid_id(s.body));
+    const auto total = [&] {
+      return Vec3(s.fluid->fluid_momentum() + m_body * s.fsi->body_state(s.body).velocity);
+    };
+    const Vec3 P0 = total();
+    double worst_pair = 0.0, dt_min = 1e9, dt_max = 0.0;
+    for (int k = 0; k < 1000; ++k) {
+      const double dt = s.fsi->step();
+      dt_min = std::min(dt_min, dt);
+      dt_max = std::max(dt_max, dt);
+      const auto& ps = s.fluid->particles();
+      Vec3 on_fluid = Vec3::Zero();
+      double scale = 0.0;
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != sph::Kind::Fluid) continue;
+        on_fluid += ps.mass[i] * ps.acc[i];
+        scale += ps.mass[i] * ps.acc[i].norm();
+      }
+      worst_pair = std::max(worst_pair, (s.fsi->fluid_force(s.body) + on_fluid).norm() / scale);
+    }
+    const Vec3 v_body = s.fsi->body_state(s.body).velocity;
+    const double drift = (total() - P0).norm() / P0.norm();
+    INFO(sph::to_string(approach) << ": momentum drift " << drift << " of " << P0.norm()
+                                  << " kg m/s; body at " << v_body.transpose() << " m/s; dt "
+                                  << dt_min << " .. " << dt_max << " s; pair " << worst_pair);
+    CHECK(v_body.x() > 0.01);        // the fluid has pushed the body along
+    CHECK(dt_max > dt_min * 1.001);  // the steps did change length
+    CHECK(worst_pair < 1e-12);
+    CHECK(drift < 1e-6);
+  }
 }

@@ -2,8 +2,6 @@
 
 #include <sstream>
 
-#include "sph/walls.hpp"
-
 namespace fsi {
 
 FsiSystem::FsiSystem(sph::FluidSystem& fluid, rigid::RigidWorld& rigid)
@@ -11,6 +9,23 @@ FsiSystem::FsiSystem(sph::FluidSystem& fluid, rigid::RigidWorld& rigid)
 
 FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
                               const CouplingOptions& opt) {
+  return couple(id, shape, Eigen::Quaterniond::Identity(), opt);
+}
+
+FsiBodyId FsiSystem::add_body(btRigidBody* body, const std::string& name, const CouplingOptions& opt) {
+  const rigid::BodyId id = rigid_.adopt(body, name);
+  const rigid::RigidWorld::ShapeOf s = rigid_.shape_of(id);
+  return couple(id, s.desc, s.q_BS, opt);
+}
+
+FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
+                            const Eigen::Quaterniond& q_BS, const CouplingOptions& opt) {
+  if (fluid_.step_count() > 0) {
+    std::ostringstream os;
+    os << "body '" << shape.name << "' must be coupled before the first step (the fluid has taken "
+       << fluid_.step_count() << " steps)";
+    throw rigid::InputError(os.str());
+  }
   const double dx = fluid_.dx();
   const int layers = opt.layers > 0 ? opt.layers : sph::layers_for_support(fluid_);
   const MarkerSample m = sample_markers(shape, dx, layers);
@@ -21,9 +36,10 @@ FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
   }
   const rigid::BodyState s = rigid_.state(id);
   // Fluid that the body would overlap: closer than half a spacing to its surface.
-  const Eigen::Matrix3d R_BW = s.orientation.toRotationMatrix().transpose();
+  const Eigen::Quaterniond q_WS = s.orientation * q_BS;
+  const Eigen::Matrix3d R_SW = q_WS.toRotationMatrix().transpose();
   const auto overlaps = [&](const sph::Vec3& x) {
-    return signed_distance(shape, R_BW * (x - s.position)) < 0.5 * dx * (1.0 - 1e-6);
+    return signed_distance(shape, R_SW * (x - s.position)) < 0.5 * dx * (1.0 - 1e-6);
   };
   if (!opt.remove_overlap) {
     const auto& ps = fluid_.particles();
@@ -48,12 +64,57 @@ FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
   g.state.w_WG = s.angular_velocity;
   Body b;
   b.id = id;
+  b.dynamic = rigid_.motion(id) == rigid::Motion::Dynamic;
+  b.q_BS = q_BS;
   b.group = fluid_.add_group(g);
   b.v = s.velocity;
   b.w = s.angular_velocity;
-  for (std::size_t k = 0; k < m.pos.size(); ++k) fluid_.add_marker(b.group, m.pos[k], m.proj[k]);
+  for (std::size_t k = 0; k < m.pos.size(); ++k) fluid_.add_marker(b.group, q_BS * m.pos[k], q_BS * m.proj[k]);
   bodies_.push_back(b);
   return FsiBodyId{static_cast<int>(bodies_.size()) - 1};
+}
+
+int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const sph::WallOptions& opt,
+                        double friction) {
+  const int g = sph::add_tank(fluid_, lo, hi, closed_top, opt);
+  // The same surfaces as the markers': the fluid region rounded to whole spacings.
+  const double dx = fluid_.dx();
+  const double T = (opt.layers > 0 ? opt.layers : sph::layers_for_support(fluid_)) * dx;
+  Vec3 top;
+  for (int a = 0; a < 3; ++a) top[a] = lo[a] + dx * std::max(1L, std::lround((hi[a] - lo[a]) / dx));
+  const sph::Domain& dom = fluid_.settings().domain;
+  // Along a periodic axis the walls span the domain three times over (Bullet is not periodic).
+  Vec3 ext_lo, ext_hi;
+  for (int a = 0; a < 3; ++a) {
+    const double L = dom.hi[a] - dom.lo[a];
+    ext_lo[a] = dom.periodic[a] ? dom.lo[a] - L : lo[a] - T;
+    ext_hi[a] = dom.periodic[a] ? dom.hi[a] + L : top[a] + T;
+  }
+  const auto slab = [&](const std::string& side, Vec3 a, Vec3 b) {
+    rigid::BodyDesc d;
+    d.name = opt.name + " " + side;
+    d.motion = rigid::Motion::Static;
+    d.half_extents = 0.5 * (b - a);
+    d.position = 0.5 * (a + b);
+    d.friction = friction;
+    rigid_.add_body(d);
+  };
+  const double wall_top = closed_top ? top.z() + T : top.z();
+  if (!dom.periodic[2]) {
+    slab("floor", ext_lo, Vec3(ext_hi.x(), ext_hi.y(), lo.z()));
+    if (closed_top) slab("lid", Vec3(ext_lo.x(), ext_lo.y(), top.z()), ext_hi);
+  }
+  const double z0 = dom.periodic[2] ? ext_lo.z() : lo.z(), z1 = dom.periodic[2] ? ext_hi.z() : wall_top;
+  if (!dom.periodic[0]) {
+    slab("x- wall", Vec3(ext_lo.x(), ext_lo.y(), z0), Vec3(lo.x(), ext_hi.y(), z1));
+    slab("x+ wall", Vec3(top.x(), ext_lo.y(), z0), Vec3(ext_hi.x(), ext_hi.y(), z1));
+  }
+  if (!dom.periodic[1]) {
+    const double x0 = dom.periodic[0] ? ext_lo.x() : lo.x(), x1 = dom.periodic[0] ? ext_hi.x() : top.x();
+    slab("y- wall", Vec3(x0, ext_lo.y(), z0), Vec3(x1, lo.y(), z1));
+    slab("y+ wall", Vec3(x0, top.y(), z0), Vec3(x1, ext_hi.y(), z1));
+  }
+  return g;
 }
 
 void FsiSystem::set_group_state(Body& b, double dt) {
@@ -61,10 +122,20 @@ void FsiSystem::set_group_state(Body& b, double dt) {
   sph::RigidState& g = fluid_.group(b.group).state;
   g.p_WG = s.position;
   g.q_WG = s.orientation;
-  g.v_WG = s.velocity;
-  g.w_WG = s.angular_velocity;
-  g.a_WG = dt > 0.0 ? Vec3((s.velocity - b.v) / dt) : Vec3::Zero();
-  g.alpha_WG = dt > 0.0 ? Vec3((s.angular_velocity - b.w) / dt) : Vec3::Zero();
+  if (b.dynamic) {
+    // Bullet's velocity is the half-step one; predict it at the end of the step with a^n.
+    const sph::BoundaryGroup& grp = fluid_.group(b.group);
+    const rigid::RigidWorld::Acceleration a = rigid_.acceleration(b.id, grp.force, grp.torque);
+    g.v_WG = s.velocity + 0.5 * dt * a.linear;
+    g.w_WG = s.angular_velocity + 0.5 * dt * a.angular;
+    g.a_WG = a.linear;
+    g.alpha_WG = a.angular;
+  } else {
+    g.v_WG = s.velocity;
+    g.w_WG = s.angular_velocity;
+    g.a_WG = (s.velocity - b.v) / dt;
+    g.alpha_WG = (s.angular_velocity - b.w) / dt;
+  }
   b.v = s.velocity;
   b.w = s.angular_velocity;
 }
@@ -72,17 +143,34 @@ void FsiSystem::set_group_state(Body& b, double dt) {
 double FsiSystem::step() {
   if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
   const double dt = fluid_.next_dt();
+  // Kick of (dt_prev + dt)/2 with the force at the current time (dt/2 on the first step).
+  const double scale = 0.5 * (dt_prev_ + dt) / dt;
   for (Body& b : bodies_) {
+    if (!b.dynamic) continue;
     const sph::BoundaryGroup& g = fluid_.group(b.group);
-    rigid_.apply(b.id, g.force, g.torque);
+    rigid_.apply(b.id, g.force, g.torque, scale);
   }
   rigid_.step(dt);
   for (Body& b : bodies_) set_group_state(b, dt);
-  return fluid_.step(dt);
+  const double taken = fluid_.step(dt);
+  dt_prev_ = taken;
+  return taken;
 }
 
 void FsiSystem::advance_to(double t_end) {
   while (fluid_.time() < t_end * (1.0 - 1e-12)) step();
+}
+
+rigid::BodyState FsiSystem::body_state(FsiBodyId id) const {
+  const Body& b = bodies_.at(id.index);
+  rigid::BodyState s = rigid_.state(b.id);
+  if (b.dynamic && dt_prev_ > 0.0) {
+    const sph::BoundaryGroup& g = fluid_.group(b.group);
+    const rigid::RigidWorld::Acceleration a = rigid_.acceleration(b.id, g.force, g.torque);
+    s.velocity += 0.5 * dt_prev_ * a.linear;
+    s.angular_velocity += 0.5 * dt_prev_ * a.angular;
+  }
+  return s;
 }
 
 Vec3 FsiSystem::fluid_force(FsiBodyId b) const { return fluid_.group(bodies_.at(b.index).group).force; }

@@ -288,10 +288,28 @@ const RigidWorld::Body& RigidWorld::get(BodyId b) const {
   return bodies_[b.index];
 }
 
-void RigidWorld::apply(BodyId b, const Vec3& force, const Vec3& torque) {
+void RigidWorld::apply(BodyId b, const Vec3& force, const Vec3& torque, double impulse_scale) {
   btRigidBody* body = get(b).body;
-  body->applyCentralForce(bt(force));
-  body->applyTorque(bt(torque));
+  if (!std::isfinite(impulse_scale) || !(impulse_scale >= 0.0))
+    throw InputError(concat("body '", get(b).name, "' impulse scale must be >= 0 (got ", impulse_scale, ")"));
+  Vec3 F = force;
+  if (impulse_scale != 1.0 && body->getInvMass() > 0.0) {
+    // Bullet adds m g itself each step: scale it by adding (scale - 1) m g.
+    const Vec3 weight = eig(body->getGravity()) / body->getInvMass();
+    F = impulse_scale * force + (impulse_scale - 1.0) * weight;
+  }
+  body->applyCentralForce(bt(F));
+  body->applyTorque(bt(impulse_scale * torque));
+}
+
+RigidWorld::Acceleration RigidWorld::acceleration(BodyId b, const Vec3& force,
+                                                  const Vec3& torque) const {
+  const btRigidBody* body = get(b).body;
+  Acceleration a;
+  if (body->getInvMass() == 0.0 || body->isKinematicObject()) return a;
+  a.linear = (force * body->getInvMass() + eig(body->getGravity())).cwiseProduct(eig(body->getLinearFactor()));
+  a.angular = eig(body->getInvInertiaTensorWorld() * bt(torque.cwiseProduct(eig(body->getAngularFactor()))));
+  return a;
 }
 
 void RigidWorld::set_kinematic_state(BodyId b, const BodyState& s) {
@@ -441,9 +459,7 @@ RigidWorld::ShapeOf RigidWorld::shape_of(BodyId id) const {
                               sh->getShapeType(), " (", sh->getName(),
                               "): expected a box, sphere, cylinder or capsule"));
   }
-  out.desc.motion = b.body->isKinematicObject() ? Motion::Kinematic
-                    : b.body->isStaticObject()  ? Motion::Static
-                                                : Motion::Dynamic;
+  out.desc.motion = motion(id);
   const BodyState s = state(id);
   out.desc.position = s.position;
   out.desc.orientation = s.orientation;
@@ -466,6 +482,12 @@ BodyState RigidWorld::state(BodyId b) const {
 double RigidWorld::mass(BodyId b) const {
   const double inv = get(b).body->getInvMass();
   return inv > 0.0 ? 1.0 / inv : 0.0;
+}
+
+Motion RigidWorld::motion(BodyId b) const {
+  const btRigidBody* body = get(b).body;
+  if (body->isKinematicObject()) return Motion::Kinematic;
+  return body->isStaticObject() ? Motion::Static : Motion::Dynamic;
 }
 
 const std::string& RigidWorld::name(BodyId b) const { return get(b).name; }

@@ -1,19 +1,26 @@
 // Two-way coupling of the SPH fluid with Bullet rigid bodies through BCE markers
 // (TR-2015-09 Sec. 2). The only place where sph/ and rigid/ meet.
 //
-// One coupled step of dt (the fluid's step):
-//   1. the fluid force and torque on each body (from the last fluid evaluation) go to Bullet;
+// One coupled step of dt (the fluid's step) is a leapfrog (kick-drift-kick) step for the fluid
+// and the bodies together:
+//   1. each dynamic body gets the fluid force F^n and torque T^n of the last fluid evaluation,
+//      scaled so that Bullet's kick is (dt_prev + dt)/2 (F^n + m g) (dt/2 on the first step):
+//      Bullet's semi-implicit Euler step is then exactly the body's half kick, drift and next
+//      half kick, with Bullet's velocity the half-step velocity v^{n+1/2};
 //   2. Bullet steps once by dt;
-//   3. each body's state at the end of the step (centre-of-mass pose, velocities and the
-//      accelerations (v^{n+1} - v^n)/dt) is handed to its marker group;
-//   4. the fluid steps by dt: its markers take the body's pose, velocity v + w x r and
-//      acceleration a + alpha x r + w x (w x r), then their pressure and velocity by Approach
-//      1 or 2, and the new fluid force on every body is summed.
+//   3. each body's marker group gets the pose at n+1, the velocity predicted at n+1,
+//      v^{n+1/2} + dt/2 a^n, and the acceleration a^n (a + alpha x r + w x (w x r) on markers);
+//   4. the fluid steps by dt: half kick with -F^n on the fluid, drift, evaluation at n+1 (the
+//      new F^{n+1}), half kick with -F^{n+1}.
+// Fluid and body receive equal and opposite impulses in every step, so with no other forces the
+// total momentum of fluid plus bodies (body velocity taken at the fluid's time, body_state())
+// is conserved to round-off whatever the step sizes.
 #pragma once
 
 #include "fsi/bce_sampling.hpp"
 #include "rigid/rigid_world.hpp"
 #include "sph/fluid_system.hpp"
+#include "sph/walls.hpp"
 
 namespace fsi {
 
@@ -35,10 +42,26 @@ class FsiSystem {
   // the surface is removed (or, with remove_overlap = false, refused with an error).
   FsiBodyId add_body(rigid::BodyId body, const rigid::BodyDesc& shape,
                      const CouplingOptions& opt = {});
+  // Couples a body of the user's own Bullet world (the rigid world attached to it): its
+  // collision shape is read from Bullet (box, sphere, cylinder, capsule about any axis), the
+  // user keeps ownership.
+  FsiBodyId add_body(btRigidBody* body, const std::string& name, const CouplingOptions& opt = {});
+
+  // A tank in both worlds from one description: BCE markers around the fluid region [lo, hi]
+  // (sph::add_tank: no walls along periodic axes, open top unless closed_top) and static Bullet
+  // boxes of the markers' thickness behind the same surfaces, so bodies rest on the floor the
+  // fluid sees. Returns the marker group.
+  int add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const sph::WallOptions& opt = {},
+               double friction = 0.5);
 
   double step();  // one coupled step; returns dt, s
   void advance_to(double t_end);
 
+  // A body's state at the fluid's time: Bullet's pose, and its velocities synchronised from
+  // Bullet's half-step ones (v^{n+1/2} + dt/2 a^{n+1}).
+  rigid::BodyState body_state(FsiBodyId b) const;
+  rigid::BodyId rigid_id(FsiBodyId b) const { return bodies_.at(b.index).id; }
+  int body_count() const { return static_cast<int>(bodies_.size()); }
   Vec3 fluid_force(FsiBodyId b) const;   // on the body, world frame, N
   Vec3 fluid_torque(FsiBodyId b) const;  // about its centre of mass, N m
   std::size_t marker_count(FsiBodyId b) const;
@@ -49,14 +72,19 @@ class FsiSystem {
   struct Body {
     rigid::BodyId id;
     int group = -1;
-    Vec3 v = Vec3::Zero(), w = Vec3::Zero();
+    bool dynamic = false;
+    Eigen::Quaterniond q_BS = Eigen::Quaterniond::Identity();  // shape frame -> body frame
+    Vec3 v = Vec3::Zero(), w = Vec3::Zero();  // kinematic bodies: last velocities
   };
+  FsiBodyId couple(rigid::BodyId id, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS,
+                   const CouplingOptions& opt);
   void set_group_state(Body& b, double dt);
 
   sph::FluidSystem& fluid_;
   rigid::RigidWorld& rigid_;
   std::vector<Body> bodies_;
   std::size_t removed_ = 0;
+  double dt_prev_ = 0.0;  // the last coupled step; 0 before the first
 };
 
 }  // namespace fsi

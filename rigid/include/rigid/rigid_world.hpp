@@ -156,7 +156,17 @@ class RigidWorld {
   BodyId adopt(btRigidBody* body, const std::string& name);
 
   // Applies a force (N) at the centre of mass and a torque (N m), world frame, for the next step.
-  void apply(BodyId b, const Vec3& force, const Vec3& torque);
+  // With impulse_scale != 1 the impulse of force, torque and gravity over the next step of dt
+  // is impulse_scale (F + m g) dt and impulse_scale T dt: the kicks of a leapfrog scheme whose
+  // steps change length (see fsi/coupling.hpp).
+  void apply(BodyId b, const Vec3& force, const Vec3& torque, double impulse_scale = 1.0);
+  // The accelerations (m/s^2, rad/s^2) that force and torque plus gravity give the body now,
+  // with its linear and angular factors; zero for static and kinematic bodies.
+  struct Acceleration {
+    Vec3 linear = Vec3::Zero();
+    Vec3 angular = Vec3::Zero();
+  };
+  Acceleration acceleration(BodyId b, const Vec3& force, const Vec3& torque) const;
   // Gives a kinematic body (one of ours or an adopted one) a prescribed motion that starts now:
   // its current state is the motion's s0 and the motion's clock starts at the current time.
   void set_motion(BodyId b, const KinematicMotion& m);
@@ -181,6 +191,7 @@ class RigidWorld {
   };
   ShapeOf shape_of(BodyId b) const;
   double mass(BodyId b) const;
+  Motion motion(BodyId b) const;
   const std::string& name(BodyId b) const;
   int body_count() const { return static_cast<int>(bodies_.size()); }
   btRigidBody* bullet_body(BodyId b) const;
