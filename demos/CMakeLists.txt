@@ -7,4 +7,8 @@ add_executable(poiseuille_demo poiseuille_demo.cpp)
 target_link_libraries(poiseuille_demo PRIVATE sphcases sphfsi_warnings)
 
 add_executable(bench_dam_break bench_dam_break.cpp)
-target_link_libraries(bench_dam_break PRIVATE sphcases sphfsi_warnings)
+target_link_libraries(bench_dam_break PRIVATE sphcases fsi sphfsi_warnings)
+
+# The embedding example: a user's own Bullet world with fluid added (run by the tests).
+add_executable(embed_bullet embed_bullet.cpp)
+target_link_libraries(embed_bullet PRIVATE fsi sphfsi_warnings)

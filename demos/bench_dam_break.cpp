@@ -2,6 +2,8 @@
 //
 //   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
 //                   [--list-age N]   (N = 1: rebuild the neighbour list every step, the worst case)
+//                   [--boxes N]      (N floating boxes downstream of the column, coupled through
+//                                     Bullet; reports the coupling's share of the step time)
 //
 // Prints particle counts, mean neighbours, steps/s, fluid-particle-steps/s, neighbour
 // interactions/s, wall seconds per simulated second, peak memory and bytes per particle, and
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "cases/dam_break.hpp"
+#include "fsi/coupling.hpp"
 
 namespace {
 
@@ -46,6 +49,7 @@ int run(int argc, char** argv) {
   cases::DamBreakSpec spec;
   int steps = 100, warmup = 5;
   int list_age = 0;  // > 0: rebuild the neighbour list at least every N steps
+  int boxes = 0;
   std::vector<int> threads{1, 2};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -56,6 +60,7 @@ int run(int argc, char** argv) {
     else if (a == "--steps") steps = std::stoi(v);
     else if (a == "--warmup") warmup = std::stoi(v);
     else if (a == "--list-age") list_age = std::stoi(v);
+    else if (a == "--boxes") boxes = std::stoi(v);
     else if (a == "--threads") {
       threads.clear();
       std::stringstream ss(v);
@@ -67,17 +72,41 @@ int run(int argc, char** argv) {
     spec.threads = nt;
     spec.max_list_age = list_age;
     auto sys = cases::make_dam_break(spec);
-    for (int s = 0; s < warmup; ++s) sys->step();
+    // Bodies: 8 cm boxes of half the density of water on the floor downstream of the column,
+    // in a row across the tank; Bullet has the tank floor as a static slab.
+    rigid::RigidWorld world(rigid::Vec3(0, 0, -9.81));
+    fsi::FsiSystem coupled(*sys, world);
+    if (boxes > 0) {
+      rigid::BodyDesc floor;
+      floor.name = "floor";
+      floor.motion = rigid::Motion::Static;
+      floor.half_extents = rigid::Vec3(1.0, 0.5, 0.05);
+      floor.position = rigid::Vec3(0.8, 0.335, -0.05);
+      world.add_body(floor);
+      for (int b = 0; b < boxes; ++b) {
+        rigid::BodyDesc d;
+        d.name = "box " + std::to_string(b);
+        d.half_extents = rigid::Vec3::Constant(0.04);
+        d.density = 500.0;
+        const int row = b / 5, col = b % 5;
+        d.position = rigid::Vec3(1.15 + 0.12 * row, 0.0935 + 0.12 * col, 0.04);
+        coupled.add_body(world.add_body(d), d);
+      }
+    }
+    const auto step = [&] { boxes > 0 ? coupled.step() : sys->step(); };
+    for (int s = 0; s < warmup; ++s) step();
     const auto before = sys->stage_times();
+    const double c_before = coupled.coupling_seconds();
     const double t0 = sys->time();
     const auto start = std::chrono::steady_clock::now();
-    for (int s = 0; s < steps; ++s) sys->step();
+    for (int s = 0; s < steps; ++s) step();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double sim = sys->time() - t0;
     const double nf = static_cast<double>(sys->fluid_count());
     const double nb = mean_fluid_neighbours(*sys);
     const double rss = peak_rss_bytes();
-    std::printf("dam break dx %.4g m, h/dx %.3g, threads %d\n", spec.dx, spec.h_over_dx, nt);
+    std::printf("dam break dx %.4g m, h/dx %.3g, threads %d, %d coupled boxes\n", spec.dx,
+                spec.h_over_dx, nt, boxes);
     std::printf("  fluid particles          %zu\n", sys->fluid_count());
     std::printf("  wall markers             %zu\n", sys->marker_count());
     std::printf("  mean neighbours (fluid)  %.1f\n", nb);
@@ -93,6 +122,14 @@ int run(int argc, char** argv) {
     for (int k = 0; k < sph::StageTimes::kCount; ++k)
       std::printf(" %s %.1f%%", st.names[k], 100.0 * (st.seconds[k] - before.seconds[k]) / wall);
     std::printf("\n");
+    if (boxes > 0) {
+      const double c = coupled.coupling_seconds() - c_before;
+      std::size_t body_markers = 0;
+      for (int b = 0; b < coupled.body_count(); ++b) body_markers += coupled.marker_count(fsi::FsiBodyId{b});
+      std::printf("  body markers             %zu\n", body_markers);
+      std::printf("  coupling (forces to Bullet, Bullet step, states to markers) %.2f%% of the step, "
+                  "%.1f us per step\n", 100.0 * c / wall, 1e6 * c / steps);
+    }
     std::fflush(stdout);
   }
   return 0;

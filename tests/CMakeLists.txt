@@ -22,6 +22,7 @@ add_executable(validation_tests
   test_hydrostatic.cpp
   test_buoyancy.cpp
   test_floating.cpp
+  test_sphere_drop.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)

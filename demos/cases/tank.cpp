@@ -34,7 +34,7 @@ std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& s) {
   w.name = "tank";
   w.approach = s.approach;
   w.track_force = true;
-  sph::add_tank(*sys, sph::Vec3(0, 0, 0), sph::Vec3(s.width, ly, s.height), false, w);
+  if (s.walls) sph::add_tank(*sys, sph::Vec3(0, 0, 0), sph::Vec3(s.width, ly, s.height), false, w);
   return sys;
 }
 

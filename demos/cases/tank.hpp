@@ -23,6 +23,7 @@ struct TankSpec {
   double ramp = 0.0;      // gravity ramp time, s (Adami et al. 2012); 0: start hydrostatic
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;
+  bool walls = true;      // false: no tank markers (the caller adds the tank, e.g. in both worlds)
 };
 
 std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& spec);

@@ -1,5 +1,6 @@
 #include "fsi/coupling.hpp"
 
+#include <chrono>
 #include <sstream>
 
 namespace fsi {
@@ -143,6 +144,7 @@ void FsiSystem::set_group_state(Body& b, double dt) {
 double FsiSystem::step() {
   if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
   const double dt = fluid_.next_dt();
+  const auto start = std::chrono::steady_clock::now();
   // Kick of (dt_prev + dt)/2 with the force at the current time (dt/2 on the first step).
   const double scale = 0.5 * (dt_prev_ + dt) / dt;
   for (Body& b : bodies_) {
@@ -152,6 +154,7 @@ double FsiSystem::step() {
   }
   rigid_.step(dt);
   for (Body& b : bodies_) set_group_state(b, dt);
+  coupling_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double taken = fluid_.step(dt);
   dt_prev_ = taken;
   return taken;

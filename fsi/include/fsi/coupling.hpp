@@ -62,6 +62,10 @@ class FsiSystem {
   rigid::BodyState body_state(FsiBodyId b) const;
   rigid::BodyId rigid_id(FsiBodyId b) const { return bodies_.at(b.index).id; }
   int body_count() const { return static_cast<int>(bodies_.size()); }
+  // Wall seconds spent in the coupling outside the fluid step: forces to Bullet, the Bullet
+  // step, body states to the marker groups. (Moving the markers and summing their forces are
+  // the fluid's boundary_motion, marker_forces and reduction stages.)
+  double coupling_seconds() const { return coupling_seconds_; }
   Vec3 fluid_force(FsiBodyId b) const;   // on the body, world frame, N
   Vec3 fluid_torque(FsiBodyId b) const;  // about its centre of mass, N m
   std::size_t marker_count(FsiBodyId b) const;
@@ -85,6 +89,7 @@ class FsiSystem {
   std::vector<Body> bodies_;
   std::size_t removed_ = 0;
   double dt_prev_ = 0.0;  // the last coupled step; 0 before the first
+  double coupling_seconds_ = 0.0;
 };
 
 }  // namespace fsi

@@ -1,0 +1,82 @@
+// Embedding: game or engineering code that already owns a Bullet world adds water to it.
+//
+// Everything above the "fluid" marker is ordinary Bullet code of the user's; the fluid takes
+// a dozen lines. A crate of half the density of water is dropped into a tank of water and
+// floats; the program prints its draft and exits non-zero if it is not the Archimedes draft
+// within 5% (this program is run by the test suite).
+//
+//   embed_bullet [--threads N] [--end-time T]
+#include <btBulletDynamicsCommon.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "fsi/fluid_world.hpp"
+
+int main(int argc, char** argv) {
+  int threads = 0;
+  double t_end = 1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--end-time" && i + 1 < argc) t_end = std::atof(argv[++i]);
+    else {
+      std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T)\n", argv[i]);
+      return 2;
+    }
+  }
+
+  // ---- The user's Bullet world (double-precision Bullet) and a crate of theirs. ----
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher(&config);
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &config);
+  world.setGravity(btVector3(0, 0, -9.81));
+
+  const double half = 0.03, crate_density = 500.0;  // a 6 cm cube, half as dense as water
+  btBoxShape crate_shape(btVector3(half, half, half));
+  crate_shape.setMargin(0.001);
+  const double crate_mass = crate_density * 8 * half * half * half;
+  btVector3 inertia;
+  crate_shape.calculateLocalInertia(crate_mass, inertia);
+  btDefaultMotionState crate_motion(btTransform(btQuaternion::getIdentity(), btVector3(0.1, 0.1, 0.1)));
+  btRigidBody crate(btRigidBody::btRigidBodyConstructionInfo(crate_mass, &crate_motion, &crate_shape, inertia));
+  world.addRigidBody(&crate);
+
+  // ---- fluid: water in a 0.2 m tank, 0.1 m deep, on the user's world. ----
+  sph::FluidParams water;  // rho0 = 1000 kg/m^3, nu = 1e-6 m^2/s
+  water.c0 = 10.0 * std::sqrt(9.81 * 0.1);
+  sph::SolverSettings numerics;
+  numerics.dx = 0.01;
+  numerics.artificial_viscosity = 0.1;  // damps the sloshing so the crate settles quickly
+  numerics.shepard_every = 20;
+  numerics.threads = threads;
+  numerics.domain.lo = sph::Vec3(-0.05, -0.05, -0.05);
+  numerics.domain.hi = sph::Vec3(0.25, 0.25, 0.25);
+  fsi::FluidWorld fluid(&world, water, numerics);
+  fluid.add_fluid_box(sph::Vec3(0, 0, 0), sph::Vec3(0.2, 0.2, 0.1));
+  fluid.set_hydrostatic(0.1);
+  fluid.add_tank(sph::Vec3(0, 0, 0), sph::Vec3(0.2, 0.2, 0.15));  // markers and Bullet walls
+  const fsi::FsiBodyId box = fluid.add_body(&crate, "crate", {sph::BceApproach::Adami});
+  while (fluid.time() < t_end) fluid.step();
+  // ---- end of the fluid part ----
+
+  const rigid::BodyState s = fluid.body_state(box);
+  // The fluid the crate displaced at the start was removed, so the surface is at about 0.1 m
+  // plus the rise from the crate's submerged volume over the tank's area.
+  const double expected = crate_density / 1000.0 * 2 * half;  // Archimedes draft
+  const double removed = fluid.coupling().removed_fluid() * std::pow(numerics.dx, 3);
+  const double surface = 0.1 - removed / (0.2 * 0.2) + expected * 4 * half * half / (0.2 * 0.2);
+  const double draft = surface - (s.position.z() - half);
+  std::printf("crate at (%.4f, %.4f, %.4f) m after %.2f s: draft %.4f m, Archimedes %.4f m "
+              "(error %.1f%%), speed %.4f m/s\n",
+              s.position.x(), s.position.y(), s.position.z(), fluid.time(), draft, expected,
+              100.0 * (draft - expected) / expected, s.velocity.norm());
+  world.removeRigidBody(&crate);
+  return std::abs(draft - expected) < 0.05 * expected ? 0 : 1;
+}

@@ -1,0 +1,85 @@
+// A sphere twice as dense as water sinks in a 3D tank and comes to rest on the floor through
+// Bullet contact; the tank exists in both worlds from one description (FsiSystem::add_tank).
+#include <catch2/catch.hpp>
+#include <btBulletDynamicsCommon.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "cases/tank.hpp"
+#include "fsi/coupling.hpp"
+
+using fsi::Vec3;
+
+TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside it",
+          "[validation][sphere_drop]") {
+  const double g = 9.81, W = 0.1, H = 0.07, R = 0.02, rho_s = 2000.0;
+  cases::TankSpec spec = cases::damped_tank(W, H, 0.09, 14, sph::BceApproach::Adami);
+  spec.thickness = W;  // 3D: walls on all four sides
+  spec.walls = false;  // added below in both worlds
+  auto fluid_ptr = cases::make_tank(spec);
+  sph::FluidSystem& fluid = *fluid_ptr;
+  const double dx = fluid.dx();
+  rigid::RigidWorld world(Vec3(0, 0, -g));
+  fsi::FsiSystem fsi(fluid, world);
+  sph::WallOptions w;
+  w.name = "tank";
+  fsi.add_tank(Vec3::Zero(), Vec3(W, W, 0.09), false, w);
+  rigid::BodyDesc d;
+  d.name = "sphere";
+  d.shape = rigid::ShapeKind::Sphere;
+  d.radius = R;
+  d.density = rho_s;
+  d.position = Vec3(0.5 * W, 0.5 * W, H - R - dx);  // just under the surface, at rest
+  const auto id = world.add_body(d);
+  const auto b = fsi.add_body(id, d);
+
+  // Terminal speed bound: the sphere's speed must fall from its peak to near rest on the floor.
+  double peak_speed = 0.0, t_floor = -1.0;
+  // The lattice markers' outer layer lies between half a spacing and one and a half spacings
+  // inside a curved surface, so fluid can touch the true surface; "inside" is past the outer
+  // marker layer's nominal depth, dx/2.
+  long inside = 0;
+  double deepest = -1.0;
+  const auto& ps = fluid.particles();
+  while (fluid.time() < 0.45) {
+    fsi.step();
+    const rigid::BodyState s = fsi.body_state(b);
+    peak_speed = std::max(peak_speed, s.velocity.norm());
+    if (t_floor < 0.0 && s.position.z() < R + 0.1 * dx) t_floor = fluid.time();
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.kind[i] == sph::Kind::Fluid) {
+        const double depth = R - (ps.pos[i] - s.position).norm();
+        deepest = std::max(deepest, depth);
+        if (depth > 0.5 * dx) ++inside;
+      }
+  }
+  const rigid::BodyState s = fsi.body_state(b);
+  // Bullet must hold it: a contact manifold between the sphere and the floor slab.
+  const btRigidBody* sphere = world.bullet_body(id);
+  int contacts = 0;
+  auto* disp = world.bullet_world()->getDispatcher();
+  for (int k = 0; k < disp->getNumManifolds(); ++k) {
+    const btPersistentManifold* mf = disp->getManifoldByIndexInternal(k);
+    if (mf->getBody0() != sphere && mf->getBody1() != sphere) continue;
+    for (int c = 0; c < mf->getNumContacts(); ++c)
+      if (mf->getContactPoint(c).getDistance() < 1e-4) ++contacts;
+  }
+  // The fluid holds up part of its weight (less than rho g V: no fluid fits in the gap under
+  // the contact point), the contact the rest.
+  const double V = 4.0 / 3.0 * M_PI * R * R * R;
+  const double buoy = fsi.fluid_force(b).z();
+  const double weight = rho_s * g * V;
+  std::printf("sphere drop: reached the floor at t = %.3f s, peak speed %.3f m/s, rests at z = %.5f m "
+              "(R = %.3f m), speed %.2e m/s, %d contacts, fluid force %.4f N (rho g V = %.4f N, weight "
+              "%.4f N), fluid past dx/2 inside: %ld particle-steps, deepest %.2f dx\n",
+              t_floor, peak_speed, s.position.z(), R, s.velocity.norm(), contacts, buoy,
+              1000.0 * g * V, weight, inside, deepest / dx);
+  CHECK(t_floor > 0.0);
+  CHECK(std::abs(s.position.z() - R) < 0.1 * dx);  // on the floor (Bullet's margin is < 0.1 dx)
+  CHECK(s.velocity.norm() < 0.02 * peak_speed);
+  CHECK(contacts > 0);
+  CHECK(inside == 0);
+  CHECK(buoy > 0.2 * 1000.0 * g * V);
+  CHECK(buoy < 1.05 * 1000.0 * g * V);
+}
