@@ -12,8 +12,10 @@ add_executable(unit_tests
   test_bad_input.cpp
   test_rigid.cpp
   test_fsi.cpp
+  test_mesh.cpp
 )
 target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
 catch_discover_tests(unit_tests PROPERTIES LABELS fast)
 
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.

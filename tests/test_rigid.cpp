@@ -39,6 +39,8 @@ rigid::MassProperties by_lattice(const BodyDesc& d, int n) {
             in = (x - Vec3(0, 0, zc)).norm() <= d.radius;
             break;
           }
+          case ShapeKind::ConvexHull:
+          case ShapeKind::Mesh: break;  // test_mesh.cpp
         }
         if (!in) continue;
         vol += dv;

@@ -3,9 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mesh_query.hpp"
+
 namespace fsi {
 
 namespace {
+
+bool is_mesh(const rigid::BodyDesc& s) {
+  return s.shape == rigid::ShapeKind::ConvexHull || s.shape == rigid::ShapeKind::Mesh;
+}
 
 // Half sizes of the shape's bounding box in the body frame.
 Vec3 half_bounds(const rigid::BodyDesc& s) {
@@ -14,13 +20,13 @@ Vec3 half_bounds(const rigid::BodyDesc& s) {
     case rigid::ShapeKind::Sphere: return Vec3::Constant(s.radius);
     case rigid::ShapeKind::Cylinder: return Vec3(s.radius, s.radius, s.half_height);
     case rigid::ShapeKind::Capsule: return Vec3(s.radius, s.radius, s.half_height + s.radius);
+    case rigid::ShapeKind::ConvexHull:
+    case rigid::ShapeKind::Mesh: break;  // from the mesh
   }
   return Vec3::Zero();
 }
 
-}  // namespace
-
-double signed_distance(const rigid::BodyDesc& s, const Vec3& x) {
+double analytic_signed_distance(const rigid::BodyDesc& s, const Vec3& x) {
   switch (s.shape) {
     case rigid::ShapeKind::Box: {
       const Vec3 q = x.cwiseAbs() - s.half_extents;
@@ -36,11 +42,13 @@ double signed_distance(const rigid::BodyDesc& s, const Vec3& x) {
       const double zc = std::clamp(x.z(), -s.half_height, s.half_height);
       return (x - Vec3(0, 0, zc)).norm() - s.radius;
     }
+    case rigid::ShapeKind::ConvexHull:
+    case rigid::ShapeKind::Mesh: break;  // MeshQuery
   }
   return 0.0;
 }
 
-Vec3 nearest_surface_point(const rigid::BodyDesc& s, const Vec3& x) {
+Vec3 analytic_nearest_surface_point(const rigid::BodyDesc& s, const Vec3& x) {
   switch (s.shape) {
     case rigid::ShapeKind::Box: {
       const Vec3& a = s.half_extents;
@@ -74,27 +82,111 @@ Vec3 nearest_surface_point(const rigid::BodyDesc& s, const Vec3& x) {
       const double r = d.norm();
       return c + (r > 0.0 ? Vec3(s.radius / r * d) : Vec3(s.radius, 0, 0));
     }
+    case rigid::ShapeKind::ConvexHull:
+    case rigid::ShapeKind::Mesh: break;  // MeshQuery
   }
   return x;
 }
 
-MarkerSample sample_markers(const rigid::BodyDesc& s, double dx, int layers) {
-  (void)rigid::mass_properties(s);  // validates the shape's sizes
-  const Vec3 hb = half_bounds(s);
-  MarkerSample out;
-  long n[3];
-  for (int k = 0; k < 3; ++k) n[k] = std::max(1L, std::lround(2.0 * hb[k] / dx)) + 2;
-  const double tol = 1e-9 * dx;
-  for (long k = 0; k < n[2]; ++k)
-    for (long j = 0; j < n[1]; ++j)
-      for (long i = 0; i < n[0]; ++i) {
-        const Vec3 x = dx * (Vec3(i + 0.5, j + 0.5, k + 0.5) - 0.5 * Vec3(n[0], n[1], n[2]));
-        const double sd = signed_distance(s, x);
-        if (sd > -0.5 * dx + tol || sd <= -0.5 * dx - layers * dx + tol) continue;
-        out.pos.push_back(x);
-        out.proj.push_back(nearest_surface_point(s, x));
+}  // namespace
+
+ShapeQuery::ShapeQuery(const rigid::BodyDesc& shape) : shape_(shape) {
+  (void)rigid::mass_properties(shape_);  // validates the sizes, the mesh and its frame
+  if (shape_.shape == rigid::ShapeKind::Mesh) {
+    mesh_ = std::make_shared<const internal::MeshQuery>(shape_.mesh);
+  } else if (shape_.shape == rigid::ShapeKind::ConvexHull) {
+    mesh_ = std::make_shared<const internal::MeshQuery>(
+        std::make_shared<const rigid::TriangleMesh>(rigid::convex_hull(*shape_.mesh)));
+  }
+  if (mesh_) {
+    bounds_ = mesh_->bounds();
+  } else {
+    const Vec3 hb = half_bounds(shape_);
+    bounds_ = Eigen::AlignedBox3d(-hb, hb);
+  }
+}
+
+ShapeQuery::~ShapeQuery() = default;
+ShapeQuery::ShapeQuery(const ShapeQuery&) = default;
+ShapeQuery& ShapeQuery::operator=(const ShapeQuery&) = default;
+
+double ShapeQuery::signed_distance(const Vec3& x) const {
+  return mesh_ ? mesh_->signed_distance(x) : analytic_signed_distance(shape_, x);
+}
+
+Vec3 ShapeQuery::nearest_surface_point(const Vec3& x) const {
+  return mesh_ ? mesh_->nearest(x).point : analytic_nearest_surface_point(shape_, x);
+}
+
+bool ShapeQuery::closer_than(const Vec3& x, double r) const {
+  // Outside the bounding box the distance to the surface is at least the distance to the box.
+  const double to_box = bounds_.exteriorDistance(x);
+  if (to_box > 0.0 && to_box >= r) return false;
+  return signed_distance(x) < r;
+}
+
+double signed_distance(const rigid::BodyDesc& s, const Vec3& x) {
+  return is_mesh(s) ? ShapeQuery(s).signed_distance(x) : analytic_signed_distance(s, x);
+}
+
+Vec3 nearest_surface_point(const rigid::BodyDesc& s, const Vec3& x) {
+  return is_mesh(s) ? ShapeQuery(s).nearest_surface_point(x) : analytic_nearest_surface_point(s, x);
+}
+
+struct MarkerSampler {
+  static MarkerSample sample(const ShapeQuery& q, double dx, int layers) {
+    const Vec3 centre = q.bounds().center(), size = q.bounds().sizes();
+    MarkerSample out;
+    long n[3];
+    for (int k = 0; k < 3; ++k) n[k] = std::max(1L, std::lround(size[k] / dx)) + 2;
+    const double tol = 1e-9 * dx;
+    const double inner = -0.5 * dx - layers * dx + tol, outer = -0.5 * dx + tol;
+    const internal::MeshQuery* mesh = q.mesh_.get();
+    std::vector<internal::MeshQuery::Crossing> row;
+    const auto point = [&](long i, long j, long k) {
+      return Vec3(centre + dx * (Vec3(i + 0.5, j + 0.5, k + 0.5) - 0.5 * Vec3(n[0], n[1], n[2])));
+    };
+    for (long k = 0; k < n[2]; ++k)
+      for (long j = 0; j < n[1]; ++j) {
+        if (!mesh) {
+          for (long i = 0; i < n[0]; ++i) {
+            const Vec3 x = point(i, j, k);
+            const double sd = analytic_signed_distance(q.shape_, x);
+            if (sd > outer || sd <= inner) continue;
+            out.pos.push_back(x);
+            out.proj.push_back(analytic_nearest_surface_point(q.shape_, x));
+          }
+          continue;
+        }
+        // A mesh: the winding number along the row from its crossings, the distance only for
+        // points inside, searched no deeper than the shell.
+        const Vec3 x0 = point(0, j, k);
+        mesh->crossings(x0.y(), x0.z(), row);
+        if (row.empty()) continue;
+        int winding = 0;
+        std::size_t next = 0;
+        for (long i = 0; i < n[0]; ++i) {
+          const Vec3 x = point(i, j, k);
+          while (next < row.size() && row[next].x < x.x()) winding -= row[next++].sign;
+          if (winding <= 0) continue;
+          const internal::MeshQuery::Nearest near = mesh->nearest(x, -inner);
+          const double sd = -near.distance;
+          if (sd > outer || sd <= inner) continue;
+          out.pos.push_back(x);
+          out.proj.push_back(near.point);
+        }
       }
-  return out;
+    return out;
+  }
+};
+
+MarkerSample sample_markers(const ShapeQuery& q, double dx, int layers) {
+  return MarkerSampler::sample(q, dx, layers);
+}
+
+MarkerSample sample_markers(const rigid::BodyDesc& s, double dx, int layers) {
+  return MarkerSampler::sample(ShapeQuery(s), dx, layers);
 }
 
 }  // namespace fsi
+

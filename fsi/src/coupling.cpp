@@ -13,7 +13,8 @@ FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
                               const CouplingOptions& opt) {
   const double dx = fluid_.dx();
   const int layers = opt.layers > 0 ? opt.layers : sph::layers_for_support(fluid_);
-  const MarkerSample m = sample_markers(shape, dx, layers);
+  const ShapeQuery query(shape);  // a mesh's search structures, built once for both uses
+  const MarkerSample m = sample_markers(query, dx, layers);
   if (m.pos.empty()) {
     std::ostringstream os;
     os << "body '" << shape.name << "' is too small for markers at spacing " << dx << " m";
@@ -23,7 +24,7 @@ FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
   // Fluid that the body would overlap: closer than half a spacing to its surface.
   const Eigen::Matrix3d R_BW = s.orientation.toRotationMatrix().transpose();
   const auto overlaps = [&](const sph::Vec3& x) {
-    return signed_distance(shape, R_BW * (x - s.position)) < 0.5 * dx * (1.0 - 1e-6);
+    return query.closer_than(R_BW * (x - s.position), 0.5 * dx * (1.0 - 1e-6));
   };
   if (!opt.remove_overlap) {
     const auto& ps = fluid_.particles();

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "mesh_body.hpp"
+
 namespace rigid {
 
 namespace {
@@ -33,6 +35,8 @@ double smallest_dimension(const BodyDesc& d) {
     case ShapeKind::Sphere: return 2.0 * d.radius;
     case ShapeKind::Cylinder:
     case ShapeKind::Capsule: return 2.0 * std::min(d.radius, d.half_height > 0 ? d.half_height : d.radius);
+    case ShapeKind::ConvexHull:
+    case ShapeKind::Mesh: return internal::smallest_extent(*d.mesh);
   }
   return 0.0;
 }
@@ -79,6 +83,8 @@ MassProperties mass_properties(const BodyDesc& d) {
       m.inertia_per_mass = Vec3(ixx, ixx, izz) / m.volume;
       break;
     }
+    case ShapeKind::ConvexHull:
+    case ShapeKind::Mesh: m = internal::mesh_mass_properties(d); break;
   }
   return m;
 }
@@ -119,6 +125,8 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
       mass = d.density * mp.volume;
     }
   }
+  // Bullet's default margin (4 cm) assumes objects of 0.05-10 m; SPH scenes are centimetres.
+  const double margin = d.margin > 0.0 ? d.margin : std::min(0.004, 0.01 * smallest_dimension(d));
   std::unique_ptr<btCollisionShape> shape;
   switch (d.shape) {
     case ShapeKind::Box: shape = std::make_unique<btBoxShape>(bt(d.half_extents)); break;
@@ -129,9 +137,9 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
     case ShapeKind::Capsule:
       shape = std::make_unique<btCapsuleShapeZ>(d.radius, 2.0 * d.half_height);
       break;
+    case ShapeKind::ConvexHull: shape = internal::make_convex_hull_shape(d, margin); break;
+    case ShapeKind::Mesh: shape = internal::make_mesh_shape(d, margin, *world_); break;
   }
-  // Bullet's default margin (4 cm) assumes objects of 0.05-10 m; SPH scenes are centimetres.
-  const double margin = d.margin > 0.0 ? d.margin : std::min(0.004, 0.01 * smallest_dimension(d));
   if (d.shape != ShapeKind::Sphere && d.shape != ShapeKind::Capsule) shape->setMargin(margin);
 
   btTransform start;

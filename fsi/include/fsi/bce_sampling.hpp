@@ -1,6 +1,8 @@
 // BCE markers sampled on a rigid body's shape, in the body frame (origin at the centre of mass).
 #pragma once
 
+#include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "rigid/rigid_world.hpp"
@@ -9,9 +11,43 @@ namespace fsi {
 
 using Vec3 = Eigen::Vector3d;
 
-// Signed distance of x (body frame) to the shape's surface: negative inside.
+namespace internal {
+class MeshQuery;
+}
+
+// Distance queries on one body's shape (body frame). For ConvexHull and Mesh shapes it builds
+// the mesh's search structures once (a bounding-volume tree and a grid of the triangles); build
+// one and query it many times. Copies share them; queries are const and thread-safe.
+class ShapeQuery {
+ public:
+  // Validates the shape (rigid::mass_properties: sizes; a mesh closed and in its body frame).
+  explicit ShapeQuery(const rigid::BodyDesc& shape);
+  ~ShapeQuery();
+  ShapeQuery(const ShapeQuery&);
+  ShapeQuery& operator=(const ShapeQuery&);
+
+  // Signed distance of x to the surface, negative inside, m.
+  double signed_distance(const Vec3& x) const;
+  // The point of the surface nearest to x.
+  Vec3 nearest_surface_point(const Vec3& x) const;
+  // signed_distance(x) < r, without a distance query for points outside the bounding box by r
+  // or more.
+  bool closer_than(const Vec3& x, double r) const;
+  // The shape's bounding box, body frame, m.
+  const Eigen::AlignedBox3d& bounds() const { return bounds_; }
+  const rigid::BodyDesc& shape() const { return shape_; }
+
+ private:
+  friend struct MarkerSampler;
+  rigid::BodyDesc shape_;
+  Eigen::AlignedBox3d bounds_;
+  std::shared_ptr<const internal::MeshQuery> mesh_;  // ConvexHull (its hull) and Mesh
+};
+
+// Signed distance of x (body frame) to the shape's surface: negative inside. For ConvexHull and
+// Mesh shapes each call builds the search structures: use a ShapeQuery for many points.
 double signed_distance(const rigid::BodyDesc& shape, const Vec3& x);
-// The point of the surface nearest to x (body frame).
+// The point of the surface nearest to x (body frame). Same remark.
 Vec3 nearest_surface_point(const rigid::BodyDesc& shape, const Vec3& x);
 
 struct MarkerSample {
@@ -19,9 +55,13 @@ struct MarkerSample {
   std::vector<Vec3> proj;  // their Approach 1 projection points on the surface, body frame, m
 };
 
-// Markers on the lattice (i + 1/2) dx centred on the body, filling a shell `layers` spacings
-// deep inside the surface (a thin body completely), the outermost layer half a spacing inside:
-// every lattice point with -dx/2 - layers dx < signed distance <= -dx/2.
+// Markers on the lattice (i + 1/2) dx centred on the shape's bounding box (for the analytic
+// shapes: on the body), filling a shell `layers` spacings deep inside the surface (a thin body
+// completely), the outermost layer half a spacing inside: every lattice point with
+// -dx/2 - layers dx < signed distance <= -dx/2. Deterministic: the same markers in the same
+// order on every run. For meshes the inside test runs once per lattice row (the crossings of
+// the row's line with the triangles) and the distance only for the points inside.
+MarkerSample sample_markers(const ShapeQuery& shape, double dx, int layers);
 MarkerSample sample_markers(const rigid::BodyDesc& shape, double dx, int layers);
 
 }  // namespace fsi

@@ -39,16 +39,25 @@ struct BodyId {
 
 enum class Motion { Static, Dynamic, Kinematic };
 
-enum class ShapeKind { Box, Sphere, Cylinder, Capsule };
+// ConvexHull: the convex hull of BodyDesc::mesh's vertices; Mesh: the closed triangle mesh
+// itself (rigid/mesh.hpp). Both given in the body frame.
+enum class ShapeKind { Box, Sphere, Cylinder, Capsule, ConvexHull, Mesh };
+
+struct TriangleMesh;  // rigid/mesh.hpp
 
 // A body's description. Mass comes from `mass` if > 0, else from `density` and the shape's
-// volume; the inertia is the exact one of a homogeneous solid of that shape.
+// volume; the inertia is the exact one of a homogeneous solid of that shape (for ConvexHull and
+// Mesh, of the polyhedron).
 struct BodyDesc {
   std::string name = "body";
   ShapeKind shape = ShapeKind::Box;
   Vec3 half_extents = Vec3::Constant(0.05);  // box half sizes, m
   double radius = 0.05;                      // sphere, cylinder, capsule radius, m
   double half_height = 0.05;                 // cylinder / capsule half length along z (capsule: of the cylinder part), m
+  // ConvexHull and Mesh: vertices in the BODY frame (centre of mass at the origin, principal
+  // axes; rigid::to_body_frame), m. Shared, and never changed once given: Bullet's mesh shapes
+  // and the marker sampling refer to it.
+  std::shared_ptr<const TriangleMesh> mesh;
   Motion motion = Motion::Dynamic;
   double density = 0.0;  // kg/m^3
   double mass = 0.0;     // kg
