@@ -209,6 +209,17 @@ TEST_CASE("OBJ, ASCII STL and binary STL of the same cube give the same mesh and
   // Binary STL stores float32: 0.05 m becomes 0.0500000007 m.
   CHECK(pb.volume == Approx(po.volume).epsilon(1e-7));
   CHECK((pb.inertia_per_mass - po.inertia_per_mass).norm() < 1e-7 * po.inertia_per_mass.norm());
+  // Polygons are triangulated: the cube written with quadrilaterals.
+  const auto tmp = temp_dir();
+  const std::string quads = write_file(tmp, "quads.obj",
+                                       "v -0.05 -0.05 -0.05\nv 0.05 -0.05 -0.05\nv 0.05 0.05 -0.05\nv -0.05 0.05 -0.05\n"
+                                       "v -0.05 -0.05 0.05\nv 0.05 -0.05 0.05\nv 0.05 0.05 0.05\nv -0.05 0.05 0.05\n"
+                                       "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n");
+  const TriangleMesh q = rigid::load_mesh(quads);
+  std::filesystem::remove_all(tmp);
+  CHECK(q.triangles.size() == 12);
+  CHECK(rigid::mesh_mass_properties(q).volume == Approx(po.volume).epsilon(1e-15));
+  CHECK((rigid::mesh_mass_properties(q).inertia_per_mass - po.inertia_per_mass).norm() < 1e-15 * po.inertia_per_mass.norm());
   // A scale: 2x the size, 8x the volume, 4x the inertia per mass.
   const auto p2 = rigid::mesh_mass_properties(rigid::load_mesh(dir + "/cube.obj", 2.0));
   CHECK(p2.volume == Approx(8.0 * po.volume).epsilon(1e-14));
@@ -256,6 +267,7 @@ TEST_CASE("markers on the mesh cube are those of the analytic box", "[mesh][mark
         worst_proj = std::max({worst_proj, std::abs(fsi::signed_distance(box, got.proj[k])),
                                std::abs((got.proj[k] - got.pos[k]).norm() - (want.proj[k] - want.pos[k]).norm())});
       }
+      INFO("worst position difference " << worst << " m, projection " << worst_proj << " m");
       CHECK(worst < 1e-12);
       CHECK(worst_proj < 1e-12);
     }
@@ -325,7 +337,7 @@ TEST_CASE("signed distance of the mesh cube is the analytic box's, inside and ou
       worst_point = std::max({worst_point, std::abs(fsi::signed_distance(box, p)), std::abs((p - x).norm() - std::abs(want))});
     }
   }
-  INFO(inside << " of 4000 points inside; worst distance error " << worst << " m");
+  INFO(inside << " of 4000 points inside; worst distance error " << worst << " m, nearest point " << worst_point << " m");
   CHECK(inside > 500);
   CHECK(worst < 1e-9);
   CHECK(worst_point < 1e-9);
