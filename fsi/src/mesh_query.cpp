@@ -55,13 +55,11 @@ int orient_exact(const Vec2& a, const Vec2& b, const Vec2& p) {
   const double right = (a[1] - p[1]) * (b[0] - p[0]);
   const double det = left - right;
   if ((left > 0.0 && right <= 0.0) || (left < 0.0 && right >= 0.0)) return det > 0.0 ? 1 : -1;
-  if (left == 0.0 && right == 0.0) {
-    // Both products round to zero only for a zero factor (or underflow): decide exactly.
-  } else {
+  // (Both products zero: a zero factor, or underflow; the exact sum decides.)
+  if (left != 0.0 || right != 0.0) {
     constexpr double eps = std::numeric_limits<double>::epsilon() / 2.0;  // 2^-53
-    constexpr double bound = (3.0 + 16.0 * eps) * eps;
-    const double sum = std::abs(left) + std::abs(right);
-    if (std::abs(det) >= bound * sum) return det > 0.0 ? 1 : -1;
+    constexpr double bound = (3.0 + 16.0 * eps) * eps;                    // Shewchuk's ccwerrboundA
+    if (std::abs(det) >= bound * (std::abs(left) + std::abs(right))) return det > 0.0 ? 1 : -1;
   }
   Expansion x;
   x.add_product(a[0], b[1]);

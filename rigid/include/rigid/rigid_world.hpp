@@ -40,7 +40,9 @@ struct BodyId {
 enum class Motion { Static, Dynamic, Kinematic };
 
 // ConvexHull: the convex hull of BodyDesc::mesh's vertices; Mesh: the closed triangle mesh
-// itself (rigid/mesh.hpp). Both given in the body frame.
+// itself (rigid/mesh.hpp). Both given in the body frame. A dynamic or kinematic Mesh is a
+// btGImpactMeshShape: adding one registers btGImpactCollisionAlgorithm on the world's
+// dispatcher (for an attached world, the user's).
 enum class ShapeKind { Box, Sphere, Cylinder, Capsule, ConvexHull, Mesh };
 
 struct TriangleMesh;  // rigid/mesh.hpp
