@@ -52,20 +52,35 @@ TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][mark
   BodyDesc thin;  // thinner than the shell: filled completely
   thin.shape = ShapeKind::Box;
   thin.half_extents = Vec3(0.1, 0.1, 0.02);
-  for (const BodyDesc& s : {box, sphere, cyl, cap, thin}) {
+  BodyDesc disc;  // a cylinder thinner than the shell
+  disc.shape = ShapeKind::Cylinder;
+  disc.radius = 0.08;
+  disc.half_height = 0.02;
+  BodyDesc rod;   // a capsule and a cylinder of radius under the shell's depth
+  rod.shape = ShapeKind::Capsule;
+  rod.radius = 0.02;
+  rod.half_height = 0.1;
+  BodyDesc pin = rod;
+  pin.shape = ShapeKind::Cylinder;
+  BodyDesc ball = sphere;  // a sphere smaller than the shell
+  ball.radius = 0.025;
+  for (const BodyDesc& s : {box, sphere, cyl, cap, thin, disc, rod, pin, ball}) {
     const auto m = fsi::sample_markers(s, dx, layers);
-    // On a box whose sides are whole spacings the lattice cells of the markers tile the shell
-    // from the surface to layers*dx deep exactly. A curved surface cannot put its outer layer
-    // at exactly dx/2 everywhere: the markers fill the band from dx/2 to dx/2 + layers*dx
-    // inside, which is what the count must match (that band is 15% smaller than the surface
-    // shell for the sphere of 8 dx radius here).
-    const bool aligned = s.shape == ShapeKind::Box;
-    const double want = aligned ? shell_volume(s, 0.0, -layers * dx)
-                                : shell_volume(s, -0.5 * dx, -(0.5 + layers) * dx);
+    // Each marker stands for dx^3 of the shell from the surface to layers*dx deep: on a box
+    // whose sides are whole spacings the markers' lattice cells tile it exactly; on the curved
+    // shapes each surface-parallel layer carries one marker per dx^2 of its area.
+    const double want = shell_volume(s, 0.0, -layers * dx);
     const double got = m.pos.size() * dx * dx * dx;
     INFO("shape " << int(s.shape) << ": " << m.pos.size() << " markers, volume " << got
                   << " m^3, shell " << want << " m^3");
     CHECK(got == Approx(want).epsilon(0.06));
+    // Spread out like the fluid: no two markers closer than 0.6 dx.
+    double closest = 1.0;
+    for (std::size_t i = 0; i < m.pos.size(); ++i)
+      for (std::size_t j = i + 1; j < m.pos.size(); ++j)
+        closest = std::min(closest, (m.pos[i] - m.pos[j]).norm());
+    INFO("closest pair " << closest / dx << " dx");
+    CHECK(closest > 0.6 * dx);
     double worst = -1.0;
     for (const Vec3& x : m.pos) worst = std::max(worst, fsi::signed_distance(s, x));
     CHECK(worst <= -0.5 * dx + 1e-12);  // none outside, the outer layer half a spacing in

@@ -295,7 +295,6 @@ TEST_CASE("icosphere markers fill the band dx/2 to dx/2 + L dx inside, none outs
                     << got / band - 1.0 << "); analytic sphere of radius " << r_eq << " m: "
                     << ms.pos.size() << " markers");
   CHECK(got == Approx(band).epsilon(0.05));
-  CHECK(double(m.pos.size()) == Approx(double(ms.pos.size())).epsilon(0.03));
   // None outside, the outer layer half a spacing in: by the library's distance, and
   // independently by the spheres around the polyhedron (|x| + dx/2 <= R; the surface beyond the
   // inradius r, so |x| > r - (1/2 + L) dx).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "mesh_query.hpp"
 
@@ -133,8 +134,147 @@ Vec3 nearest_surface_point(const rigid::BodyDesc& s, const Vec3& x) {
   return is_mesh(s) ? ShapeQuery(s).nearest_surface_point(x) : analytic_nearest_surface_point(s, x);
 }
 
+// Surface-conforming layers for the curved primitives (axis z, body frame).
+class ConformingSampler {
+ public:
+  ConformingSampler(const rigid::BodyDesc& s, double dx, MarkerSample& out) : s_(s), dx_(dx), out_(out) {}
+
+  void sphere(int layers) {
+    for (int k = 0; k < layers; ++k) {
+      const double r = s_.radius - (k + 0.5) * dx_;
+      if (r <= 0.5 * dx_) {  // the core: one marker at the centre
+        add(Vec3::Zero());
+        return;
+      }
+      spherical(Vec3::Zero(), r);
+    }
+  }
+
+  void cylinder(int layers) {
+    const double a = s_.radius, b = s_.half_height;
+    for (int k = 0; k < layers; ++k) {
+      const double d = (k + 0.5) * dx_, rho = a - d, zeta = b - d;
+      if (rho <= 0.5 * dx_ || zeta <= 0.5 * dx_) {  // the rest is thinner than two spacings
+        const double rc = a - k * dx_, zc = b - k * dx_;
+        if (rho <= 0.5 * dx_) {  // a rod
+          core(-zc, zc, rc);
+        } else {  // a disc: planes of concentric rings
+          const long n = std::max(1L, std::lround(2.0 * zc / dx_));
+          for (long j = 0; j < n; ++j) disc(-zc + (j + 0.5) * 2.0 * zc / n, rc - 0.5 * dx_, static_cast<int>(j));
+        }
+        return;
+      }
+      disc(zeta, rho, 0);
+      disc(-zeta, rho, 1);
+      const long n = std::max(0L, std::lround(2.0 * zeta / dx_) - 1);  // side rings between the caps
+      for (long j = 1; j <= n; ++j) ring(-zeta + j * 2.0 * zeta / (n + 1), rho, static_cast<int>(j));
+    }
+  }
+
+  void capsule(int layers) {
+    const double a = s_.radius, h = s_.half_height;
+    for (int k = 0; k < layers; ++k) {
+      const double r = a - (k + 0.5) * dx_;
+      if (r <= 0.5 * dx_) {  // the core, its round ends as half a radius of full section
+        const double rc = a - k * dx_;
+        core(-h - 0.5 * rc, h + 0.5 * rc, rc);
+        return;
+      }
+      // Rings at equal steps of arc length along the profile (pole, hemisphere, side,
+      // hemisphere, pole), each with one marker per spacing of its circumference.
+      const double quarter = 0.5 * std::numbers::pi * r, length = 2.0 * quarter + 2.0 * h;
+      const long n = std::max(1L, std::lround(length / dx_));
+      for (long j = 0; j < n; ++j) {
+        const double t = (j + 0.5) * length / n;
+        double z, rho;
+        if (t < quarter) {
+          z = -h - r * std::cos(t / r);
+          rho = r * std::sin(t / r);
+        } else if (t <= quarter + 2.0 * h) {
+          z = -h + (t - quarter);
+          rho = r;
+        } else {
+          const double th = (t - quarter - 2.0 * h) / r;
+          z = h + r * std::sin(th);
+          rho = r * std::cos(th);
+        }
+        ring(z, rho, static_cast<int>(j));
+      }
+    }
+  }
+
+ private:
+  void add(const Vec3& x) {
+    out_.pos.push_back(x);
+    out_.proj.push_back(analytic_nearest_surface_point(s_, x));
+  }
+  // A core of radius rc <= dx along the axis from z0 to z1: slices one spacing apart, each with
+  // pi rc^2 / dx^2 markers (one on the axis, or a ring at 0.7 rc).
+  void core(double z0, double z1, double rc) {
+    const long n = std::max(1L, std::lround((z1 - z0) / dx_));
+    const long m = std::max(1L, std::lround(std::numbers::pi * rc * rc / (dx_ * dx_)));
+    for (long j = 0; j < n; ++j) {
+      const double z = z0 + (j + 0.5) * (z1 - z0) / n;
+      if (m == 1) {
+        add(Vec3(0, 0, z));
+        continue;
+      }
+      for (long i = 0; i < m; ++i) {
+        const double phi = 2.0 * std::numbers::pi * (i + 0.5 * (j & 1)) / m;
+        add(Vec3(0.7 * rc * std::cos(phi), 0.7 * rc * std::sin(phi), z));
+      }
+    }
+  }
+  // A ring of radius rho at height z, one marker per spacing, staggered by half a spacing
+  // between neighbouring rings.
+  void ring(double z, double rho, int parity) {
+    if (rho < 0.25 * dx_) {
+      add(Vec3(0, 0, z));
+      return;
+    }
+    const long n = std::max(1L, std::lround(2.0 * std::numbers::pi * rho / dx_));
+    const double off = (parity & 1) ? 0.5 : 0.0;
+    for (long i = 0; i < n; ++i) {
+      const double phi = 2.0 * std::numbers::pi * (i + off) / n;
+      add(Vec3(rho * std::cos(phi), rho * std::sin(phi), z));
+    }
+  }
+  // A disc of radius rho at height z: rings rho, rho - dx, ... and a centre marker when the
+  // last ring would be inside half a spacing.
+  void disc(double z, double rho, int parity) {
+    int i = 0;
+    for (double r = rho; r >= 0.25 * dx_; r -= dx_, ++i) ring(z, r, parity + i);
+    if (rho - i * dx_ > -0.75 * dx_ && rho - (i - 1) * dx_ >= 0.75 * dx_) add(Vec3(0, 0, z));
+  }
+  // A sphere of radius r about c: a Fibonacci spiral at one marker per dx^2 of its area
+  // (equal-area bands in z from +r to -r).
+  void spherical(const Vec3& c, double r) {
+    const long n = std::max(1L, std::lround(4.0 * std::numbers::pi * r * r / (dx_ * dx_)));
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+    for (long i = 0; i < n; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / n;
+      const double rho = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * i;
+      add(c + r * Vec3(rho * std::cos(phi), rho * std::sin(phi), z));
+    }
+  }
+
+  const rigid::BodyDesc& s_;
+  double dx_;
+  MarkerSample& out_;
+};
+
 struct MarkerSampler {
   static MarkerSample sample(const ShapeQuery& q, double dx, int layers) {
+    if (!q.mesh_) {
+      MarkerSample out;
+      ConformingSampler c(q.shape_, dx, out);
+      switch (q.shape_.shape) {
+        case rigid::ShapeKind::Sphere: c.sphere(layers); return out;
+        case rigid::ShapeKind::Cylinder: c.cylinder(layers); return out;
+        case rigid::ShapeKind::Capsule: c.capsule(layers); return out;
+        default: break;  // boxes on the lattice, below
+      }
+    }
     const Vec3 centre = q.bounds().center(), size = q.bounds().sizes();
     MarkerSample out;
     long n[3];

@@ -55,12 +55,16 @@ struct MarkerSample {
   std::vector<Vec3> proj;  // their Approach 1 projection points on the surface, body frame, m
 };
 
-// Markers on the lattice (i + 1/2) dx centred on the shape's bounding box (for the analytic
-// shapes: on the body), filling a shell `layers` spacings deep inside the surface (a thin body
-// completely), the outermost layer half a spacing inside: every lattice point with
-// -dx/2 - layers dx < signed distance <= -dx/2. Deterministic: the same markers in the same
-// order on every run. For meshes the inside test runs once per lattice row (the crossings of
-// the row's line with the triangles) and the distance only for the points inside.
+// Markers filling a shell `layers` spacings deep inside the surface (a thin body completely),
+// the outermost layer half a spacing inside, every marker at signed distance <= -dx/2:
+// - box, mesh, convex hull: the lattice (i + 1/2) dx centred on the shape's bounding box, every
+//   point with -dx/2 - layers dx < signed distance <= -dx/2. For meshes the inside test runs
+//   once per lattice row (the row's crossings with the triangles), the distance only inside;
+// - sphere, cylinder, capsule: layers parallel to the surface at depths (k + 1/2) dx, each
+//   covered at about one marker per dx^2 (rings, and Fibonacci spirals on spherical parts),
+//   so the fluid sees a smooth surface instead of a lattice staircase; a core thinner than a
+//   spacing is filled with discs, rings or a line of markers.
+// Deterministic: the same markers in the same order on every run.
 MarkerSample sample_markers(const ShapeQuery& shape, double dx, int layers);
 MarkerSample sample_markers(const rigid::BodyDesc& shape, double dx, int layers);
 
