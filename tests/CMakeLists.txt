@@ -25,6 +25,8 @@ add_executable(validation_tests
   test_buoyancy.cpp
   test_floating.cpp
   test_sphere_drop.cpp
+  test_bucket.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)

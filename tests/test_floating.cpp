@@ -70,3 +70,11 @@ TEST_CASE("floating box settles at half its height Approach 2", "[validation][fl
   CHECK(r.max_draft - r.min_draft < 0.1 * r.expected);
   CHECK(r.max_speed < 0.05);
 }
+
+TEST_CASE("floating box settles at half its height Approach 1", "[validation][floating][!mayfail]") {
+  // Reported (issue #3 asks what Approach 1 does), held to the Approach 2 bounds.
+  const auto r = floating_box(sph::BceApproach::Projection, 3.0);
+  CHECK(r.mean_draft == Approx(r.expected).epsilon(0.03));
+  CHECK(r.max_draft - r.min_draft < 0.1 * r.expected);
+  CHECK(r.max_speed < 0.05);
+}
