@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
   const double crate_mass = crate_density * 8 * half * half * half;
   btVector3 inertia;
   crate_shape.calculateLocalInertia(crate_mass, inertia);
-  btDefaultMotionState crate_motion(btTransform(btQuaternion::getIdentity(), btVector3(0.1, 0.1, 0.1)));
+  // Dropped from 1 cm above where it floats (its centre at the water line).
+  btDefaultMotionState crate_motion(btTransform(btQuaternion::getIdentity(), btVector3(0.1, 0.1, 0.11)));
   btRigidBody crate(btRigidBody::btRigidBodyConstructionInfo(crate_mass, &crate_motion, &crate_shape, inertia));
   world.addRigidBody(&crate);
 

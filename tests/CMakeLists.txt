@@ -30,3 +30,10 @@ add_executable(validation_tests
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)
+
+# The embedding demo (a user's own Bullet world with fluid added) runs and its crate floats at
+# the Archimedes draft within 5% (the program's exit status).
+add_test(NAME "embedding demo: crate in a user's Bullet world floats at its draft"
+         COMMAND embed_bullet --end-time 1.0)
+set_tests_properties("embedding demo: crate in a user's Bullet world floats at its draft"
+                     PROPERTIES LABELS validation)

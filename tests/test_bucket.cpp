@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "fsi/coupling.hpp"
+#include "fsi/bce_sampling.hpp"
 #include "rigid/mesh.hpp"
 
 using fsi::Vec3;
@@ -15,8 +16,10 @@ using fsi::Vec3;
 namespace {
 
 struct Leak {
-  long leaked = 0;   // particles that were ever below the rim outside the cavity
-  long spilled = 0;  // particles that went over the rim (not leaks)
+  long leaked = 0;      // particles that got through: ever outside the bucket below its rim
+  long penetrated = 0;  // particles ever inside the bucket's solid deeper than dx/2
+  long spilled = 0;     // particles that went over the rim (not leaks)
+  double deepest = 0.0; // deepest a fluid particle got into the solid, m
   double max_floor_pressure = 0.0;
   std::size_t fluid = 0;
 };
@@ -58,7 +61,10 @@ Leak bucket_drop(sph::BceApproach approach) {
 
   Leak r;
   r.fluid = fluid.fluid_count();
-  std::unordered_set<std::uint32_t> leaked, spilled;
+  const fsi::ShapeQuery solid(d);
+  const rigid::BodyState pose = world.state(fsi.rigid_id(b));
+  const Eigen::Matrix3d R_BW = pose.orientation.toRotationMatrix().transpose();
+  std::unordered_set<std::uint32_t> leaked, penetrated, spilled;
   const auto& ps = fluid.particles();
   while (fluid.time() < 0.15) {
     fsi.step();
@@ -66,18 +72,27 @@ Leak bucket_drop(sph::BceApproach approach) {
       if (ps.kind[i] != sph::Kind::Fluid) continue;
       const Vec3 x = ps.pos[i] - origin;
       const bool over_cavity = std::abs(x.x()) < half_cavity && std::abs(x.y()) < half_cavity;
-      if (x.z() >= rim && !over_cavity) spilled.insert(ps.id[i]);
-      else if (x.z() < rim && (!over_cavity || x.z() < floor_top) && !spilled.count(ps.id[i]))
-        leaked.insert(ps.id[i]);
+      if (over_cavity && x.z() >= floor_top) continue;  // in the cavity or above it
+      if (x.z() >= rim) {
+        spilled.insert(ps.id[i]);
+        continue;
+      }
+      if (spilled.count(ps.id[i])) continue;
+      const double sd = solid.signed_distance(R_BW * (ps.pos[i] - pose.position));
+      r.deepest = std::max(r.deepest, -sd);
+      if (sd < -0.5 * dx) penetrated.insert(ps.id[i]);
+      if (sd > 0.0) leaked.insert(ps.id[i]);  // outside the bucket, below the rim: through
     }
     r.max_floor_pressure = std::max(r.max_floor_pressure, -fsi.fluid_force(b).z() / 0.01);
   }
+  r.penetrated = static_cast<long>(penetrated.size());
   r.leaked = static_cast<long>(leaked.size());
   r.spilled = static_cast<long>(spilled.size());
-  std::printf("bucket %s: %ld of %zu particles leaked through the walls or floor, %ld spilled "
-              "over the rim, peak mean floor pressure %.0f Pa (rho c0 V = %.0f Pa) by t = %.2f s\n",
-              sph::to_string(approach), r.leaked, r.fluid, r.spilled, r.max_floor_pressure,
-              1000.0 * f.c0 * V, fluid.time());
+  std::printf("bucket %s: of %zu particles %ld got through the walls or floor, %ld went deeper "
+              "than dx/2 into them (deepest %.2f dx), %ld spilled over the rim; peak mean floor "
+              "pressure %.0f Pa (rho c0 V = %.0f Pa) by t = %.2f s\n",
+              sph::to_string(approach), r.fluid, r.leaked, r.penetrated, r.deepest / dx, r.spilled,
+              r.max_floor_pressure, 1000.0 * f.c0 * V, fluid.time());
   return r;
 }
 
@@ -86,6 +101,7 @@ Leak bucket_drop(sph::BceApproach approach) {
 TEST_CASE("bucket drop Approach 2 lets no particle through", "[validation][bucket]") {
   const Leak r = bucket_drop(sph::BceApproach::Adami);
   CHECK(r.leaked == 0);
+  CHECK(r.penetrated == 0);
   // The impact was real: the floor felt a large part of the water-hammer pressure rho c0 V.
   CHECK(r.max_floor_pressure > 0.2 * 1000.0 * 25.0 * 1.0);
 }
@@ -95,4 +111,5 @@ TEST_CASE("bucket drop Approach 1 leak count is reported", "[validation][bucket]
   // Held to the same bound as Approach 2, so the figure shows in the run.
   const Leak r = bucket_drop(sph::BceApproach::Projection);
   CHECK(r.leaked == 0);
+  CHECK(r.penetrated == 0);
 }

@@ -36,9 +36,8 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
 
   // Terminal speed bound: the sphere's speed must fall from its peak to near rest on the floor.
   double peak_speed = 0.0, t_floor = -1.0;
-  // The lattice markers' outer layer lies between half a spacing and one and a half spacings
-  // inside a curved surface, so fluid can touch the true surface; "inside" is past the outer
-  // marker layer's nominal depth, dx/2.
+  // "Inside": a particle's centre more than a quarter spacing inside the sphere's surface (the
+  // markers' outer layer is half a spacing inside it).
   long inside = 0;
   double deepest = -1.0;
   const auto& ps = fluid.particles();
@@ -51,7 +50,7 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
       if (ps.kind[i] == sph::Kind::Fluid) {
         const double depth = R - (ps.pos[i] - s.position).norm();
         deepest = std::max(deepest, depth);
-        if (depth > 0.5 * dx) ++inside;
+        if (depth > 0.25 * dx) ++inside;
       }
   }
   const rigid::BodyState s = fsi.body_state(b);
@@ -72,7 +71,7 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
   const double weight = rho_s * g * V;
   std::printf("sphere drop: reached the floor at t = %.3f s, peak speed %.3f m/s, rests at z = %.5f m "
               "(R = %.3f m), speed %.2e m/s, %d contacts, fluid force %.4f N (rho g V = %.4f N, weight "
-              "%.4f N), fluid past dx/2 inside: %ld particle-steps, deepest %.2f dx\n",
+              "%.4f N), fluid more than dx/4 inside: %ld particle-steps, deepest %.2f dx\n",
               t_floor, peak_speed, s.position.z(), R, s.velocity.norm(), contacts, buoy,
               1000.0 * g * V, weight, inside, deepest / dx);
   CHECK(t_floor > 0.0);
