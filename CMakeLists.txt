@@ -26,6 +26,7 @@ target_compile_definitions(bullet_f64 INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(bullet_f64 INTERFACE BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 
 find_package(fcl REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 # Warnings for our own code only.
 add_library(sphfsi_warnings INTERFACE)

@@ -1,4 +1,25 @@
-# The coupling: the only module that sees both sph/ and rigid/.
-add_library(fsi src/bce_sampling.cpp src/coupling.cpp)
+# The coupling: the only module that sees both sph/ and rigid/. Also scene files, their output
+# and the fsi-run command.
+
+# The default scene of fsi-run is the file demos/scenes/dam_break_box.json, embedded.
+set(SPHFSI_DEFAULT_SCENE ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SPHFSI_DEFAULT_SCENE})
+file(READ ${SPHFSI_DEFAULT_SCENE} SPHFSI_DEFAULT_SCENE_TEXT)
+configure_file(src/default_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp @ONLY)
+
+add_library(fsi
+  src/bce_sampling.cpp
+  src/coupling.cpp
+  src/scene.cpp
+  src/simulation.cpp
+  src/probes.cpp
+  src/output.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
+)
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(fsi PUBLIC sph rigid PRIVATE sphfsi_warnings)
+target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE sphfsi_warnings)
+set_source_files_properties(src/output.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
+
+add_executable(fsi-run app/fsi_run.cpp)
+target_link_libraries(fsi-run PRIVATE fsi sphfsi_warnings)
+install(TARGETS fsi-run)

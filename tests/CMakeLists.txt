@@ -25,3 +25,15 @@ add_executable(validation_tests
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)
+
+# Scene files, fsi-run's output and the smoke test of every scene in demos/scenes: seconds.
+add_executable(scene_tests
+  test_scene.cpp
+  test_output.cpp
+  test_scene_smoke.cpp
+)
+target_link_libraries(scene_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(scene_tests PRIVATE
+  SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
+  SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+catch_discover_tests(scene_tests PROPERTIES LABELS fast)

@@ -1,0 +1,152 @@
+// fsi-run: runs a scene file (docs/SCENES.md), or the embedded default scene without one.
+//
+//   fsi-run [SCENE.json] [--out DIR] [--threads N] [--end-time T] [--set key.path=value ...]
+//           [--print-scene] [--keys]
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "fsi/output.hpp"
+#include "fsi/scene.hpp"
+#include "fsi/simulation.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+const char* kUsage =
+    "usage: fsi-run [SCENE.json] [--out DIR] [--threads N] [--end-time T] [--set key.path=value ...]\n"
+    "               [--print-scene] [--keys]\n"
+    "  SCENE.json      the scene (docs/SCENES.md); without one, the embedded default scene:\n"
+    "                  a 3D dam break hitting a floating box (demos/scenes/dam_break_box.json)\n"
+    "  --out DIR       output directory (default: the scene's output.directory)\n"
+    "  --threads N     OpenMP threads (0: OpenMP's default)\n"
+    "  --end-time T    simulated time to run to, s\n"
+    "  --set k=v       override a scene key by its dotted path, e.g. --set bodies[0].density=600\n"
+    "                  or --set solver.spacing=0.01 (the value is JSON, else a string)\n"
+    "  --print-scene   print the resolved scene (every key) and exit\n"
+    "  --keys          print the table of scene keys (Markdown) and exit\n";
+
+std::string format_duration(double s) {
+  char buf[32];
+  if (s < 60.0) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600.0) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene_path, out_dir;
+  std::vector<std::string> sets;
+  bool print_scene = false;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw fsi::SceneError(a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "-h" || a == "--help") {
+        std::cout << kUsage;
+        return 0;
+      } else if (a == "--keys") {
+        std::cout << fsi::schema_markdown();
+        return 0;
+      } else if (a == "--print-scene") {
+        print_scene = true;
+      } else if (a == "--out") {
+        out_dir = value();
+      } else if (a == "--threads") {
+        sets.push_back("threads=" + value());
+      } else if (a == "--end-time") {
+        sets.push_back("end_time=" + value());
+      } else if (a == "--set") {
+        sets.push_back(value());
+      } else if (a.rfind("--", 0) == 0) {
+        std::cerr << "fsi-run: unknown option " << a << "\n" << kUsage;
+        return 2;
+      } else if (scene_path.empty()) {
+        scene_path = a;
+      } else {
+        std::cerr << "fsi-run: one scene file only (got " << scene_path << " and " << a << ")\n";
+        return 2;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "fsi-run: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+
+  fsi::Scene scene;
+  try {
+    const std::string source = scene_path.empty() ? "default scene" : scene_path;
+    fsi::Json raw = fsi::parse_json(
+        scene_path.empty() ? fsi::default_scene_text() : fsi::read_text_file(scene_path), source);
+    for (const std::string& s : sets) fsi::apply_override(raw, s);
+    scene = fsi::parse_scene(raw);
+    if (!out_dir.empty()) scene.output.directory = out_dir;
+  } catch (const fsi::SceneError& e) {
+    std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
+    return 2;
+  }
+  if (print_scene) {
+    std::cout << fsi::to_json(scene).dump(2) << "\n";
+    return 0;
+  }
+
+  const bool tty = isatty(STDOUT_FILENO);
+  std::signal(SIGINT, on_sigint);
+  try {
+    std::printf("fsi-run %s: %s\n", fsi::engine_version(),
+                scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path.c_str());
+    std::fflush(stdout);
+    fsi::Simulation sim(scene);
+    fsi::OutputWriter out(sim, scene.output.directory);
+    std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads; output in %s every %g s\n",
+                sim.fluid().fluid_count(), sim.fluid().marker_count(), sim.body_count(),
+                sim.fluid().threads(), scene.output.directory.c_str(), scene.output.interval);
+    std::fflush(stdout);
+    auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+    int last_frames = 0;
+    const auto progress = [&](const fsi::Progress& p) {
+      const auto now = std::chrono::steady_clock::now();
+      // On a terminal the line is rewritten in place ten times a second; otherwise one line per
+      // output frame.
+      if (tty ? now - last_print < std::chrono::milliseconds(100) : out.frames() == last_frames) return;
+      last_print = now;
+      last_frames = out.frames();
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "t = %.4f / %.4g s  step %lld  dt %.3g s  %.3g particle-steps/s  left %s",
+                    p.time, p.end_time, static_cast<long long>(p.steps), p.dt,
+                    p.particle_steps_per_second, format_duration(p.eta_seconds).c_str());
+      if (tty) std::printf("\r%-100s", line);
+      else std::printf("%s\n", line);
+      std::fflush(stdout);
+    };
+    const fsi::RunResult r = fsi::run(sim, out, scene.end_time, &g_stop, progress);
+    if (tty) std::printf("\n");
+    std::printf("%s: t = %.6g s, %lld steps, %.1f s wall, %d frames in %s\n", r.status.c_str(),
+                sim.time(), static_cast<long long>(sim.steps()), r.wall_seconds, out.frames(),
+                out.directory().c_str());
+    if (r.status == "failed") {
+      std::fprintf(stderr, "fsi-run: %s\n", r.error.c_str());
+      return 1;
+    }
+    return r.status == "interrupted" ? 130 : 0;
+  } catch (const std::exception& e) {
+    if (tty) std::printf("\n");
+    std::fprintf(stderr, "fsi-run: %s\n", e.what());
+    return 1;
+  }
+}

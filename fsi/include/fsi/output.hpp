@@ -1,0 +1,139 @@
+// Output of a scene run (docs/SCENES.md, "Output"): ParaView series of VTK XML files, bodies.csv,
+// probes.csv and run.json.
+//
+// Every file is written so that a run stopped at any point leaves readable output: frame files
+// are written whole (to a temporary name, then renamed), the .pvd indexes are rewritten the same
+// way after each frame, and the CSV files are flushed after each frame.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fsi/simulation.hpp"
+
+namespace fsi {
+
+// The engine version (CMake's project version).
+const char* engine_version();
+
+// --- VTK XML files ---
+
+enum class VtkEncoding { Raw, Base64 };  // appended raw binary, or inline base64
+
+// A named array of point or cell data: Float64, Int64, Int32 or UInt8 values, `components` per
+// entry (stored as double or int64 here, written in the declared type).
+struct VtkArray {
+  std::string name;
+  std::string type = "Float64";
+  int components = 1;
+  std::vector<double> real;          // Float64
+  std::vector<std::int64_t> integer; // the integer types
+  std::size_t size() const { return type == "Float64" ? real.size() : integer.size(); }
+};
+
+// An unstructured grid of vertex cells (particles) or a polygon surface.
+struct VtkData {
+  std::vector<Vec3> points;
+  std::vector<VtkArray> point_data, cell_data;
+  // Polygons (PolyData) as connectivity + offsets; empty for particles (one vertex per point).
+  std::vector<std::int64_t> connectivity, offsets;
+  const VtkArray* point_array(const std::string& name) const;
+  const VtkArray* cell_array(const std::string& name) const;
+};
+
+// Writes particles as a .vtu (UnstructuredGrid, a vertex cell per point) or a surface as a .vtp
+// (PolyData with polygons). The file is written under a temporary name, then renamed.
+void write_vtu(const std::string& path, const VtkData& d, VtkEncoding e);
+void write_vtp(const std::string& path, const VtkData& d, VtkEncoding e);
+// Reads back a .vtu or .vtp in the layout written above (either encoding). Throws
+// std::runtime_error on anything else.
+VtkData read_vtk(const std::string& path);
+
+// Fluid particles (velocity, pressure, density, id) and markers (velocity, pressure, density,
+// id, group, body: the scene body index, -1 for walls).
+VtkData fluid_vtk(const Simulation& sim);
+VtkData markers_vtk(const Simulation& sim);
+// The surfaces of the scene's bodies, posed, as polygons (cell data: body; point data: velocity).
+VtkData bodies_vtk(const Simulation& sim);
+
+// The surface of a body shape in its own frame: vertices and polygons.
+struct Surface {
+  std::vector<Vec3> vertices;
+  std::vector<std::vector<std::int64_t>> polygons;
+};
+Surface tessellate(const rigid::BodyDesc& shape, int segments = 24);
+
+// A ParaView collection (.pvd) of time steps, rewritten whole after each frame.
+class PvdSeries {
+ public:
+  explicit PvdSeries(std::string path) : path_(std::move(path)) {}
+  void add(double time, const std::string& file);  // file relative to the .pvd's directory
+ private:
+  std::string path_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+// Writes text to path through a temporary file and a rename.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+// --- the writer of a run ---
+
+class OutputWriter {
+ public:
+  // Creates the directory; opens the CSV files and writes their headers.
+  OutputWriter(const Simulation& sim, const std::string& directory);
+
+  // Writes one frame at the simulation's current time.
+  void write_frame();
+  // Rewrites run.json: status is "running", "completed", "interrupted" or "failed".
+  void write_run_info(const std::string& status, const std::string& error, double wall_seconds);
+
+  int frames() const { return frames_; }
+  double last_frame_time() const { return last_time_; }
+  const std::string& directory() const { return dir_; }
+
+  static constexpr const char* kBodiesHeader =
+      "time,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz";
+  static constexpr const char* kProbesHeader = "time,probe,quantity,value";
+
+ private:
+  const Simulation& sim_;
+  std::string dir_;
+  VtkEncoding encoding_;
+  PvdSeries fluid_pvd_, markers_pvd_, bodies_pvd_;
+  std::ofstream bodies_csv_, probes_csv_;
+  int frames_ = 0;
+  double last_time_ = -1.0;
+};
+
+// --- the run loop ---
+
+struct Progress {
+  double time = 0.0, end_time = 0.0, dt = 0.0;
+  std::int64_t steps = 0;
+  double particle_steps_per_second = 0.0;  // fluid particles x steps / wall time
+  double wall_seconds = 0.0;
+  double eta_seconds = 0.0;                // wall time left at the rate so far
+};
+
+struct RunResult {
+  std::string status;  // "completed", "interrupted" or "failed"
+  std::string error;   // the StateError or InputError message when failed
+  double wall_seconds = 0.0;
+};
+
+// Runs to end_time, writing a frame at t = 0, at each multiple of the output interval (the first
+// step that reaches it) and at the end. Stops at the end of the step during which *stop became
+// true ("interrupted", the last state written as a frame), or at a StateError / InputError
+// ("failed": the output so far stays readable). run.json is rewritten at every frame and at the
+// end. progress is called after every step.
+RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
+              const std::function<void(const Progress&)>& progress = {});
+
+}  // namespace fsi

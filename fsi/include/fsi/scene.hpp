@@ -1,0 +1,174 @@
+// Scene files: a JSON description of a coupled fluid / rigid-body simulation (docs/SCENES.md).
+//
+// Reading a scene resolves every default, so a Scene is complete: to_json(scene) writes it back
+// out with every key, and reading that again gives the same simulation, bit for bit. Every
+// default lives in one table, scene_schema(), which the parser reads and the documentation is
+// generated from. A key that is not in the table is an error, never ignored.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fsi/coupling.hpp"
+#include "rigid/rigid_world.hpp"
+#include "sph/fluid_system.hpp"
+
+namespace fsi {
+
+using Json = nlohmann::ordered_json;
+
+// Bad scene input. The message names the JSON path, the value and what was expected:
+//   bodies[2].density must be > 0, got -3
+//   scene.json:4:17: JSON syntax error: ...
+class SceneError : public sph::InputError {
+ public:
+  using sph::InputError::InputError;
+};
+
+// --- the resolved scene ---
+
+struct FluidBlockSpec {
+  std::string name;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box filled on the lattice lo + (i + 1/2) dx, m
+  Vec3 velocity = Vec3::Zero();               // initial velocity, m/s
+  bool hydrostatic = true;                    // start at the hydrostatic pressure below `surface`
+  std::optional<double> surface;              // free-surface height, m; none: the block's top
+};
+
+enum class WallType { Tank, Plane, SolidBox };
+
+struct WallSpec {
+  std::string name;
+  WallType type = WallType::Tank;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // tank: fluid region; solid box: the solid; plane: extent, m
+  bool closed_top = false;                    // tank
+  int axis = 2, side = 1;                     // plane: normal axis and sign (fluid on the +side)
+  double offset = 0.0;                        // plane: coordinate of the plane along the axis, m
+  sph::BceApproach approach = sph::BceApproach::Adami;
+  int layers = 0;                             // marker layers; 0: one kernel support
+  Vec3 velocity = Vec3::Zero();               // sliding velocity, m/s (plane, solid box)
+  bool track_force = false;
+  bool collide = true;                        // rigid bodies collide with it (static Bullet boxes)
+};
+
+enum class KinematicType { Hold, Linear, Sinusoidal, Rotation };
+
+struct KinematicSpec {
+  KinematicType type = KinematicType::Hold;
+  Vec3 velocity = Vec3::Zero();          // linear, m/s
+  Vec3 amplitude = Vec3::Zero();         // sinusoidal, m
+  double frequency = 0.0;                // sinusoidal, Hz
+  double phase = 0.0;                    // sinusoidal, rad
+  Vec3 angular_velocity = Vec3::Zero();  // rotation, rad/s
+  Vec3 pivot = Vec3::Zero();             // rotation, world, m (default: the initial centre of mass)
+};
+
+struct BodySpec {
+  rigid::BodyDesc desc;       // shape, motion, mass or density, pose, velocities, contact
+  KinematicSpec kinematic;    // used when desc.motion == Kinematic
+  bool coupled = true;        // BCE markers on the body (false: a Bullet-only body)
+  CouplingOptions coupling;   // BCE approach, layers, overlap removal
+};
+
+enum class JointType { Fixed, Hinge, Slider, PointToPoint };
+
+struct JointSpec {
+  std::string name;
+  JointType type = JointType::Hinge;
+  std::string a, b;        // body names; b empty: the world
+  Vec3 pivot = Vec3::Zero();            // world, m
+  Vec3 axis = Vec3(0, 0, 1);            // world; hinge axis, slider direction
+  std::optional<double> lower, upper;   // limits, rad or m; none: free
+};
+
+enum class ProbeType { Point, Elevation, Front };
+
+struct ProbeSpec {
+  std::string name;
+  ProbeType type = ProbeType::Point;
+  Vec3 position = Vec3::Zero();  // point: where; elevation: (x, y) of the vertical line, z unused
+  int axis = 0, side = 1;        // front: the axis and direction the front advances along
+  Vec3 lo = Vec3::Constant(-1e300), hi = Vec3::Constant(1e300);  // front / elevation: region searched, m
+};
+
+struct OutputSpec {
+  std::string directory = "out";
+  double interval = 0.02;       // s between frames
+  bool fluid = true;            // fluid_*.vtu + fluid.pvd
+  bool markers = true;          // markers_*.vtu + markers.pvd
+  bool surfaces = true;         // bodies_*.vtp + bodies.pvd
+  bool bodies_csv = true;
+  bool probes_csv = true;
+  bool base64 = false;          // inline base64 instead of appended raw binary
+};
+
+struct Scene {
+  std::string description;
+  sph::FluidParams fluid;
+  sph::SolverSettings solver;   // solver.domain and solver.body_force are resolved here
+  Vec3 gravity = Vec3(0, 0, -9.81);   // fluid and bodies, m/s^2
+  Vec3 body_force = Vec3::Zero();     // extra acceleration of the fluid only, m/s^2
+  std::vector<FluidBlockSpec> fluid_blocks;
+  std::vector<WallSpec> walls;
+  std::vector<BodySpec> bodies;
+  std::vector<JointSpec> joints;
+  std::vector<ProbeSpec> probes;
+  OutputSpec output;
+  double end_time = 1.0;
+  int threads = 0;
+
+  // Index of the body of that name, or -1.
+  int body_index(const std::string& name) const;
+};
+
+// --- reading and writing ---
+
+// Parses scene text; `source` names it in syntax errors ("scene.json:3:14: ...").
+Scene parse_scene(const std::string& text, const std::string& source = "scene");
+// Reads a scene from a JSON value (already parsed).
+Scene parse_scene(const Json& j);
+// Parses JSON text with line:column syntax errors and duplicate keys refused.
+Json parse_json(const std::string& text, const std::string& source = "scene");
+Scene load_scene(const std::string& path);
+std::string read_text_file(const std::string& path);
+
+// The resolved scene with every key; parse_scene(to_json(s)) gives the same simulation.
+Json to_json(const Scene& s);
+
+// Applies one "key.path[i].key=value" override (the value parsed as JSON, else taken as a
+// string) to raw scene JSON. The path must name a documented key (SceneError otherwise).
+void apply_override(Json& scene, const std::string& assignment);
+
+// The embedded default scene (demos/scenes/dam_break_box.json), as text.
+const std::string& default_scene_text();
+
+// --- the documentation table: every key, its type, unit, default and meaning ---
+
+struct KeyDoc {
+  std::string key;
+  std::string type;    // number, integer, boolean, string, vec3, quat, bool3, object, array
+  std::string unit;    // SI unit, "-" if none
+  Json default_value;  // null: see default_note
+  std::string default_note;  // shown when default_value is null ("required", "auto", ...)
+  std::string meaning;
+  std::string object;  // for object / array keys: the name of the child object's table
+  std::string only;    // "a|b": only for objects whose selector (type or shape) is a or b
+};
+
+struct ObjectDoc {
+  std::string name;      // "scene", "fluid", "bodies[]", ...
+  std::string selector;  // the key that selects the variant ("type", "shape"), if any
+  std::string about;
+  std::vector<KeyDoc> keys;
+  const KeyDoc* find(const std::string& key) const;
+};
+
+const std::vector<ObjectDoc>& scene_schema();
+const ObjectDoc& schema_object(const std::string& name);
+// The table as Markdown (docs/SCENES.md embeds it).
+std::string schema_markdown();
+
+}  // namespace fsi

@@ -1,0 +1,330 @@
+// Scene files: every documented error gives its documented message (docs/SCENES.md, "Errors"),
+// the defaults are the table's, and a scene written back out runs the same simulation bit for bit.
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <sstream>
+
+#include "fsi/scene.hpp"
+#include "fsi/simulation.hpp"
+
+using Catch::Contains;
+using Catch::StartsWith;
+using fsi::Json;
+
+namespace {
+
+// A small valid scene to break in one place at a time.
+Json base_scene() {
+  return Json::parse(R"({
+    "fluid": {"sound_speed": 10},
+    "solver": {"spacing": 0.02},
+    "fluid_blocks": [{"lo": [0, 0, 0], "hi": [0.2, 0.2, 0.1]}],
+    "walls": [{"type": "tank", "lo": [0, 0, 0], "hi": [0.3, 0.2, 0.2]}],
+    "bodies": [
+      {"name": "a", "shape": "box", "half_extents": [0.03, 0.03, 0.03], "density": 500, "position": [0.25, 0.1, 0.1]},
+      {"name": "b", "shape": "sphere", "radius": 0.03, "density": 500, "position": [0.1, 0.1, 0.16]},
+      {"name": "c", "shape": "cylinder", "radius": 0.03, "half_height": 0.03, "density": 500, "position": [0.1, 0.1, 0.3]}
+    ],
+    "end_time": 0.01,
+    "threads": 1
+  })");
+}
+
+std::string error_of(const Json& j) {
+  try {
+    fsi::parse_scene(j);
+  } catch (const fsi::SceneError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string error_of_text(const std::string& text) {
+  try {
+    fsi::parse_scene(text, "scene.json");
+  } catch (const fsi::SceneError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string override_error(Json j, const std::string& set) {
+  try {
+    fsi::apply_override(j, set);
+  } catch (const fsi::SceneError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("the base scene of these tests is valid", "[scene]") {
+  const fsi::Scene s = fsi::parse_scene(base_scene());
+  CHECK(s.bodies.size() == 3);
+  CHECK(s.solver.dx == 0.02);
+}
+
+TEST_CASE("scene errors name the path, the value and what was expected", "[scene]") {
+  Json j = base_scene();
+  SECTION("unknown key, top level") {
+    j["end_tme"] = 1.0;
+    CHECK_THAT(error_of(j), StartsWith("end_tme is not a known key (did you mean \"end_time\"?); expected one of: "
+                                       "description, fluid, solver,"));
+  }
+  SECTION("unknown key in an array entry") {
+    j["bodies"][1]["desnity"] = 3;
+    CHECK_THAT(error_of(j), StartsWith("bodies[1].desnity is not a known key (did you mean \"density\"?)"));
+  }
+  SECTION("unknown key without a near match") {
+    j["solver"]["zzzzzz"] = 3;
+    CHECK_THAT(error_of(j), StartsWith("solver.zzzzzz is not a known key; expected one of: spacing, h_over_dx"));
+  }
+  SECTION("wrong type") {
+    j["solver"]["spacing"] = "0.02";
+    CHECK(error_of(j) == "solver.spacing must be a number, got \"0.02\"");
+    j["solver"]["spacing"] = 0.02;
+    j["bodies"][0]["position"] = {1, 2};
+    CHECK(error_of(j) == "bodies[0].position must be a 3-vector [x, y, z] of numbers, got [1,2]");
+    j["bodies"][0]["position"] = {0.25, 0.1, 0.1};
+    j["output"]["fluid"] = 1;
+    CHECK(error_of(j) == "output.fluid must be true or false, got 1");
+    j["output"]["fluid"] = true;
+    j["threads"] = 1.5;
+    CHECK(error_of(j) == "threads must be an integer, got 1.5");
+  }
+  SECTION("out of range") {
+    j["bodies"][2]["density"] = -3;
+    CHECK(error_of(j) == "bodies[2].density must be > 0, got -3");
+    j["bodies"][2]["density"] = 500;
+    j["solver"]["cfl"] = 1.5;
+    CHECK(error_of(j) == "solver.cfl must be in (0, 1], got 1.5");
+    j["solver"]["cfl"] = 0.25;
+    j["fluid"]["viscosity"] = 0;
+    CHECK(error_of(j) == "fluid.viscosity must be > 0, got 0");
+    j["fluid"]["viscosity"] = 1e-6;
+    j["walls"][0]["approach"] = 3;
+    CHECK(error_of(j) == "walls[0].approach must be 1 (projection) or 2 (Adami), got 3");
+  }
+  SECTION("missing required key") {
+    j["solver"].erase("spacing");
+    CHECK(error_of(j) == "solver.spacing must be a number, got nothing");
+    j["solver"]["spacing"] = 0.02;
+    j["walls"][0].erase("type");
+    CHECK(error_of(j) == "walls[0].type must be \"tank\", \"plane\" or \"solid_box\", got nothing");
+  }
+  SECTION("not one of the choices") {
+    j["walls"][0]["type"] = "tnk";
+    CHECK(error_of(j) == "walls[0].type must be \"tank\", \"plane\" or \"solid_box\", got \"tnk\"");
+    j["walls"][0]["type"] = "tank";
+    j["bodies"][0]["motion"] = "floating";
+    CHECK(error_of(j) == "bodies[0].motion must be \"dynamic\", \"static\" or \"kinematic\", got \"floating\"");
+  }
+  SECTION("a key of another variant") {
+    j["walls"][0]["normal"] = "+z";
+    CHECK(error_of(j) == "walls[0].normal does not apply to a wall of type \"tank\" (only to plane)");
+    j["walls"][0].erase("normal");
+    j["bodies"][1]["half_extents"] = {0.1, 0.1, 0.1};
+    CHECK(error_of(j) == "bodies[1].half_extents does not apply to a body of shape \"sphere\" (only to box)");
+  }
+  SECTION("density and mass") {
+    j["bodies"][0]["mass"] = 2.0;
+    CHECK(error_of(j) == "bodies[0].density and bodies[0].mass must not both be given, got density 500 and mass 2.0");
+    j["bodies"][0].erase("mass");
+    j["bodies"][0].erase("density");
+    CHECK(error_of(j) == "bodies[0].density or bodies[0].mass must be given for a dynamic body, got neither");
+  }
+  SECTION("names are unique") {
+    j["bodies"][2]["name"] = "a";
+    CHECK(error_of(j) == "bodies[2].name must be unique, got \"a\" (also bodies[0])");
+  }
+  SECTION("empty box") {
+    j["fluid_blocks"][0]["hi"] = {0.2, 0.0, 0.1};
+    CHECK(error_of(j) == "fluid_blocks[0].hi must be > fluid_blocks[0].lo on every axis, got lo [0.0,0.0,0.0] and hi [0.2,0.0,0.1]");
+  }
+  SECTION("not an object") {
+    j["bodies"][0] = 3;
+    CHECK(error_of(j) == "bodies[0] must be an object {...}, got 3");
+  }
+}
+
+TEST_CASE("JSON syntax errors give the line and column", "[scene]") {
+  // Line 3 is `  "solver": {"spacing": 0.02,,},`: the second comma is column 30.
+  const std::string text = "{\n  \"fluid\": {\"sound_speed\": 10},\n  \"solver\": {\"spacing\": 0.02,,},\n}\n";
+  CHECK_THAT(error_of_text(text), StartsWith("scene.json:3:30: JSON syntax error: "));
+  // The column of the character where the parse failed: "tru}" is invalid at the "}".
+  CHECK_THAT(error_of_text("{\"a\": tru}"), StartsWith("scene.json:1:10: JSON syntax error: ") && Contains("invalid literal"));
+  CHECK_THAT(error_of_text("{\n\"a\": 1\n"), StartsWith("scene.json:3:1: JSON syntax error: "));
+  // A key given twice is an error too: one of the two would be ignored.
+  CHECK(error_of_text("{\"solver\": {\"spacing\": 0.02, \"spacing\": 0.01}}") ==
+        "solver.spacing must be given once, got it twice");
+  CHECK(error_of_text("{\"bodies\": [{}, {\"name\": \"x\", \"name\": \"y\"}]}") ==
+        "bodies[1].name must be given once, got it twice");
+}
+
+TEST_CASE("build errors name the scene entry", "[scene]") {
+  Json j = base_scene();
+  j["bodies"][1]["radius"] = 0.004;  // smaller than the spacing: no markers
+  const fsi::Scene s = fsi::parse_scene(j);
+  REQUIRE_THROWS_AS(fsi::Simulation(s), fsi::SceneError);
+  REQUIRE_THROWS_WITH(fsi::Simulation(s), StartsWith("bodies[1]: body 'b' is too small for markers"));
+  j = base_scene();
+  j["domain"] = {{"lo", {0, 0, 0}}, {"hi", {0.1, 0.3, 0.3}}};  // the fluid sticks out
+  REQUIRE_THROWS_WITH(fsi::Simulation(fsi::parse_scene(j)), StartsWith("the scene: fluid particle") &&
+                                                              Contains("outside the domain"));
+}
+
+TEST_CASE("--set overrides a key by its path; an unknown path is an error", "[scene]") {
+  Json j = base_scene();
+  fsi::apply_override(j, "bodies[2].density=700");
+  fsi::apply_override(j, "solver.cfl=0.2");          // a key not in the file, default replaced
+  fsi::apply_override(j, "output.interval=0.5");      // an object not in the file
+  fsi::apply_override(j, "gravity[2]=-1.62");          // a component of a defaulted vector
+  fsi::apply_override(j, "description=moon base");     // not JSON: a string
+  fsi::apply_override(j, "domain.periodic=[false,true,false]");
+  const fsi::Scene s = fsi::parse_scene(j);
+  CHECK(s.bodies[2].desc.density == 700.0);
+  CHECK(s.solver.cfl == 0.2);
+  CHECK(s.output.interval == 0.5);
+  CHECK(s.gravity == fsi::Vec3(0, 0, -1.62));
+  CHECK(s.description == "moon base");
+  CHECK(s.solver.domain.periodic[1]);
+
+  const Json b = base_scene();
+  CHECK_THAT(override_error(b, "bodies[0].desnity=3"),
+             StartsWith("--set bodies[0].desnity=3: bodies[0].desnity is not a known key (did you mean \"density\"?)"));
+  CHECK_THAT(override_error(b, "solvr.cfl=0.2"),
+             StartsWith("--set solvr.cfl=0.2: solvr is not a known key (did you mean \"solver\"?)"));
+  CHECK(override_error(b, "bodies[3].density=3") == "--set bodies[3].density=3: bodies has 3 entries, got index 3");
+  CHECK(override_error(b, "probes[0].name=x") == "--set probes[0].name=x: probes has 0 entries, got index 0");
+  CHECK(override_error(b, "gravity[3]=1") == "--set gravity[3]=1: gravity has 3 components, got index 3");
+  CHECK(override_error(b, "end_time") == "--set end_time: must be key.path=value, got no '='");
+  CHECK(override_error(b, "end_time.x=1") == "--set end_time.x=1: end_time is a number, it has no key \"x\"");
+}
+
+TEST_CASE("a scene without a key gets the table's default", "[scene]") {
+  const Json in = Json::parse(R"({"fluid": {"sound_speed": 10}, "solver": {"spacing": 0.02},
+      "fluid_blocks": [{"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1]}],
+      "walls": [{"type": "plane"}], "bodies": [{"shape": "box", "mass": 1}],
+      "probes": [{"type": "front"}], "joints": []})");
+  const fsi::Scene s = fsi::parse_scene(in);
+  const Json out = fsi::to_json(s);
+  // Every key not given that the writer writes and that has a default in the table has that
+  // default's value.
+  int compared = 0;
+  const auto check_object = [&](const Json& o, const std::string& table) {
+    const Json* given = nullptr;
+    for (const auto& [key, v] : in.items())
+      if (table == key || table == key + "[]") given = v.is_array() ? &v[0] : &v;
+    if (table == "scene") given = &in;
+    for (const fsi::KeyDoc& k : fsi::schema_object(table).keys) {
+      if (k.default_value.is_null() || k.type == "object" || k.type == "array" || !o.contains(k.key)) continue;
+      if (given && given->contains(k.key)) continue;
+      INFO(table << "." << k.key);
+      CHECK(o.at(k.key) == k.default_value);
+      ++compared;
+    }
+  };
+  check_object(out, "scene");
+  check_object(out["fluid"], "fluid");
+  check_object(out["solver"], "solver");
+  check_object(out["output"], "output");
+  check_object(out["fluid_blocks"][0], "fluid_blocks[]");
+  check_object(out["walls"][0], "walls[]");
+  check_object(out["bodies"][0], "bodies[]");
+  check_object(out["probes"][0], "probes[]");
+  CHECK(compared > 50);
+  // The library's own defaults are the scene's.
+  CHECK(s.solver.cfl == sph::SolverSettings{}.cfl);
+  CHECK(s.bodies[0].desc.friction == rigid::BodyDesc{}.friction);
+  CHECK(s.bodies[0].desc.name == "body0");
+  // The plane wall without an extent spans the automatic domain, which holds the fluid block
+  // and the body with the margin (4 supports = 0.192 m here).
+  const sph::Domain& d = s.solver.domain;
+  CHECK(s.walls[0].lo == d.lo);
+  CHECK(s.walls[0].hi == d.hi);
+  // The body (default: a 0.1 m cube at the origin) counts with its bounding sphere.
+  CHECK(d.lo.x() == Approx(-0.05 * std::sqrt(3.0) - 4 * 2 * 1.2 * 0.02));
+  CHECK(d.hi.x() == Approx(0.1 + 4 * 2 * 1.2 * 0.02));
+}
+
+TEST_CASE("the automatic domain is exact along periodic axes and holds the tank's markers", "[scene]") {
+  Json j = base_scene();
+  j["domain"]["periodic"] = {false, true, false};
+  const fsi::Scene s = fsi::parse_scene(j);
+  const sph::Domain& d = s.solver.domain;
+  CHECK(d.lo.y() == 0.0);
+  CHECK(d.hi.y() == 0.2);
+  // Tank markers: 3 layers of 0.02 m (support 2.4 dx) beyond [0, 0.3] x [0, 0.2].
+  CHECK(d.lo.x() < -0.06);
+  CHECK(d.hi.x() > 0.36);
+  REQUIRE_NOTHROW(fsi::Simulation(s));
+}
+
+TEST_CASE("every key of the table is documented in docs/SCENES.md with its default", "[scene]") {
+  std::ifstream in(SPHFSI_DOCS_DIR "/SCENES.md");
+  REQUIRE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  // The generated table (fsi-run --keys) is embedded verbatim.
+  CHECK_THAT(doc, Contains(fsi::schema_markdown()));
+}
+
+TEST_CASE("the embedded default scene is demos/scenes/dam_break_box.json", "[scene]") {
+  std::ifstream in(SPHFSI_SCENES_DIR "/dam_break_box.json");
+  REQUIRE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  CHECK(fsi::default_scene_text() == ss.str());
+}
+
+namespace {
+
+void require_same_state(fsi::Simulation& a, fsi::Simulation& b) {
+  const auto& pa = a.fluid().particles();
+  const auto& pb = b.fluid().particles();
+  REQUIRE(pa.size() == pb.size());
+  REQUIRE(a.time() == b.time());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    differing += !(pa.id[i] == pb.id[i] && pa.pos[i] == pb.pos[i] && pa.vel[i] == pb.vel[i] &&
+                   pa.rho[i] == pb.rho[i] && pa.p[i] == pb.p[i] && pa.mass[i] == pb.mass[i]);
+  CHECK(differing == 0);
+  for (int i = 0; i < a.body_count(); ++i) {
+    const auto sa = a.rigid().state(a.body(i)), sb = b.rigid().state(b.body(i));
+    CHECK(sa.position == sb.position);
+    CHECK(sa.orientation.coeffs() == sb.orientation.coeffs());
+    CHECK(sa.velocity == sb.velocity);
+    CHECK(sa.angular_velocity == sb.angular_velocity);
+    CHECK(a.fluid_force(i) == b.fluid_force(i));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a scene written back out and read again runs the same simulation, bit for bit", "[scene]") {
+  Json j = base_scene();
+  // Values that do not print short, a kinematic body, an auto domain, probes, a tilted body.
+  j["fluid"]["sound_speed"] = 10.0 / 3.0 * 3.1;
+  j["solver"]["xsph"] = 0.1 / 3.0;
+  j["solver"]["shepard_every"] = 7;
+  j["bodies"][0]["orientation"] = {0.9, 0.1, 0.2, 0.3};  // not normalised: normalised on use
+  j["bodies"][1]["approach"] = 1;
+  j["bodies"][2]["motion"] = "kinematic";
+  j["bodies"][2]["position"] = {0.1, 0.1, 0.05};
+  j["bodies"][2]["kinematic"] = {{"type", "sinusoidal"}, {"amplitude", {0.01, 0, 0}}, {"frequency", 2.0 / 3.0}};
+  j["fluid_blocks"][0]["velocity"] = {0.1, 0.0, -0.05};
+  j["probes"] = Json::parse(R"([{"type": "point", "position": [0.1, 0.1, 0.05]}, {"type": "front", "axis": "-x"}])");
+  const fsi::Scene s1 = fsi::parse_scene(j);
+  const Json written = fsi::to_json(s1);
+  const fsi::Scene s2 = fsi::parse_scene(fsi::parse_json(written.dump(2)));
+  CHECK(fsi::to_json(s2) == written);
+  fsi::Simulation a(s1), b(s2);
+  for (int k = 0; k < 30; ++k) {
+    a.step();
+    b.step();
+  }
+  CHECK(a.fluid().max_fluid_speed() > 0.05);  // something happened
+  require_same_state(a, b);
+}
