@@ -161,7 +161,7 @@ TEST_CASE("body surfaces are the shapes, posed", "[output]") {
   const fsi::VtkData b = fsi::read_vtk(dir + "/b.vtp");
   REQUIRE(b.points.size() == 8);
   CHECK(b.offsets.size() == 6);
-  const rigid::BodyState st = sim.rigid().state(sim.body(0));
+  const rigid::BodyState st = sim.body_state(0);
   double worst = 0.0;
   for (const Vec3& x : b.points) {
     const Vec3 local = st.orientation.conjugate() * (x - st.position);
@@ -171,7 +171,7 @@ TEST_CASE("body surfaces are the shapes, posed", "[output]") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("bodies.csv has the documented columns and the rigid world's state", "[output]") {
+TEST_CASE("bodies.csv has the documented columns and the bodies' state", "[output]") {
   fsi::Simulation sim(tank_scene(true));
   const std::string dir = temp_dir("bodies");
   fsi::OutputWriter out(sim, dir);
@@ -186,12 +186,13 @@ TEST_CASE("bodies.csv has the documented columns and the rigid world's state", "
   const auto& r = rows[2];
   REQUIRE(r.size() == 21);
   const auto v = [&](int k) { return std::stod(r[k]); };
-  const rigid::BodyState s = sim.rigid().state(sim.body(0));
+  const rigid::BodyState s = sim.body_state(0);
   const Vec3 F = sim.fluid_force(0), T = sim.fluid_torque(0);
   // Written at full precision: equal to the bit.
   CHECK(v(0) == sim.time());
   CHECK(r[1] == "box");
   CHECK(Vec3(v(2), v(3), v(4)) == s.position);
+  CHECK(s.position == sim.rigid().state(sim.body(0)).position);  // Bullet's pose
   CHECK(Eigen::Vector4d(v(5), v(6), v(7), v(8)) == Eigen::Vector4d(s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()));
   CHECK(Vec3(v(9), v(10), v(11)) == s.velocity);
   CHECK(Vec3(v(12), v(13), v(14)) == s.angular_velocity);

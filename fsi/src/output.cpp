@@ -399,7 +399,7 @@ VtkData bodies_vtk(const Simulation& sim) {
   VtkArray body = int_array("body", "Int32"), vel = real_array("velocity", 3);
   for (int i = 0; i < sim.body_count(); ++i) {
     const Surface s = tessellate(sim.scene().bodies[i].desc);
-    const rigid::BodyState st = sim.rigid().state(sim.body(i));
+    const rigid::BodyState st = sim.body_state(i);
     const Eigen::Matrix3d R = st.orientation.toRotationMatrix();
     const std::int64_t first = static_cast<std::int64_t>(d.points.size());
     for (const Vec3& v : s.vertices) {
@@ -479,7 +479,7 @@ void OutputWriter::write_frame() {
   }
   if (o.bodies_csv) {
     for (int i = 0; i < sim_.body_count(); ++i) {
-      const rigid::BodyState s = sim_.rigid().state(sim_.body(i));
+      const rigid::BodyState s = sim_.body_state(i);
       const Vec3 F = sim_.fluid_force(i), T = sim_.fluid_torque(i);
       bodies_csv_ << num(t) << "," << sim_.scene().bodies[i].desc.name;
       for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(),

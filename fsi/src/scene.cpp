@@ -87,7 +87,7 @@ std::vector<ObjectDoc> make_schema() {
     }});
   s.push_back({"fluid_blocks[]", "", "A box of fluid on the lattice lo + (i + 1/2) spacing.",
     {
-      {"name", "string", "-", null, "block<i>", "name", "", ""},
+      {"name", "string", "-", null, "block0, block1, ...", "name", "", ""},
       {"lo", "vec3", "m", null, "required", "lower corner", "", ""},
       {"hi", "vec3", "m", null, "required", "upper corner", "", ""},
       {"velocity", "vec3", "m/s", vec(FB.velocity), "", "initial velocity", "", ""},
@@ -97,7 +97,7 @@ std::vector<ObjectDoc> make_schema() {
   s.push_back({"walls[]", "type", "A wall of BCE markers. Keys marked with a type apply to that type only.",
     {
       {"type", "string", "-", null, "required", "\"tank\", \"plane\" or \"solid_box\"", "", ""},
-      {"name", "string", "-", null, "wall<i>", "name", "", ""},
+      {"name", "string", "-", null, "wall0, wall1, ...", "name", "", ""},
       {"lo", "vec3", "m", null, "required (plane: the domain's)",
        "tank: lower corner of the fluid region; solid_box: of the solid; plane: lower corner of its extent (the normal component unused)", "", ""},
       {"hi", "vec3", "m", null, "required (plane: the domain's)", "upper corner, as lo", "", ""},
@@ -108,11 +108,12 @@ std::vector<ObjectDoc> make_schema() {
       {"layers", "integer", "-", W.layers, "", "marker layers; 0: one kernel support", "", ""},
       {"velocity", "vec3", "m/s", vec(W.velocity), "", "sliding velocity (a moving plate; markers translate)", "", "plane|solid_box"},
       {"track_force", "boolean", "-", W.track_force, "", "sum the fluid force on the wall (run.json reports it)", "", ""},
-      {"collide", "boolean", "-", W.collide, "", "rigid bodies collide with the wall (static Bullet boxes)", "", ""},
+      {"collide", "boolean", "-", W.collide, "", "rigid bodies collide with the wall: Bullet boxes of the markers' thickness behind its surfaces (static, or kinematic for a moving wall)", "", ""},
+      {"friction", "number", "-", W.friction, "", "Bullet friction coefficient of those boxes", "", ""},
     }});
   s.push_back({"bodies[]", "shape", "A rigid body. Keys marked with a shape apply to that shape only.",
     {
-      {"name", "string", "-", null, "body<i>", "name (joints refer to bodies by name)", "", ""},
+      {"name", "string", "-", null, "body0, body1, ...", "name (joints refer to bodies by name)", "", ""},
       {"shape", "string", "-", null, "required", "\"box\", \"sphere\", \"cylinder\" or \"capsule\" (axis z)", "", ""},
       {"half_extents", "vec3", "m", vec(B.half_extents), "", "half sizes", "", "box"},
       {"radius", "number", "m", B.radius, "", "radius", "", "sphere|cylinder|capsule"},
@@ -148,7 +149,7 @@ std::vector<ObjectDoc> make_schema() {
   s.push_back({"joints[]", "type", "A Bullet joint.",
     {
       {"type", "string", "-", null, "required", "\"fixed\", \"hinge\", \"slider\" or \"point\"", "", ""},
-      {"name", "string", "-", null, "joint<i>", "name", "", ""},
+      {"name", "string", "-", null, "joint0, joint1, ...", "name", "", ""},
       {"a", "string", "-", null, "required", "name of the first body", "", ""},
       {"b", "string", "-", null, "the world", "name of the second body", "", ""},
       {"pivot", "vec3", "m", vec(J.pivot), "", "joint point, world", "", ""},
@@ -160,7 +161,7 @@ std::vector<ObjectDoc> make_schema() {
     {
       {"type", "string", "-", null, "required",
        "\"point\" (pressure, vx, vy, vz), \"elevation\" (free-surface height on a vertical line) or \"front\" (the fluid's furthest extent along an axis)", "", ""},
-      {"name", "string", "-", null, "probe<i>", "name (the probe column of probes.csv)", "", ""},
+      {"name", "string", "-", null, "probe0, probe1, ...", "name (the probe column of probes.csv)", "", ""},
       {"position", "vec3", "m", null, "required", "point: where; elevation: x and y of the vertical line (z unused)", "", "point|elevation"},
       {"axis", "string", "-", "+x", "", "front: the direction it advances, \"+x\", \"-x\", ... \"-z\"", "", "front"},
       {"lo", "vec3", "m", null, "unbounded", "lower corner of the region searched", "", "elevation|front"},
@@ -460,30 +461,19 @@ WallSpec read_wall(const Reader& r, std::size_t i) {
   if (w.type != WallType::Tank) w.velocity = r.vec3("velocity");
   w.track_force = r.boolean("track_force");
   w.collide = r.boolean("collide");
-  if (w.collide && w.velocity.squaredNorm() > 0.0)
-    throw SceneError(r.path("collide") + " must be false for a moving wall (velocity " +
-                     vec(w.velocity).dump() + "), got true");
+  w.friction = r.non_negative("friction");
   return w;
 }
 
-KinematicSpec read_kinematic(const Reader& r, const Vec3& position) {
-  KinematicSpec k;
-  k.type = static_cast<KinematicType>(r.choice("type", {"hold", "linear", "sinusoidal", "rotation"}));
+rigid::KinematicMotion read_kinematic(const Reader& r, const Vec3& position) {
+  const int type = r.choice("type", {"hold", "linear", "sinusoidal", "rotation"});
   r.check_variant(r.string("type"), "a kinematic motion of type");
-  switch (k.type) {
-    case KinematicType::Hold: break;
-    case KinematicType::Linear: k.velocity = r.vec3("velocity"); break;
-    case KinematicType::Sinusoidal:
-      k.amplitude = r.vec3("amplitude");
-      k.frequency = r.non_negative("frequency");
-      k.phase = r.number("phase");
-      break;
-    case KinematicType::Rotation:
-      k.angular_velocity = r.vec3("angular_velocity");
-      k.pivot = r.has("pivot") ? r.vec3("pivot") : position;
-      break;
+  switch (type) {
+    case 1: return rigid::KinematicMotion::linear(r.vec3("velocity"));
+    case 2: return rigid::KinematicMotion::sinusoidal(r.vec3("amplitude"), r.non_negative("frequency"), r.number("phase"));
+    case 3: return rigid::KinematicMotion::rotation(r.vec3("angular_velocity"), r.has("pivot") ? r.vec3("pivot") : position);
+    default: return rigid::KinematicMotion::hold();
   }
-  return k;
 }
 
 BodySpec read_body(const Reader& r, std::size_t i) {
@@ -516,7 +506,7 @@ BodySpec read_body(const Reader& r, std::size_t i) {
     throw SceneError(r.path("kinematic") + " applies to a kinematic body only, got motion " +
                      r.value("motion").dump());
   if (d.motion == rigid::Motion::Kinematic)
-    b.kinematic = read_kinematic(Reader(r.has("kinematic") ? r.value("kinematic") : Json::object(),
+    d.kinematic = read_kinematic(Reader(r.has("kinematic") ? r.value("kinematic") : Json::object(),
                                         r.path("kinematic"), schema_object("kinematic")),
                                  d.position);
   if (r.has("density")) d.density = r.positive("density");
@@ -547,7 +537,7 @@ BodySpec read_body(const Reader& r, std::size_t i) {
 
 JointSpec read_joint(const Reader& r, std::size_t i, const Scene& s) {
   JointSpec j;
-  j.type = static_cast<JointType>(r.choice("type", {"fixed", "hinge", "slider", "point"}));
+  j.type = static_cast<rigid::JointKind>(r.choice("type", {"fixed", "hinge", "slider", "point"}));
   r.check_variant(r.string("type"), "a joint of type");
   j.name = r.name("joint" + std::to_string(i));
   j.a = r.string("a");
@@ -558,7 +548,7 @@ JointSpec read_joint(const Reader& r, std::size_t i, const Scene& s) {
     if (j.b == j.a) fail(r.path("b"), "a body other than a", r.value_ptr("b"));
   }
   j.pivot = r.vec3("pivot");
-  if (j.type == JointType::Hinge || j.type == JointType::Slider) {
+  if (j.type == rigid::JointKind::Hinge || j.type == rigid::JointKind::Slider) {
     j.axis = r.vec3("axis");
     if (!(j.axis.norm() > 1e-12)) fail(r.path("axis"), "a non-zero vector", r.value_ptr("axis"));
     j.lower = r.optional_number("lower");
@@ -931,6 +921,7 @@ Json to_json(const Scene& s) {
     if (w.type != WallType::Tank) o["velocity"] = vec(w.velocity);
     o["track_force"] = w.track_force;
     o["collide"] = w.collide;
+    o["friction"] = w.friction;
     j["walls"].push_back(o);
   }
   j["bodies"] = Json::array();
@@ -946,19 +937,27 @@ Json to_json(const Scene& s) {
       o["half_height"] = bd.half_height;
     o["motion"] = bd.motion == rigid::Motion::Dynamic ? "dynamic" : bd.motion == rigid::Motion::Static ? "static" : "kinematic";
     if (bd.motion == rigid::Motion::Kinematic) {
-      const KinematicSpec& k = b.kinematic;
+      const rigid::KinematicMotion& k = bd.kinematic;
+      using K = rigid::KinematicMotion::Kind;
       Json m;
-      static const char* types[] = {"hold", "linear", "sinusoidal", "rotation"};
-      m["type"] = types[static_cast<int>(k.type)];
-      if (k.type == KinematicType::Linear) m["velocity"] = vec(k.velocity);
-      if (k.type == KinematicType::Sinusoidal) {
-        m["amplitude"] = vec(k.amplitude);
-        m["frequency"] = k.frequency;
-        m["phase"] = k.phase;
-      }
-      if (k.type == KinematicType::Rotation) {
-        m["angular_velocity"] = vec(k.angular_velocity);
-        m["pivot"] = vec(k.pivot);
+      switch (k.kind()) {
+        case K::Hold: m["type"] = "hold"; break;
+        case K::Linear:
+          m["type"] = "linear";
+          m["velocity"] = vec(k.vector());
+          break;
+        case K::Sinusoidal:
+          m["type"] = "sinusoidal";
+          m["amplitude"] = vec(k.vector());
+          m["frequency"] = k.frequency();
+          m["phase"] = k.phase();
+          break;
+        case K::Rotation:
+          m["type"] = "rotation";
+          m["angular_velocity"] = vec(k.vector());
+          m["pivot"] = vec(k.pivot());
+          break;
+        case K::Callback: throw SceneError(bd.name + ": a callback motion cannot be written to a scene file");
       }
       o["kinematic"] = m;
     }
@@ -988,7 +987,7 @@ Json to_json(const Scene& s) {
     o["a"] = jt.a;
     o["b"] = jt.b.empty() ? Json(nullptr) : Json(jt.b);
     o["pivot"] = vec(jt.pivot);
-    if (jt.type == JointType::Hinge || jt.type == JointType::Slider) {
+    if (jt.type == rigid::JointKind::Hinge || jt.type == rigid::JointKind::Slider) {
       o["axis"] = vec(jt.axis);
       o["lower"] = opt(jt.lower);
       o["upper"] = opt(jt.upper);

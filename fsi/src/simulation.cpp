@@ -28,13 +28,26 @@ std::string item(const char* key, std::size_t i) { return std::string(key) + "["
 Simulation::Simulation(const Scene& scene) : scene_(scene) { build(); }
 Simulation::~Simulation() = default;
 
-void Simulation::add_static_box(const std::string& name, const Vec3& lo, const Vec3& hi) {
+void Simulation::add_wall_box(const WallSpec& w, Vec3 lo, Vec3 hi) {
+  // Bullet is not periodic: along a periodic axis the box spans the domain three times over.
+  const sph::Domain& dom = scene_.solver.domain;
+  for (int a = 0; a < 3; ++a)
+    if (dom.periodic[a]) {
+      const double L = dom.hi[a] - dom.lo[a];
+      lo[a] = dom.lo[a] - L;
+      hi[a] = dom.hi[a] + L;
+    }
   rigid::BodyDesc d;
-  d.name = name;
+  d.name = w.name;
   d.shape = rigid::ShapeKind::Box;
-  d.motion = rigid::Motion::Static;
   d.half_extents = 0.5 * (hi - lo);
   d.position = 0.5 * (hi + lo);
+  d.friction = w.friction;
+  d.motion = rigid::Motion::Static;
+  if (w.velocity.squaredNorm() > 0.0) {  // a sliding wall: the box slides with the markers
+    d.motion = rigid::Motion::Kinematic;
+    d.kinematic = rigid::KinematicMotion::linear(w.velocity);
+  }
   rigid_->add_body(d);
 }
 
@@ -65,7 +78,6 @@ void Simulation::build() {
   }
 
   // Walls: markers for the fluid, and static Bullet boxes (the marker slabs) for the bodies.
-  const auto& periodic = s.solver.domain.periodic;
   for (std::size_t i = 0; i < s.walls.size(); ++i) {
     const WallSpec& w = s.walls[i];
     sph::WallOptions o;
@@ -78,35 +90,24 @@ void Simulation::build() {
     const double depth = (w.layers > 0 ? w.layers : sph::layers_for_support(fl)) * dx;
     int g_index = -1;
     switch (w.type) {
-      case WallType::Tank: {
-        g_index = at(path, [&] { return sph::add_tank(fl, w.lo, w.hi, w.closed_top, o); });
-        if (!w.collide) break;
-        for (int a = 0; a < 3; ++a) {
-          if (periodic[a]) continue;
-          for (int side = 0; side < 2; ++side) {
-            if (a == 2 && side == 1 && !w.closed_top) continue;
-            Vec3 lo = w.lo - Vec3::Constant(depth), hi = w.hi + Vec3::Constant(depth);
-            for (int k = 0; k < 3; ++k)
-              if (periodic[k]) lo[k] = w.lo[k], hi[k] = w.hi[k];
-            if (side == 0) hi[a] = w.lo[a];
-            else lo[a] = w.hi[a];
-            add_static_box(w.name, lo, hi);
-          }
-        }
+      case WallType::Tank:
+        g_index = at(path, [&] {
+          return w.collide ? fsi_->add_tank(w.lo, w.hi, w.closed_top, o, w.friction)
+                           : sph::add_tank(fl, w.lo, w.hi, w.closed_top, o);
+        });
         break;
-      }
       case WallType::Plane: {
         g_index = at(path, [&] { return sph::add_plane_wall(fl, w.axis, w.side, w.offset, w.lo, w.hi, o); });
         if (!w.collide) break;
         Vec3 lo = w.lo, hi = w.hi;
         lo[w.axis] = w.side > 0 ? w.offset - depth : w.offset;
         hi[w.axis] = w.side > 0 ? w.offset : w.offset + depth;
-        add_static_box(w.name, lo, hi);
+        add_wall_box(w, lo, hi);
         break;
       }
       case WallType::SolidBox:
         g_index = at(path, [&] { return sph::add_solid_box(fl, w.lo, w.hi, o); });
-        if (w.collide) add_static_box(w.name, w.lo, w.hi);
+        if (w.collide) add_wall_box(w, w.lo, w.hi);
         break;
     }
     wall_groups_.push_back(g_index);
@@ -118,13 +119,24 @@ void Simulation::build() {
     const std::string path = item("bodies", i);
     Body body;
     body.id = at(path, [&] { return rigid_->add_body(b.desc); });
-    body.x0 = b.desc.position;
-    body.q0 = b.desc.orientation.normalized();
     if (b.coupled) body.fsi = at(path, [&] { return fsi_->add_body(body.id, b.desc, b.coupling); });
     bodies_.push_back(body);
   }
-  if (!s.joints.empty())
-    throw SceneError("joints[0]: joints are not supported yet by the rigid module");
+  for (std::size_t i = 0; i < s.joints.size(); ++i) {
+    const JointSpec& j = s.joints[i];
+    rigid::JointDesc d;
+    d.name = j.name;
+    d.kind = j.type;
+    d.a = bodies_.at(s.body_index(j.a)).id;
+    if (!j.b.empty()) d.b = bodies_.at(s.body_index(j.b)).id;
+    d.pivot = j.pivot;
+    d.axis = j.axis;
+    if (j.lower) {
+      d.lower = *j.lower;
+      d.upper = *j.upper;
+    }
+    at(item("joints", i), [&] { return rigid_->add_joint(d); });
+  }
 
   group_body_.assign(fl.group_count(), -1);
   for (int i = 0; i < body_count(); ++i)
@@ -135,45 +147,10 @@ void Simulation::build() {
   });
 }
 
-void Simulation::prescribe_kinematic(double t) {
-  for (int i = 0; i < body_count(); ++i) {
-    const BodySpec& b = scene_.bodies[i];
-    if (b.desc.motion != rigid::Motion::Kinematic) continue;
-    const KinematicSpec& k = b.kinematic;
-    const Body& body = bodies_[i];
-    rigid::BodyState st;
-    st.position = body.x0;
-    st.orientation = body.q0;
-    switch (k.type) {
-      case KinematicType::Hold: break;
-      case KinematicType::Linear:
-        st.position = body.x0 + k.velocity * t;
-        st.velocity = k.velocity;
-        break;
-      case KinematicType::Sinusoidal: {
-        const double w = 2.0 * std::numbers::pi * k.frequency;
-        st.position = body.x0 + k.amplitude * std::sin(w * t + k.phase);
-        st.velocity = k.amplitude * w * std::cos(w * t + k.phase);
-        break;
-      }
-      case KinematicType::Rotation: {
-        const double rate = k.angular_velocity.norm();
-        const rigid::Quat R = rate > 0.0 ? rigid::Quat(Eigen::AngleAxisd(rate * t, k.angular_velocity / rate))
-                                         : rigid::Quat::Identity();
-        st.position = k.pivot + R * (body.x0 - k.pivot);
-        st.orientation = (R * body.q0).normalized();
-        st.velocity = k.angular_velocity.cross(st.position - k.pivot);
-        st.angular_velocity = k.angular_velocity;
-        break;
-      }
-    }
-    rigid_->set_kinematic_state(body.id, st);
-  }
-}
+double Simulation::step() { return fsi_->step(); }
 
-double Simulation::step() {
-  prescribe_kinematic(fluid_->time() + fluid_->next_dt());
-  return fsi_->step();
+rigid::BodyState Simulation::body_state(int i) const {
+  return coupled(i) ? fsi_->body_state(bodies_.at(i).fsi) : rigid_->state(bodies_.at(i).id);
 }
 
 Vec3 Simulation::fluid_force(int i) const {

@@ -51,33 +51,20 @@ struct WallSpec {
   int layers = 0;                             // marker layers; 0: one kernel support
   Vec3 velocity = Vec3::Zero();               // sliding velocity, m/s (plane, solid box)
   bool track_force = false;
-  bool collide = true;                        // rigid bodies collide with it (static Bullet boxes)
-};
-
-enum class KinematicType { Hold, Linear, Sinusoidal, Rotation };
-
-struct KinematicSpec {
-  KinematicType type = KinematicType::Hold;
-  Vec3 velocity = Vec3::Zero();          // linear, m/s
-  Vec3 amplitude = Vec3::Zero();         // sinusoidal, m
-  double frequency = 0.0;                // sinusoidal, Hz
-  double phase = 0.0;                    // sinusoidal, rad
-  Vec3 angular_velocity = Vec3::Zero();  // rotation, rad/s
-  Vec3 pivot = Vec3::Zero();             // rotation, world, m (default: the initial centre of mass)
+  bool collide = true;                        // rigid bodies collide with it (Bullet boxes)
+  double friction = rigid::BodyDesc{}.friction;  // of those boxes
 };
 
 struct BodySpec {
-  rigid::BodyDesc desc;       // shape, motion, mass or density, pose, velocities, contact
-  KinematicSpec kinematic;    // used when desc.motion == Kinematic
+  rigid::BodyDesc desc;       // shape, motion (with a kinematic body's prescribed motion),
+                              // mass or density, pose, velocities, contact
   bool coupled = true;        // BCE markers on the body (false: a Bullet-only body)
   CouplingOptions coupling;   // BCE approach, layers, overlap removal
 };
 
-enum class JointType { Fixed, Hinge, Slider, PointToPoint };
-
 struct JointSpec {
   std::string name;
-  JointType type = JointType::Hinge;
+  rigid::JointKind type = rigid::JointKind::Hinge;
   std::string a, b;        // body names; b empty: the world
   Vec3 pivot = Vec3::Zero();            // world, m
   Vec3 axis = Vec3(0, 0, 1);            // world; hinge axis, slider direction

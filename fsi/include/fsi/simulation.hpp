@@ -33,6 +33,9 @@ class Simulation {
   int body_count() const { return static_cast<int>(bodies_.size()); }
   rigid::BodyId body(int i) const { return bodies_.at(i).id; }
   bool coupled(int i) const { return bodies_.at(i).fsi.index >= 0; }
+  // Body i's centre-of-mass state at the fluid's time (for a coupled body the coupling's
+  // body_state: Bullet's pose, its half-step velocities synchronised to the fluid's time).
+  rigid::BodyState body_state(int i) const;
   // Fluid force (N) and torque about the centre of mass (N m) on body i, world frame; zero for
   // a body without markers.
   Vec3 fluid_force(int i) const;
@@ -47,12 +50,10 @@ class Simulation {
   struct Body {
     rigid::BodyId id;
     FsiBodyId fsi;
-    Vec3 x0 = Vec3::Zero();
-    rigid::Quat q0 = rigid::Quat::Identity();
   };
   void build();
-  void add_static_box(const std::string& name, const Vec3& lo, const Vec3& hi);
-  void prescribe_kinematic(double t);  // sets kinematic bodies' poses at time t
+  // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
+  void add_wall_box(const WallSpec& w, Vec3 lo, Vec3 hi);
 
   Scene scene_;
   std::unique_ptr<sph::FluidSystem> fluid_;
