@@ -1,6 +1,7 @@
 // Scene files: every documented error gives its documented message (docs/SCENES.md, "Errors"),
 // the defaults are the table's, and a scene written back out runs the same simulation bit for bit.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -316,6 +317,7 @@ TEST_CASE("a scene written back out and read again runs the same simulation, bit
   j["bodies"][2]["kinematic"] = {{"type", "sinusoidal"}, {"amplitude", {0.01, 0, 0}}, {"frequency", 2.0 / 3.0}};
   j["fluid_blocks"][0]["velocity"] = {0.1, 0.0, -0.05};
   j["probes"] = Json::parse(R"([{"type": "point", "position": [0.1, 0.1, 0.05]}, {"type": "front", "axis": "-x"}])");
+  j["joints"] = Json::parse(R"([{"type": "hinge", "a": "b", "pivot": [0.13, 0.1, 0.16], "axis": [0, 1, 0], "lower": -0.5, "upper": 0.5}])");
   const fsi::Scene s1 = fsi::parse_scene(j);
   const Json written = fsi::to_json(s1);
   const fsi::Scene s2 = fsi::parse_scene(fsi::parse_json(written.dump(2)));
@@ -327,4 +329,52 @@ TEST_CASE("a scene written back out and read again runs the same simulation, bit
   }
   CHECK(a.fluid().max_fluid_speed() > 0.05);  // something happened
   require_same_state(a, b);
+}
+
+TEST_CASE("joint entries name existing bodies", "[scene]") {
+  Json j = base_scene();
+  j["joints"] = Json::parse(R"([{"type": "hinge", "a": "nope", "pivot": [0.1, 0.1, 0.1]}])");
+  CHECK(error_of(j) == "joints[0].a must be the name of a body, got \"nope\"");
+  j["joints"][0]["a"] = "a";
+  j["joints"][0]["b"] = "a";
+  CHECK(error_of(j) == "joints[0].b must be a body other than a, got \"a\"");
+  j["joints"][0].erase("b");
+  j["joints"][0]["lower"] = -1;
+  CHECK(error_of(j) == "joints[0].upper must be given with joints[0].lower, got nothing");
+  j["joints"][0]["upper"] = -2;
+  CHECK(error_of(j) == "joints[0].upper must be >= lower, got -2");
+  j["joints"][0]["type"] = "fixed";
+  CHECK(error_of(j) == "joints[0].lower does not apply to a joint of type \"fixed\" (only to hinge or slider)");
+  j["joints"][0].erase("lower");
+  j["joints"][0].erase("upper");
+  j["bodies"][0]["kinematic"] = {{"type", "hold"}};
+  CHECK(error_of(j) == "bodies[0].kinematic applies to a kinematic body only, got motion \"dynamic\"");
+}
+
+TEST_CASE("kinematic motions and joints of a scene move the bodies as described", "[scene]") {
+  Json j = base_scene();
+  j["bodies"][0]["motion"] = "kinematic";
+  j["bodies"][0]["kinematic"] = {{"type", "linear"}, {"velocity", {0.0, 0.0, 0.5}}};
+  j["bodies"][2]["motion"] = "kinematic";
+  j["bodies"][2]["kinematic"] = {{"type", "rotation"}, {"angular_velocity", {0.0, 0.0, 3.0}}, {"pivot", {0.15, 0.1, 0.3}}};
+  // Sphere b hangs from a hinge about y through a point 5 cm beside its centre: a pendulum.
+  j["joints"] = Json::parse(R"([{"type": "hinge", "a": "b", "pivot": [0.15, 0.1, 0.16], "axis": [0, 1, 0]}])");
+  fsi::Simulation sim(fsi::parse_scene(j));
+  CHECK(sim.rigid().joint_count() == 1);
+  for (int k = 0; k < 40; ++k) sim.step();
+  const double t = sim.time();
+  const auto a = sim.body_state(0), b = sim.body_state(1), c = sim.body_state(2);
+  CHECK((a.position - fsi::Vec3(0.25, 0.1, 0.1 + 0.5 * t)).norm() < 1e-12);
+  CHECK((a.velocity - fsi::Vec3(0, 0, 0.5)).norm() < 1e-12);
+  // c turns about the vertical through (0.15, 0.1): its centre stays 5 cm from that axis at its
+  // height, at the angle 3 t.
+  const fsi::Vec3 rc = c.position - fsi::Vec3(0.15, 0.1, 0.3);
+  CHECK(rc.norm() == Approx(0.05).epsilon(1e-12));
+  CHECK(std::atan2(rc.y(), rc.x()) == Approx(-M_PI + 3.0 * t).epsilon(1e-9));  // from pi, counter-clockwise
+  // The pendulum swings in the x-z plane at 5 cm from its pivot (joint error: Bullet's
+  // constraint solver, well below a millimetre).
+  const fsi::Vec3 rb = b.position - fsi::Vec3(0.15, 0.1, 0.16);
+  CHECK(rb.norm() == Approx(0.05).margin(5e-4));
+  CHECK(std::abs(rb.y()) < 5e-4);
+  CHECK(rb.z() < -1e-3);  // it has started to fall
 }

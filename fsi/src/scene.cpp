@@ -216,6 +216,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   throw SceneError(msg);
 }
 
+// "a|b|c" -> "a, b or c"
+std::string or_list(const std::string& alternatives) {
+  std::vector<std::string> parts;
+  std::stringstream ss(alternatives);
+  for (std::string p; std::getline(ss, p, '|');) parts.push_back(p);
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == parts.size() ? " or " : ", ") + parts[i];
+  return out;
+}
+
 std::string child_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
@@ -239,7 +250,7 @@ class Reader {
       const std::string only = "|" + k->only + "|";
       if (only.find("|" + variant + "|") == std::string::npos)
         throw SceneError(path(item.key()) + " does not apply to " + what + " \"" + variant +
-                         "\" (only to " + k->only + ")");
+                         "\" (only to " + or_list(k->only) + ")");
     }
   }
 
@@ -723,9 +734,7 @@ std::string schema_markdown() {
       std::string meaning = k.meaning;
       if (!k.object.empty()) meaning += " (see `" + k.object + "`)";
       if (!k.only.empty()) {
-        std::string only = k.only;
-        std::replace(only.begin(), only.end(), '|', ',');
-        meaning = "*" + o.selector + " " + only + ":* " + meaning;
+        meaning = "*" + o.selector + " " + or_list(k.only) + ":* " + meaning;
       }
       os << "| `" << k.key << "` | " << k.type << " | " << k.unit << " | " << def << " | " << meaning << " |\n";
     }
