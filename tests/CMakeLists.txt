@@ -37,3 +37,17 @@ target_compile_definitions(scene_tests PRIVATE
   SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
   SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 catch_discover_tests(scene_tests PROPERTIES LABELS fast)
+
+# The fsi-run command: option and scene errors, --print-scene, Ctrl-C.
+add_test(NAME "fsi-run: an unknown --set path is an error"
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/floating_box.json --set bodies[0].desnity=3)
+set_tests_properties("fsi-run: an unknown --set path is an error" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "--set bodies\\[0\\]\\.desnity=3: bodies\\[0\\]\\.desnity is not a known key \\(did you mean \"density\"\\?\\)")
+add_test(NAME "fsi-run: --print-scene resolves overrides"
+         COMMAND fsi-run --print-scene --end-time 0.25 --threads 1 --set bodies[0].density=600)
+set_tests_properties("fsi-run: --print-scene resolves overrides" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "\"density\": 600.*\"end_time\": 0.25,[ \n]*\"threads\": 1")
+add_test(NAME "fsi-run: SIGINT stops cleanly with exit code 130"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fsi_run_sigint.sh $<TARGET_FILE:fsi-run>
+                 ${PROJECT_SOURCE_DIR}/demos/scenes/hydrostatic_tank.json ${CMAKE_CURRENT_BINARY_DIR}/sigint_out)
+set_tests_properties("fsi-run: SIGINT stops cleanly with exit code 130" PROPERTIES LABELS fast)

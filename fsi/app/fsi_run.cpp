@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
                     "t = %.4f / %.4g s  step %lld  dt %.3g s  %.3g particle-steps/s  left %s",
                     p.time, p.end_time, static_cast<long long>(p.steps), p.dt,
                     p.particle_steps_per_second, format_duration(p.eta_seconds).c_str());
-      if (tty) std::printf("\r%-100s", line);
+      if (tty) std::printf("\r%s\033[K", line);  // rewrite in place, clear the rest
       else std::printf("%s\n", line);
       std::fflush(stdout);
     };
