@@ -10,6 +10,7 @@ configure_file(src/default_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scen
 add_library(fsi
   src/bce_sampling.cpp
   src/coupling.cpp
+  src/fluid_world.cpp
   src/scene.cpp
   src/simulation.cpp
   src/probes.cpp
