@@ -543,6 +543,7 @@ RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::at
   r.status = "completed";
   const double t0 = sim.time();
   const std::int64_t s0 = sim.steps();
+  double next_frame = std::floor(t0 / interval * (1.0 + 1e-12)) + 1.0;  // in intervals
   try {
     out.write_frame();
     out.write_run_info("running", "", wall());
@@ -565,9 +566,11 @@ RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::at
         p.eta_seconds = done > 0.0 ? std::max(0.0, end_time - sim.time()) * p.wall_seconds / done : 0.0;
         progress(p);
       }
-      if (sim.time() >= out.frames() * interval * (1.0 - 1e-12)) {
+      if (sim.time() >= next_frame * interval * (1.0 - 1e-12)) {
         out.write_frame();
         out.write_run_info("running", "", wall());
+        // The next multiple of the interval after now (steps longer than the interval skip some).
+        next_frame = std::floor(sim.time() / interval * (1.0 + 1e-12)) + 1.0;
       }
     }
     if (out.last_frame_time() != sim.time()) out.write_frame();
