@@ -55,6 +55,7 @@ const bool registered = [] {
 
 TEST_CASE("the scene directory holds the documented example scenes", "[smoke][scene]") {
   (void)registered;
-  for (const char* f : {"dam_break_box.json", "hydrostatic_tank.json", "poiseuille_channel.json", "floating_box.json"})
+  for (const char* f : {"dam_break_box.json", "hydrostatic_tank.json", "poiseuille_channel.json", "floating_box.json",
+                        "flap_gate.json"})
     CHECK(std::filesystem::exists(std::filesystem::path(SPHFSI_SCENES_DIR) / f));
 }
