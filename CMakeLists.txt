@@ -27,6 +27,7 @@ target_link_libraries(bullet_f64 INTERFACE BulletDynamics-float64 BulletCollisio
 
 find_package(fcl REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tinyobjloader REQUIRED CONFIG)
 
 # Warnings for our own code only.
 add_library(sphfsi_warnings INTERFACE)

@@ -9,6 +9,7 @@ configure_file(src/default_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scen
 
 add_library(fsi
   src/bce_sampling.cpp
+  src/mesh_query.cpp
   src/coupling.cpp
   src/fluid_world.cpp
   src/scene.cpp
@@ -18,8 +19,10 @@ add_library(fsi
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE sphfsi_warnings)
+target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl sphfsi_warnings)
 set_source_files_properties(src/output.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
+# Exact orientation predicates: every product and sum rounded on its own (no contraction to FMA).
+set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_executable(fsi-run app/fsi_run.cpp)
 target_link_libraries(fsi-run PRIVATE fsi sphfsi_warnings)
