@@ -34,11 +34,13 @@ add_executable(scene_tests
   test_scene.cpp
   test_output.cpp
   test_scene_smoke.cpp
+  test_scene_mesh.cpp
 )
 target_link_libraries(scene_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(scene_tests PRIVATE
   SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
-  SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+  SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+  SPHFSI_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
 catch_discover_tests(scene_tests PROPERTIES LABELS fast)
 
 # The fsi-run command: option and scene errors, --print-scene, Ctrl-C.

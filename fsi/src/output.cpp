@@ -386,7 +386,13 @@ Surface tessellate(const rigid::BodyDesc& d, int segments) {
     case rigid::ShapeKind::Cylinder:
       return lathe({{0.0, -d.half_height}, {d.radius, -d.half_height}, {d.radius, d.half_height},
                     {0.0, d.half_height}},
-                   segments);
+                   segments);    case rigid::ShapeKind::ConvexHull:  // the mesh given for a hull is the hull (scene files)
+    case rigid::ShapeKind::Mesh: {
+      Surface s;
+      s.vertices = d.mesh->vertices;
+      for (const auto& t : d.mesh->triangles) s.polygons.push_back({t[0], t[1], t[2]});
+      return s;
+    }
   }
   return {};
 }

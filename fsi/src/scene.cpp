@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -38,7 +39,7 @@ std::vector<ObjectDoc> make_schema() {
       {"body_force", "vec3", "m/s^2", vec(SC.body_force), "",
        "extra volumetric acceleration of the fluid only (a pressure gradient driving a channel flow)", "", ""},
       {"domain", "object", "-", Json::object(), "", "the region particles must stay in, and the periodic axes", "domain", ""},
-      {"fluid_blocks", "array", "-", Json::array(), "", "boxes filled with fluid", "fluid_blocks[]", ""},
+      {"fluid_blocks", "array", "-", Json::array(), "", "boxes (or closed meshes) filled with fluid", "fluid_blocks[]", ""},
       {"walls", "array", "-", Json::array(), "", "tanks, plane walls and solid boxes made of BCE markers", "walls[]", ""},
       {"bodies", "array", "-", Json::array(), "", "rigid bodies (Bullet), coupled to the fluid by BCE markers", "bodies[]", ""},
       {"joints", "array", "-", Json::array(), "", "Bullet joints between bodies or a body and the world", "joints[]", ""},
@@ -85,14 +86,21 @@ std::vector<ObjectDoc> make_schema() {
       {"margin", "number", "m", null, "auto",
        "growth of the automatic domain on non-periodic axes; auto: the larger of 4 kernel supports and 25% of the scene's largest extent", "", ""},
     }});
-  s.push_back({"fluid_blocks[]", "", "A box of fluid on the lattice lo + (i + 1/2) spacing.",
+  s.push_back({"fluid_blocks[]", "shape",
+    "A box of fluid on the lattice lo + (i + 1/2) spacing, or the inside of a closed mesh (OBJ or STL) on the lattice (i + 1/2) spacing, "
+    "every particle at least half a spacing from its surface.",
     {
+      {"shape", "string", "-", "box", "", "\"box\" or \"mesh\"", "", ""},
       {"name", "string", "-", null, "block0, block1, ...", "name", "", ""},
-      {"lo", "vec3", "m", null, "required", "lower corner", "", ""},
-      {"hi", "vec3", "m", null, "required", "upper corner", "", ""},
+      {"lo", "vec3", "m", null, "required", "lower corner", "", "box"},
+      {"hi", "vec3", "m", null, "required", "upper corner", "", "box"},
+      {"mesh", "string", "-", null, "required", "mesh file (.obj, .stl), relative to the scene file's directory", "", "mesh"},
+      {"scale", "number", "-", 1.0, "", "file units to m (0.001 for a file in mm)", "", "mesh"},
+      {"position", "vec3", "m", vec(Vec3::Zero()), "", "where the file's origin goes, world", "", "mesh"},
+      {"orientation", "quat", "-", Json::array({1.0, 0.0, 0.0, 0.0}), "", "orientation of the file's axes, quaternion [w, x, y, z]", "", "mesh"},
       {"velocity", "vec3", "m/s", vec(FB.velocity), "", "initial velocity", "", ""},
       {"hydrostatic", "boolean", "-", FB.hydrostatic, "", "start at the hydrostatic pressure under gravity + body_force (z component)", "", ""},
-      {"surface", "number", "m", null, "the block's top", "free-surface height for the hydrostatic pressure", "", ""},
+      {"surface", "number", "m", null, "the block's top", "free-surface height for the hydrostatic pressure (a mesh block's top: its highest particle + spacing / 2)", "", ""},
     }});
   s.push_back({"walls[]", "type", "A wall of BCE markers. Keys marked with a type apply to that type only.",
     {
@@ -114,7 +122,9 @@ std::vector<ObjectDoc> make_schema() {
   s.push_back({"bodies[]", "shape", "A rigid body. Keys marked with a shape apply to that shape only.",
     {
       {"name", "string", "-", null, "body0, body1, ...", "name (joints refer to bodies by name)", "", ""},
-      {"shape", "string", "-", null, "required", "\"box\", \"sphere\", \"cylinder\" or \"capsule\" (axis z)", "", ""},
+      {"shape", "string", "-", null, "required", "\"box\", \"sphere\", \"cylinder\", \"capsule\" (axis z), \"mesh\" (a closed triangle mesh) or \"convex_hull\" (of a mesh's vertices)", "", ""},
+      {"mesh", "string", "-", null, "required", "mesh file (.obj, .stl), relative to the scene file's directory", "", "mesh|convex_hull"},
+      {"scale", "number", "-", 1.0, "", "file units to m (0.001 for a file in mm)", "", "mesh|convex_hull"},
       {"half_extents", "vec3", "m", vec(B.half_extents), "", "half sizes", "", "box"},
       {"radius", "number", "m", B.radius, "", "radius", "", "sphere|cylinder|capsule"},
       {"half_height", "number", "m", B.half_height, "", "half length along z (capsule: of the cylinder part)", "", "cylinder|capsule"},
@@ -122,8 +132,8 @@ std::vector<ObjectDoc> make_schema() {
       {"kinematic", "object", "-", null, "{\"type\": \"hold\"}", "prescribed motion of a kinematic body", "kinematic", ""},
       {"density", "number", "kg/m^3", null, "none", "density (a dynamic body gives density or mass)", "", ""},
       {"mass", "number", "kg", null, "none", "mass (a dynamic body gives density or mass)", "", ""},
-      {"position", "vec3", "m", vec(B.position), "", "centre of mass, world", "", ""},
-      {"orientation", "quat", "-", Json::array({1.0, 0.0, 0.0, 0.0}), "", "quaternion [w, x, y, z] (normalised on use)", "", ""},
+      {"position", "vec3", "m", vec(B.position), "", "centre of mass, world; mesh and convex_hull: where the file's origin goes (the centre of mass follows from the mesh)", "", ""},
+      {"orientation", "quat", "-", Json::array({1.0, 0.0, 0.0, 0.0}), "", "quaternion [w, x, y, z] (normalised on use); mesh and convex_hull: of the file's axes", "", ""},
       {"velocity", "vec3", "m/s", vec(B.velocity), "", "initial velocity of the centre of mass", "", ""},
       {"angular_velocity", "vec3", "rad/s", vec(B.angular_velocity), "", "initial angular velocity, world", "", ""},
       {"friction", "number", "-", B.friction, "", "Bullet friction coefficient", "", ""},
@@ -438,12 +448,40 @@ void require_box(const Reader& r, const Vec3& lo, const Vec3& hi) {
                        vec(lo).dump() + " and hi " + vec(hi).dump());
 }
 
-FluidBlockSpec read_block(const Reader& r, std::size_t i) {
+// Loads the mesh a block or body names: closed, in its body frame (the convex hull's, `hull`).
+MeshSpec read_mesh(const Reader& r, const std::string& base_dir, bool hull) {
+  namespace fs = std::filesystem;
+  MeshSpec m;
+  const std::string given = r.string("mesh");
+  fs::path p(given);
+  if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
+  m.file = fs::absolute(p).lexically_normal().string();
+  m.scale = r.positive("scale");
+  m.position = r.vec3("position");
+  m.orientation = r.quat("orientation");
+  try {
+    rigid::TriangleMesh mesh = rigid::load_mesh(m.file, m.scale);
+    if (hull) mesh = rigid::convex_hull(mesh);
+    rigid::require_closed(mesh);
+    m.body = rigid::to_body_frame(mesh);
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(r.path("mesh") + ": " + e.what());
+  }
+  return m;
+}
+
+FluidBlockSpec read_block(const Reader& r, std::size_t i, const std::string& base_dir) {
   FluidBlockSpec b;
+  const bool mesh = r.choice("shape", {"box", "mesh"}) == 1;
+  r.check_variant(r.string("shape"), "a fluid block of shape");
   b.name = r.name("block" + std::to_string(i));
-  b.lo = r.vec3("lo");
-  b.hi = r.vec3("hi");
-  require_box(r, b.lo, b.hi);
+  if (mesh) {
+    b.mesh = read_mesh(r, base_dir, false);
+  } else {
+    b.lo = r.vec3("lo");
+    b.hi = r.vec3("hi");
+    require_box(r, b.lo, b.hi);
+  }
   b.velocity = r.vec3("velocity");
   b.hydrostatic = r.boolean("hydrostatic");
   b.surface = r.optional_number("surface");
@@ -487,10 +525,11 @@ rigid::KinematicMotion read_kinematic(const Reader& r, const Vec3& position) {
   }
 }
 
-BodySpec read_body(const Reader& r, std::size_t i) {
+BodySpec read_body(const Reader& r, std::size_t i, const std::string& base_dir) {
   BodySpec b;
   rigid::BodyDesc& d = b.desc;
-  d.shape = static_cast<rigid::ShapeKind>(r.choice("shape", {"box", "sphere", "cylinder", "capsule"}));
+  d.shape = static_cast<rigid::ShapeKind>(
+      r.choice("shape", {"box", "sphere", "cylinder", "capsule", "convex_hull", "mesh"}));
   r.check_variant(r.string("shape"), "a body of shape");
   d.name = r.name("body" + std::to_string(i));
   switch (d.shape) {
@@ -509,10 +548,17 @@ BodySpec read_body(const Reader& r, std::size_t i) {
       d.radius = r.positive("radius");
       d.half_height = r.non_negative("half_height");
       break;
+    case rigid::ShapeKind::ConvexHull:
+    case rigid::ShapeKind::Mesh:
+      b.mesh = read_mesh(r, base_dir, d.shape == rigid::ShapeKind::ConvexHull);
+      d.mesh = b.mesh->body.mesh;
+      break;
   }
   const int motion = r.choice("motion", {"dynamic", "static", "kinematic"});
   d.motion = motion == 0 ? rigid::Motion::Dynamic : motion == 1 ? rigid::Motion::Static : rigid::Motion::Kinematic;
   d.position = r.vec3("position");
+  d.orientation = r.quat("orientation");
+  if (b.mesh) rigid::place_file_frame(d, b.mesh->X_WM(), b.mesh->body.X_MB);
   if (r.has("kinematic") && d.motion != rigid::Motion::Kinematic)
     throw SceneError(r.path("kinematic") + " applies to a kinematic body only, got motion " +
                      r.value("motion").dump());
@@ -531,7 +577,6 @@ BodySpec read_body(const Reader& r, std::size_t i) {
       throw SceneError(r.path("density") + " or " + r.path("mass") +
                        " must be given for a dynamic body, got neither");
   }
-  d.orientation = r.quat("orientation");
   d.velocity = r.vec3("velocity");
   d.angular_velocity = r.vec3("angular_velocity");
   d.friction = r.non_negative("friction");
@@ -610,6 +655,12 @@ double bounding_radius(const rigid::BodyDesc& d) {
     case rigid::ShapeKind::Sphere: return d.radius;
     case rigid::ShapeKind::Cylinder: return std::hypot(d.radius, d.half_height);
     case rigid::ShapeKind::Capsule: return d.radius + d.half_height;
+    case rigid::ShapeKind::ConvexHull:
+    case rigid::ShapeKind::Mesh: {
+      double r = 0.0;
+      for (const Vec3& v : d.mesh->vertices) r = std::max(r, v.norm());
+      return r;
+    }
   }
   return 0.0;
 }
@@ -629,8 +680,14 @@ void resolve_domain(const Reader& r, Scene& s) {
     const double support = 2.0 * s.solver.h_over_dx * dx;
     const double layer_depth = std::ceil(support / dx - 1e-9) * dx;
     for (const auto& b : s.fluid_blocks) {
-      grow(lo, hi, b.lo, b.hi);
-      grow(flo, fhi, b.lo, b.hi);
+      Vec3 a = b.lo, c = b.hi;
+      if (b.mesh) {
+        a = Vec3::Constant(inf), c = Vec3::Constant(-inf);
+        const Eigen::Isometry3d X_WB = b.mesh->X_WM() * b.mesh->body.X_MB;
+        for (const Vec3& v : b.mesh->body.mesh->vertices) grow(a, c, X_WB * v, X_WB * v);
+      }
+      grow(lo, hi, a, c);
+      grow(flo, fhi, a, c);
     }
     for (const auto& w : s.walls) {
       const double depth = w.layers > 0 ? w.layers * dx : layer_depth;
@@ -751,7 +808,14 @@ int Scene::body_index(const std::string& name) const {
   return -1;
 }
 
-Scene parse_scene(const Json& j) {
+Eigen::Isometry3d MeshSpec::X_WM() const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = orientation.normalized().toRotationMatrix();
+  X.translation() = position;
+  return X;
+}
+
+Scene parse_scene(const Json& j, const std::string& base_dir) {
   const Reader r(j, "", schema_object("scene"));
   Scene s;
   s.description = r.string("description");
@@ -760,9 +824,9 @@ Scene parse_scene(const Json& j) {
   s.gravity = r.vec3("gravity");
   s.body_force = r.vec3("body_force");
   s.solver.body_force = s.gravity + s.body_force;
-  s.fluid_blocks = read_array<FluidBlockSpec>(r, "fluid_blocks", read_block);
+  s.fluid_blocks = read_array<FluidBlockSpec>(r, "fluid_blocks", [&](const Reader& br, std::size_t i) { return read_block(br, i, base_dir); });
   s.walls = read_array<WallSpec>(r, "walls", read_wall);
-  s.bodies = read_array<BodySpec>(r, "bodies", read_body);
+  s.bodies = read_array<BodySpec>(r, "bodies", [&](const Reader& br, std::size_t i) { return read_body(br, i, base_dir); });
   s.joints = read_array<JointSpec>(r, "joints", [&](const Reader& jr, std::size_t i) { return read_joint(jr, i, s); });
   s.probes = read_array<ProbeSpec>(r, "probes", read_probe);
   require_unique_names<FluidBlockSpec>(s.fluid_blocks, "fluid_blocks", [](const FluidBlockSpec& b) { return b.name; });
@@ -864,8 +928,8 @@ Json parse_json(const std::string& text, const std::string& source) {
   }
 }
 
-Scene parse_scene(const std::string& text, const std::string& source) {
-  return parse_scene(parse_json(text, source));
+Scene parse_scene(const std::string& text, const std::string& source, const std::string& base_dir) {
+  return parse_scene(parse_json(text, source), base_dir);
 }
 
 std::string read_text_file(const std::string& path) {
@@ -876,7 +940,9 @@ std::string read_text_file(const std::string& path) {
   return os.str();
 }
 
-Scene load_scene(const std::string& path) { return parse_scene(read_text_file(path), path); }
+Scene load_scene(const std::string& path) {
+  return parse_scene(read_text_file(path), path, std::filesystem::path(path).parent_path().string());
+}
 
 // --- writing ---
 
@@ -909,10 +975,27 @@ Json to_json(const Scene& s) {
                  {"periodic", Json::array({d.periodic[0], d.periodic[1], d.periodic[2]})},
                  {"margin", nullptr}};
   j["fluid_blocks"] = Json::array();
-  for (const auto& b : s.fluid_blocks)
-    j["fluid_blocks"].push_back({{"name", b.name}, {"lo", vec(b.lo)}, {"hi", vec(b.hi)},
-                                 {"velocity", vec(b.velocity)}, {"hydrostatic", b.hydrostatic},
-                                 {"surface", opt(b.surface)}});
+  const auto mesh_json = [](Json& o, const MeshSpec& m) {
+    o["mesh"] = m.file;
+    o["scale"] = m.scale;
+    o["position"] = vec(m.position);
+    o["orientation"] = Json::array({m.orientation.w(), m.orientation.x(), m.orientation.y(), m.orientation.z()});
+  };
+  for (const auto& b : s.fluid_blocks) {
+    Json o;
+    o["shape"] = b.mesh ? "mesh" : "box";
+    o["name"] = b.name;
+    if (b.mesh) {
+      mesh_json(o, *b.mesh);
+    } else {
+      o["lo"] = vec(b.lo);
+      o["hi"] = vec(b.hi);
+    }
+    o["velocity"] = vec(b.velocity);
+    o["hydrostatic"] = b.hydrostatic;
+    o["surface"] = opt(b.surface);
+    j["fluid_blocks"].push_back(o);
+  }
   j["walls"] = Json::array();
   for (const auto& w : s.walls) {
     Json o;
@@ -938,10 +1021,16 @@ Json to_json(const Scene& s) {
     const rigid::BodyDesc& bd = b.desc;
     Json o;
     o["name"] = bd.name;
-    static const char* shapes[] = {"box", "sphere", "cylinder", "capsule"};
+    static const char* shapes[] = {"box", "sphere", "cylinder", "capsule", "convex_hull", "mesh"};
     o["shape"] = shapes[static_cast<int>(bd.shape)];
     if (bd.shape == rigid::ShapeKind::Box) o["half_extents"] = vec(bd.half_extents);
-    else o["radius"] = bd.radius;
+    if (bd.shape == rigid::ShapeKind::Sphere || bd.shape == rigid::ShapeKind::Cylinder ||
+        bd.shape == rigid::ShapeKind::Capsule)
+      o["radius"] = bd.radius;
+    if (b.mesh) {
+      o["mesh"] = b.mesh->file;
+      o["scale"] = b.mesh->scale;
+    }
     if (bd.shape == rigid::ShapeKind::Cylinder || bd.shape == rigid::ShapeKind::Capsule)
       o["half_height"] = bd.half_height;
     o["motion"] = bd.motion == rigid::Motion::Dynamic ? "dynamic" : bd.motion == rigid::Motion::Static ? "static" : "kinematic";
@@ -972,8 +1061,11 @@ Json to_json(const Scene& s) {
     }
     o["density"] = bd.density > 0.0 ? Json(bd.density) : Json(nullptr);
     o["mass"] = bd.mass > 0.0 ? Json(bd.mass) : Json(nullptr);
-    o["position"] = vec(bd.position);
-    o["orientation"] = Json::array({bd.orientation.w(), bd.orientation.x(), bd.orientation.y(), bd.orientation.z()});
+    // A mesh body's pose is its file frame's, as given.
+    const Vec3& x = b.mesh ? b.mesh->position : bd.position;
+    const rigid::Quat& q = b.mesh ? b.mesh->orientation : bd.orientation;
+    o["position"] = vec(x);
+    o["orientation"] = Json::array({q.w(), q.x(), q.y(), q.z()});
     o["velocity"] = vec(bd.velocity);
     o["angular_velocity"] = vec(bd.angular_velocity);
     o["friction"] = bd.friction;

@@ -1,6 +1,7 @@
 #include "fsi/simulation.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "sph/walls.hpp"
@@ -51,6 +52,35 @@ void Simulation::add_wall_box(const WallSpec& w, Vec3 lo, Vec3 hi) {
   rigid_->add_body(d);
 }
 
+double Simulation::fill_mesh(const MeshSpec& m, const Vec3& velocity) {
+  rigid::BodyDesc shape;
+  shape.shape = rigid::ShapeKind::Mesh;
+  shape.mesh = m.body.mesh;
+  const ShapeQuery q(shape);
+  const Eigen::Isometry3d X_WB = m.X_WM() * m.body.X_MB;
+  const Eigen::Isometry3d X_BW = X_WB.inverse();
+  Eigen::AlignedBox3d box_W;
+  for (const Vec3& v : m.body.mesh->vertices) box_W.extend(X_WB * v);
+  const double dx = fluid_->dx();
+  // The world lattice (i + 1/2) dx, the points at least half a spacing inside the surface.
+  const Eigen::Array3d lo = (box_W.min().array() / dx - 0.5).floor(), hi = (box_W.max().array() / dx - 0.5).ceil();
+  double top = -std::numeric_limits<double>::infinity();
+  std::size_t added = 0;
+  for (double k = lo.z(); k <= hi.z(); ++k)
+    for (double j = lo.y(); j <= hi.y(); ++j)
+      for (double i = lo.x(); i <= hi.x(); ++i) {
+        const Vec3 x_W = dx * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        if (!(q.signed_distance(X_BW * x_W) <= -0.5 * dx * (1.0 - 1e-9))) continue;
+        fluid_->add_fluid(x_W, velocity, scene_.fluid.rho0);
+        top = std::max(top, x_W.z() + 0.5 * dx);
+        ++added;
+      }
+  if (added == 0)
+    throw SceneError("the mesh " + m.file + " holds no lattice point half a spacing (" +
+                     std::to_string(0.5 * dx) + " m) inside it");
+  return top;
+}
+
 void Simulation::build() {
   const Scene& s = scene_;
   fluid_ = at("solver", [&] { return std::make_unique<sph::FluidSystem>(s.fluid, s.solver); });
@@ -65,9 +95,14 @@ void Simulation::build() {
   for (std::size_t i = 0; i < s.fluid_blocks.size(); ++i) {
     const FluidBlockSpec& b = s.fluid_blocks[i];
     const std::size_t first = fl.particles().size();
-    at(item("fluid_blocks", i), [&] { return fl.add_fluid_box(b.lo, b.hi, b.velocity); });
+    double top = b.hi.z();
+    if (b.mesh) {
+      top = at(item("fluid_blocks", i), [&] { return fill_mesh(*b.mesh, b.velocity); });
+    } else {
+      at(item("fluid_blocks", i), [&] { return fl.add_fluid_box(b.lo, b.hi, b.velocity); });
+    }
     if (!b.hydrostatic || s.solver.body_force_ramp > 0.0 || g <= 0.0) continue;
-    const double surface = b.surface.value_or(b.hi.z());
+    const double surface = b.surface.value_or(top);
     auto& ps = fl.particles();
     for (std::size_t k = first; k < ps.size(); ++k) {
       const double p = s.fluid.rho0 * g * (surface - ps.pos[k].z());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fsi/coupling.hpp"
+#include "rigid/mesh.hpp"
 #include "rigid/rigid_world.hpp"
 #include "sph/fluid_system.hpp"
 
@@ -30,9 +31,22 @@ class SceneError : public sph::InputError {
 
 // --- the resolved scene ---
 
+// A mesh from a file, placed by the pose of the file's frame M in the world.
+struct MeshSpec {
+  std::string file;                               // as resolved: absolute path
+  double scale = 1.0;                             // file units to m
+  Vec3 position = Vec3::Zero();                   // origin of M, world, m
+  rigid::Quat orientation = rigid::Quat::Identity();  // of M, as given (normalised on use)
+  rigid::BodyFrameMesh body;                      // loaded: in its body frame, with X_MB
+  Eigen::Isometry3d X_WM() const;
+};
+
 struct FluidBlockSpec {
   std::string name;
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box filled on the lattice lo + (i + 1/2) dx, m
+  // A box filled on the lattice lo + (i + 1/2) dx, or (with `mesh`) the inside of a closed mesh
+  // filled on the lattice (i + 1/2) dx at least half a spacing from its surface.
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // m
+  std::optional<MeshSpec> mesh;
   Vec3 velocity = Vec3::Zero();               // initial velocity, m/s
   bool hydrostatic = true;                    // start at the hydrostatic pressure below `surface`
   std::optional<double> surface;              // free-surface height, m; none: the block's top
@@ -60,6 +74,7 @@ struct BodySpec {
                               // mass or density, pose, velocities, contact
   bool coupled = true;        // BCE markers on the body (false: a Bullet-only body)
   CouplingOptions coupling;   // BCE approach, layers, overlap removal
+  std::optional<MeshSpec> mesh;  // mesh and convex-hull bodies: the file and its placement
 };
 
 struct JointSpec {
@@ -113,13 +128,15 @@ struct Scene {
 
 // --- reading and writing ---
 
-// Parses scene text; `source` names it in syntax errors ("scene.json:3:14: ...").
-Scene parse_scene(const std::string& text, const std::string& source = "scene");
+// Parses scene text; `source` names it in syntax errors ("scene.json:3:14: ..."). Relative mesh
+// paths are relative to `base_dir` (empty: the working directory).
+Scene parse_scene(const std::string& text, const std::string& source = "scene",
+                  const std::string& base_dir = "");
 // Reads a scene from a JSON value (already parsed).
-Scene parse_scene(const Json& j);
+Scene parse_scene(const Json& j, const std::string& base_dir = "");
 // Parses JSON text with line:column syntax errors and duplicate keys refused.
 Json parse_json(const std::string& text, const std::string& source = "scene");
-Scene load_scene(const std::string& path);
+Scene load_scene(const std::string& path);  // mesh paths relative to the file's directory
 std::string read_text_file(const std::string& path);
 
 // The resolved scene with every key; parse_scene(to_json(s)) gives the same simulation.

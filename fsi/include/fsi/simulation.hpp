@@ -52,6 +52,8 @@ class Simulation {
     FsiBodyId fsi;
   };
   void build();
+  // Fills a mesh with fluid; returns the height of its top (highest particle + dx / 2), m.
+  double fill_mesh(const MeshSpec& m, const Vec3& velocity);
   // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
   void add_wall_box(const WallSpec& w, Vec3 lo, Vec3 hi);
 
