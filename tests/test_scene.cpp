@@ -165,10 +165,11 @@ TEST_CASE("JSON syntax errors give the line and column", "[scene]") {
 
 TEST_CASE("build errors name the scene entry", "[scene]") {
   Json j = base_scene();
-  j["bodies"][1]["radius"] = 0.004;  // smaller than the spacing: no markers
+  j["bodies"][1]["position"] = {0.1, 0.1, 0.05};  // in the fluid, which it may not remove
+  j["bodies"][1]["remove_overlap"] = false;
   const fsi::Scene s = fsi::parse_scene(j);
   REQUIRE_THROWS_AS(fsi::Simulation(s), fsi::SceneError);
-  REQUIRE_THROWS_WITH(fsi::Simulation(s), StartsWith("bodies[1]: body 'b' is too small for markers"));
+  REQUIRE_THROWS_WITH(fsi::Simulation(s), StartsWith("bodies[1]: body 'b' overlaps fluid particle"));
   j = base_scene();
   j["domain"] = {{"lo", {0, 0, 0}}, {"hi", {0.1, 0.3, 0.3}}};  // the fluid sticks out
   REQUIRE_THROWS_WITH(fsi::Simulation(fsi::parse_scene(j)), StartsWith("the scene: fluid particle") &&

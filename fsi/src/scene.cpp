@@ -1192,7 +1192,7 @@ void apply_override(Json& scene, const std::string& assignment) {
       if (static_cast<std::size_t>(idx.index) >= n)
         throw SceneError(where + ": " + at + " has " + std::to_string(n) + " entries, got index " +
                          std::to_string(idx.index));
-      at += "[" + std::to_string(idx.index) + "]";
+      at.append("[").append(std::to_string(idx.index)).append("]");  // (GCC 12 -Wrestrict false positive on "[" + s)
       node = &arr[idx.index];
       doc = &schema_object(k->object);
       if (t + 1 == tokens.size()) {
