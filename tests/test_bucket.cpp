@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <unordered_set>
 
 #include "fsi/coupling.hpp"
@@ -80,7 +81,9 @@ Leak bucket_drop(sph::BceApproach approach) {
       if (spilled.count(ps.id[i])) continue;
       const double sd = solid.signed_distance(R_BW * (ps.pos[i] - pose.position));
       r.deepest = std::max(r.deepest, -sd);
-      if (sd < -0.5 * dx) penetrated.insert(ps.id[i]);
+      if (sd < -0.5 * dx && penetrated.insert(ps.id[i]).second && std::getenv("DEBUG_BUCKET"))
+        std::printf("t %.4f: particle %u at (%.4f %.4f %.4f) from the bucket origin, %.2f dx deep\n",
+                    fluid.time(), static_cast<unsigned>(ps.id[i]), x.x(), x.y(), x.z(), -sd / dx);
       if (sd > 0.0) leaked.insert(ps.id[i]);  // outside the bucket, below the rim: through
     }
     r.max_floor_pressure = std::max(r.max_floor_pressure, -fsi.fluid_force(b).z() / 0.01);
