@@ -128,6 +128,19 @@ BoxInBox periodic_push(sph::BceApproach approach, int threads, double fixed_dt =
   return s;
 }
 
+// The total force on the fluid (sum of m a) and the sum of |m a|, its round-off scale.
+std::pair<Vec3, double> force_on_fluid(const sph::FluidSystem& fluid) {
+  const auto& ps = fluid.particles();
+  Vec3 total = Vec3::Zero();
+  double scale = 0.0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != sph::Kind::Fluid) continue;
+    total += ps.mass[i] * ps.acc[i];
+    scale += ps.mass[i] * ps.acc[i].norm();
+  }
+  return {total, scale};
+}
+
 }  // namespace
 
 TEST_CASE("fluid-on-body force is minus body-on-fluid force to round-off", "[fsi][momentum]") {
@@ -137,14 +150,7 @@ TEST_CASE("fluid-on-body force is minus body-on-fluid force to round-off", "[fsi
     for (int k = 0; k < 20; ++k) {
       s.fsi->step();
       // No gravity, no walls: the fluid's total force is the force of the body's markers.
-      const auto& ps = s.fluid->particles();
-      Vec3 on_fluid = Vec3::Zero();
-      double scale = 0.0;
-      for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != sph::Kind::Fluid) continue;
-        on_fluid += ps.mass[i] * ps.acc[i];
-        scale += ps.mass[i] * ps.acc[i].norm();
-      }
+      const auto [on_fluid, scale] = force_on_fluid(*s.fluid);
       const Vec3 on_body = s.fsi->fluid_force(s.body);
       INFO(sph::to_string(approach) << " step " << k << ": on body " << on_body.transpose()
                                     << ", on fluid " << on_fluid.transpose());
@@ -251,14 +257,7 @@ TEST_CASE("fluid plus a free body keep their total momentum over 1000 steps of v
       const double dt = s.fsi->step();
       dt_min = std::min(dt_min, dt);
       dt_max = std::max(dt_max, dt);
-      const auto& ps = s.fluid->particles();
-      Vec3 on_fluid = Vec3::Zero();
-      double scale = 0.0;
-      for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != sph::Kind::Fluid) continue;
-        on_fluid += ps.mass[i] * ps.acc[i];
-        scale += ps.mass[i] * ps.acc[i].norm();
-      }
+      const auto [on_fluid, scale] = force_on_fluid(*s.fluid);
       worst_pair = std::max(worst_pair, (s.fsi->fluid_force(s.body) + on_fluid).norm() / scale);
     }
     const Vec3 v_body = s.fsi->body_state(s.body).velocity;

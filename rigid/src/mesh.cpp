@@ -18,17 +18,13 @@
 #include <map>
 #include <sstream>
 
+#include "message.hpp"
+
 namespace rigid {
 
 namespace {
 
-template <class... Args>
-std::string concat(const Args&... args) {
-  std::ostringstream os;
-  os.precision(9);
-  (os << ... << args);
-  return os.str();
-}
+using internal::concat;
 
 std::string fmt(const Vec3& v) { return concat("(", v.x(), ", ", v.y(), ", ", v.z(), ")"); }
 

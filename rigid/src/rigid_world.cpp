@@ -7,6 +7,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "message.hpp"
+
 #include "mesh_body.hpp"
 
 namespace rigid {
@@ -16,13 +18,7 @@ namespace {
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
 
-template <class... Args>
-std::string concat(const Args&... args) {
-  std::ostringstream os;
-  os.precision(9);
-  (os << ... << args);
-  return os.str();
-}
+using internal::concat;
 
 void require_positive(const BodyDesc& d, const char* what, double v) {
   if (!(v > 0.0))
