@@ -185,6 +185,11 @@ TEST_CASE("bad bodies are refused naming the body and the value", "[rigid][input
   d.mass = 1.0;
   d.half_extents.y() = 0.0;
   REQUIRE_THROWS_WITH(world.add_body(d), Contains("body 'crate' half_extents.y must be > 0 (got 0)"));
+  d.half_extents.y() = 0.05;
+  d.inertia = Vec3(1e-3, -1e-3, 1e-3);
+  REQUIRE_THROWS_WITH(world.add_body(d), Contains("body 'crate' inertia must have three moments > 0"));
+  d.inertia = Vec3(1e-3, 1e-3, 3e-3);
+  REQUIRE_THROWS_WITH(world.add_body(d), Contains("triangle inequality"));
   REQUIRE_THROWS_WITH(world.state(rigid::BodyId{7}), Contains("body handle 7"));
   REQUIRE_THROWS_WITH(world.step(0.0), Contains("dt must be > 0"));
 }
@@ -371,4 +376,20 @@ TEST_CASE("bad joints and motions are refused naming the joint and the value", "
                     Contains("frequency") && Contains("-2"));
   CHECK_THROWS_WITH(world.set_motion(b, rigid::KinematicMotion::hold()),
                     Contains("not kinematic"));
+}
+
+TEST_CASE("an explicit inertia replaces the shape's: a torque spins the body at T / I", "[rigid]") {
+  rigid::RigidWorld world(Vec3::Zero());
+  BodyDesc d;
+  d.name = "flywheel";
+  d.mass = 2.0;
+  d.inertia = Vec3(0.01, 0.02, 0.025);  // kg m^2 (a 0.1 m cube of 2 kg would have 3.3e-3)
+  const auto b = world.add_body(d);
+  const double dt = 1e-3, T = 0.05;
+  world.apply(b, Vec3::Zero(), Vec3(0, 0, T));
+  world.step(dt);
+  CHECK(world.state(b).angular_velocity.z() == Approx(T / 0.025 * dt).epsilon(1e-12));
+  world.apply(b, Vec3::Zero(), Vec3(T, 0, 0));
+  world.step(dt);
+  CHECK(world.state(b).angular_velocity.x() == Approx(T / 0.01 * dt).epsilon(1e-6));
 }

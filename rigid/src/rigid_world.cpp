@@ -236,7 +236,19 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
   start.setOrigin(bt(d.position));
   const Quat q = d.orientation.normalized();
   start.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
-  const btVector3 inertia = bt(mass * mp.inertia_per_mass);
+  Vec3 I = mass * mp.inertia_per_mass;
+  if (d.motion == Motion::Dynamic && !d.inertia.isZero(0.0)) {
+    const Vec3& J = d.inertia;
+    if (!J.allFinite() || !(J.minCoeff() > 0.0))
+      throw InputError(concat("body '", d.name, "' inertia must have three moments > 0 (got ",
+                              J.transpose(), " kg m^2)"));
+    // Principal moments of a real body obey the triangle inequality (I_a + I_b >= I_c).
+    if (J.sum() < 2.0 * J.maxCoeff() * (1.0 - 1e-12))
+      throw InputError(concat("body '", d.name, "' inertia (", J.transpose(),
+                              " kg m^2) breaks the triangle inequality: no mass distribution has it"));
+    I = J;
+  }
+  const btVector3 inertia = bt(I);
   btRigidBody::btRigidBodyConstructionInfo info(mass, new btDefaultMotionState(start), shape.get(),
                                                 inertia);
   info.m_friction = d.friction;

@@ -107,6 +107,9 @@ struct BodyDesc {
   Motion motion = Motion::Dynamic;
   double density = 0.0;  // kg/m^3
   double mass = 0.0;     // kg
+  // Principal moments of inertia about the centre of mass, body axes, kg m^2; zero: those of
+  // the homogeneous shape with the body's mass.
+  Vec3 inertia = Vec3::Zero();
   Vec3 position = Vec3::Zero();              // centre of mass, world, m
   Quat orientation = Quat::Identity();
   Vec3 velocity = Vec3::Zero();              // m/s
