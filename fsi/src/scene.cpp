@@ -132,6 +132,7 @@ std::vector<ObjectDoc> make_schema() {
       {"kinematic", "object", "-", null, "{\"type\": \"hold\"}", "prescribed motion of a kinematic body", "kinematic", ""},
       {"density", "number", "kg/m^3", null, "none", "density (a dynamic body gives density or mass)", "", ""},
       {"mass", "number", "kg", null, "none", "mass (a dynamic body gives density or mass)", "", ""},
+      {"inertia", "vec3", "kg m^2", vec(B.inertia), "", "principal moments of inertia about the centre of mass, body axes; [0, 0, 0]: those of the homogeneous shape", "", ""},
       {"position", "vec3", "m", vec(B.position), "", "centre of mass, world; mesh and convex_hull: where the file's origin goes (the centre of mass follows from the mesh)", "", ""},
       {"orientation", "quat", "-", Json::array({1.0, 0.0, 0.0, 0.0}), "", "quaternion [w, x, y, z] (normalised on use); mesh and convex_hull: of the file's axes", "", ""},
       {"velocity", "vec3", "m/s", vec(B.velocity), "", "initial velocity of the centre of mass", "", ""},
@@ -577,6 +578,7 @@ BodySpec read_body(const Reader& r, std::size_t i, const std::string& base_dir) 
       throw SceneError(r.path("density") + " or " + r.path("mass") +
                        " must be given for a dynamic body, got neither");
   }
+  d.inertia = r.vec3("inertia");
   d.velocity = r.vec3("velocity");
   d.angular_velocity = r.vec3("angular_velocity");
   d.friction = r.non_negative("friction");
@@ -1061,6 +1063,7 @@ Json to_json(const Scene& s) {
     }
     o["density"] = bd.density > 0.0 ? Json(bd.density) : Json(nullptr);
     o["mass"] = bd.mass > 0.0 ? Json(bd.mass) : Json(nullptr);
+    o["inertia"] = vec(bd.inertia);
     // A mesh body's pose is its file frame's, as given.
     const Vec3& x = b.mesh ? b.mesh->position : bd.position;
     const rigid::Quat& q = b.mesh ? b.mesh->orientation : bd.orientation;
