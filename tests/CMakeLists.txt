@@ -16,7 +16,9 @@ add_executable(unit_tests
 )
 target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
-catch_discover_tests(unit_tests PROPERTIES LABELS fast)
+# Fast tests run two at a time (ctest -j2) on two cores: OpenMP threads that spin while they
+# wait would fight the other test's threads, so they sleep instead.
+catch_discover_tests(unit_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.
 add_executable(validation_tests
@@ -50,7 +52,7 @@ target_compile_definitions(scene_tests PRIVATE
   SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
   SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   SPHFSI_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
-catch_discover_tests(scene_tests PROPERTIES LABELS fast)
+catch_discover_tests(scene_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 # The fsi-run command: option and scene errors, --print-scene, Ctrl-C.
 add_test(NAME "fsi-run: an unknown --set path is an error"

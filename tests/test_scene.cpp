@@ -176,7 +176,7 @@ TEST_CASE("build errors name the scene entry", "[scene]") {
                                                               Contains("outside the domain"));
 }
 
-TEST_CASE("--set overrides a key by its path; an unknown path is an error", "[scene]") {
+TEST_CASE("set overrides a key by its path and an unknown path is an error", "[scene]") {
   Json j = base_scene();
   fsi::apply_override(j, "bodies[2].density=700");
   fsi::apply_override(j, "solver.cfl=0.2");          // a key not in the file, default replaced
@@ -305,7 +305,7 @@ void require_same_state(fsi::Simulation& a, fsi::Simulation& b) {
 
 }  // namespace
 
-TEST_CASE("a scene written back out and read again runs the same simulation, bit for bit", "[scene]") {
+TEST_CASE("a scene written back out and read again runs the same simulation bit for bit", "[scene]") {
   Json j = base_scene();
   // Values that do not print short, a kinematic body, an auto domain, probes, a tilted body.
   j["fluid"]["sound_speed"] = 10.0 / 3.0 * 3.1;
