@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -93,7 +94,8 @@ int main(int argc, char** argv) {
     fsi::Json raw = fsi::parse_json(
         scene_path.empty() ? fsi::default_scene_text() : fsi::read_text_file(scene_path), source);
     for (const std::string& s : sets) fsi::apply_override(raw, s);
-    scene = fsi::parse_scene(raw);
+    // Mesh files are relative to the scene file's directory (docs/SCENES.md), not to the cwd.
+    scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
     if (!out_dir.empty()) scene.output.directory = out_dir;
   } catch (const fsi::SceneError& e) {
     std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
