@@ -72,15 +72,16 @@ def field_values(d, field):
 
 
 def snapshot(ax, out_dir, t, field="pressure", normal="y", at=None, thickness=None, vmin=None,
-             vmax=None, markers=True, bodies=True, cmap="viridis", marker_cmap=None,
+             vmax=None, markers=True, bodies=True, cmap="viridis", marker_color="0.75",
              xlim=None, ylim=None):
     """Draws the frame of out_dir nearest to time t on ax: the fluid particles (and BCE markers)
     within thickness / 2 of the plane normal to `normal` through `at` (default: the fluid's
-    middle), projected on that plane and coloured by `field` ("pressure", "density" or
-    "speed"); the bodies' surfaces are drawn projected (filled, translucent). Returns the
+    middle; default thickness two spacings), projected on that plane and coloured by `field`
+    ("pressure", "density" or "speed"). Markers are squares of marker_color (None: coloured by
+    the field too). The bodies' surfaces are drawn projected (filled, translucent). Returns the
     scatter (for a colour bar) and the frame's time."""
     dx = spacing(out_dir)
-    thickness = thickness if thickness is not None else 1.01 * dx
+    thickness = thickness if thickness is not None else 2.01 * dx
     k = _AXES[normal]
     u, v = [i for i in range(3) if i != k]
     tf, path = vtk_read.frame_at(os.path.join(out_dir, "fluid.pvd"), t)
@@ -98,8 +99,8 @@ def snapshot(ax, out_dir, t, field="pressure", normal="y", at=None, thickness=No
     if markers and os.path.exists(mk_pvd):
         mk = vtk_read.read(vtk_read.frame_at(mk_pvd, tf)[1])
         msel = np.abs(mk.points[:, k] - at) <= 0.5 * thickness
-        layers.append((mk.points[msel], field_values(mk, field)[msel], "s", marker_cmap or cmap))
-    layers.append((fl.points[sel], val[sel], "o", cmap))
+        layers.append((mk.points[msel], field_values(mk, field)[msel] if marker_color is None else marker_color, "s"))
+    layers.append((fl.points[sel], val[sel], "o"))
     if xlim is None or ylim is None:
         allp = np.concatenate([p for p, *_ in layers]) if layers else fl.points
         xlim = xlim or (allp[:, u].min() - dx, allp[:, u].max() + dx)
@@ -114,9 +115,12 @@ def snapshot(ax, out_dir, t, field="pressure", normal="y", at=None, thickness=No
     pts_per_m = min(bbox.width * 72 / (xlim[1] - xlim[0]), bbox.height * 72 / (ylim[1] - ylim[0]))
     size = max(0.3, (0.9 * dx * pts_per_m) ** 2)
     sc = None
-    for pts, vals, shape, cm in layers:
-        s = ax.scatter(pts[:, u], pts[:, v], c=vals, s=size, marker=shape, cmap=cm, vmin=vmin, vmax=vmax,
-                       linewidths=0, rasterized=True)
+    for pts, vals, shape in layers:
+        if isinstance(vals, str):
+            s = ax.scatter(pts[:, u], pts[:, v], c=vals, s=size, marker=shape, linewidths=0, rasterized=True)
+        else:
+            s = ax.scatter(pts[:, u], pts[:, v], c=vals, s=size, marker=shape, cmap=cmap, vmin=vmin,
+                           vmax=vmax, linewidths=0, rasterized=True)
         if shape == "o":
             sc = s
     if bodies and os.path.exists(os.path.join(out_dir, "bodies.pvd")):
