@@ -62,7 +62,8 @@ def main():
     dst = sys.argv[2] if len(sys.argv) > 2 else os.path.join(root, "bucket.png")
     runs = [(1, os.path.join(root, "a1")), (2, os.path.join(root, "a2"))]
     times = [0.01, 0.15]
-    fig, axes = dp.plt.subplots(len(times), 2, figsize=(9, 4.2 * len(times)), squeeze=False)
+    fig, axes = dp.plt.subplots(len(times), 2, figsize=(8.5, 3.6 * len(times)), squeeze=False,
+                                constrained_layout=True)
     counts = {}
     for col, (ap, run) in enumerate(runs):
         info = dp.run_info(run)
@@ -77,13 +78,13 @@ def main():
         for row, t in enumerate(times):
             ax = axes[row][col]
             sc, tf = dp.snapshot(ax, run, t, field="pressure", normal="y", at=ORIGIN[1],
-                                 thickness=1.01 * dx, vmin=-2e3, vmax=2e4, cmap="jet", marker_color=None,
-                                 xlim=(0.02, 0.18), ylim=(-0.01, 0.14))
+                                 thickness=2.01 * dx, vmin=-2e3, vmax=2e4, cmap="jet", marker_color=None,
+                                 bodies=False, xlim=(0.02, 0.18), ylim=(-0.01, 0.14))
             ax.set_title(f"Approach {ap}, t = {tf:.3f} s\n{through} through, {deep} deeper than dx/2",
                          fontsize=9)
     cb = fig.colorbar(sc, ax=axes, shrink=0.8)
     cb.set_label("pressure [Pa] (dots: fluid, squares: BCE markers)")
-    fig.suptitle("Water column thrown into a bucket at 1 m/s (TR-2015-09 Fig. 4), slice y = 0.1 m",
+    fig.suptitle("Water column thrown into a bucket at 1 m/s (TR-2015-09 Fig. 4), slice 0.0975 <= y <= 0.1025 m",
                  fontsize=10)
     fig.savefig(dst, dpi=90)
     print(f"wrote {dst}")
