@@ -20,14 +20,14 @@ def main():
     scene = info["scene"]
     bodies = dp.read_bodies(os.path.join(run, "bodies.csv"))
     t_end = info["simulated_time"]
-    fig, axes = dp.plt.subplots(2, 2, figsize=(11, 6.5))
-    snaps = [0.0, 0.2, t_end]
+    fig, axes = dp.plt.subplots(2, 2, figsize=(11, 5.5), constrained_layout=True)
+    snaps = [0.0, 0.15, t_end]
     sc = None
     for ax, t in zip([axes[0][0], axes[0][1], axes[1][0]], snaps):
-        sc, tf = dp.snapshot(ax, run, t, field="speed", normal="y", at=0.1, vmin=0, vmax=1.5,
+        sc, tf = dp.snapshot(ax, run, t, field="speed", normal="y", at=0.1, vmin=0, vmax=0.6,
                              ylim=(-0.04, 0.28))
         ax.set_title(f"t = {tf:.2f} s, slice y = 0.1 m", fontsize=9)
-    fig.colorbar(sc, ax=[axes[0][0], axes[0][1], axes[1][0]], shrink=0.6, label="speed [m/s]")
+    fig.colorbar(sc, ax=[axes[0][0], axes[0][1]], shrink=0.8, label="speed [m/s]")
     ax = axes[1][1]
     print(f"object drop: {info['particles']['fluid']} fluid particles, {info['particles']['markers']} "
           f"markers, to t = {t_end:.3g} s, {info['wall_time']:.0f} s wall ({info['status']})")
