@@ -70,7 +70,8 @@ EOF
     "$py" scripts/plot_wave_tank.py "$root/wave_tank" ;;
   flap_gate)
     need "$run"
-    "$run" demos/scenes/flap_gate.json --out "$root/flap_gate" "$@"
+    # To 0.6 s (the scene runs to 1 s): the gate has opened fully by 0.26 s.
+    "$run" demos/scenes/flap_gate.json --out "$root/flap_gate" --end-time 0.6 "$@"
     "$py" scripts/plot_flap_gate.py "$root/flap_gate" ;;
   embed)
     need "$build/demos/embed_bullet"
