@@ -65,3 +65,10 @@ add_test(NAME "fsi-run: SIGINT stops cleanly with exit code 130"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fsi_run_sigint.sh $<TARGET_FILE:fsi-run>
                  ${PROJECT_SOURCE_DIR}/demos/scenes/hydrostatic_tank.json ${CMAKE_CURRENT_BINARY_DIR}/sigint_out)
 set_tests_properties("fsi-run: SIGINT stops cleanly with exit code 130" PROPERTIES LABELS fast)
+# Mesh files in a scene are relative to the scene file's directory, whatever the working
+# directory (demos/scenes/bucket.json names ../../meshes/bucket.obj; run from the build tree).
+add_test(NAME "fsi-run: mesh files are relative to the scene file"
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/bucket.json --print-scene
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties("fsi-run: mesh files are relative to the scene file" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "\"mesh\": \"[^\"]*/meshes/bucket\\.obj\"")
