@@ -72,3 +72,8 @@ add_test(NAME "fsi-run: mesh files are relative to the scene file"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties("fsi-run: mesh files are relative to the scene file" PROPERTIES LABELS fast
   PASS_REGULAR_EXPRESSION "\"mesh\": \"[^\"]*/meshes/bucket\\.obj\"")
+# The plotting scripts' reader (scripts/vtk_read.py) reads fsi-run's VTK files, raw and base64.
+add_test(NAME "vtk_read.py reads fsi-run's output (raw and base64)"
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_vtk_read.py $<TARGET_FILE:fsi-run>
+                 ${PROJECT_SOURCE_DIR}/demos/scenes/floating_heave_roll.json ${CMAKE_CURRENT_BINARY_DIR}/vtk_read_out)
+set_tests_properties("vtk_read.py reads fsi-run's output (raw and base64)" PROPERTIES LABELS fast)
