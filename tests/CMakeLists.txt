@@ -67,3 +67,15 @@ add_test(NAME "fsi-run: SIGINT stops cleanly with exit code 130"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fsi_run_sigint.sh $<TARGET_FILE:fsi-run>
                  ${PROJECT_SOURCE_DIR}/demos/scenes/hydrostatic_tank.json ${CMAKE_CURRENT_BINARY_DIR}/sigint_out)
 set_tests_properties("fsi-run: SIGINT stops cleanly with exit code 130" PROPERTIES LABELS fast)
+# Mesh files in a scene are relative to the scene file's directory, whatever the working
+# directory (demos/scenes/bucket.json names ../../meshes/bucket.obj; run from the build tree).
+add_test(NAME "fsi-run: mesh files are relative to the scene file"
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/bucket.json --print-scene
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties("fsi-run: mesh files are relative to the scene file" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "\"mesh\": \"[^\"]*/meshes/bucket\\.obj\"")
+# The plotting scripts' reader (scripts/vtk_read.py) reads fsi-run's VTK files, raw and base64.
+add_test(NAME "vtk_read.py reads fsi-run's output (raw and base64)"
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_vtk_read.py $<TARGET_FILE:fsi-run>
+                 ${PROJECT_SOURCE_DIR}/demos/scenes/floating_heave_roll.json ${CMAKE_CURRENT_BINARY_DIR}/vtk_read_out)
+set_tests_properties("vtk_read.py reads fsi-run's output (raw and base64)" PROPERTIES LABELS fast)
