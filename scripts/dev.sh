@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian 12 machine:
 #   scripts/dev.sh demo   install missing packages, build (Release), run the default demo
+#                         (fsi-run's default scene, a dam break hitting a floating box)
 #   scripts/dev.sh test   install missing packages, build (Release), run the whole test suite
 #   scripts/dev.sh fast   same as test, but only the fast (unit) tests
 set -euo pipefail
@@ -12,9 +13,8 @@ build="${BUILD_DIR:-build}"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j"$(nproc)"
 case "$mode" in
-  demo)
-    "$build/demos/poiseuille_demo" --out "$build/poiseuille_profiles.csv"
-    /usr/bin/python3 scripts/plot_poiseuille.py "$build/poiseuille_profiles.csv" "$build/poiseuille.png" ;;
+  # The default scene (a dam break hitting a floating box) through fsi-run, and its figure.
+  demo) BUILD_DIR="$build" bash scripts/demo.sh dam_break_box ;;
   # Unit tests two at a time; validation tests one at a time, each on all cores (two OpenMP
   # teams on two cores would spin against each other).
   test)
