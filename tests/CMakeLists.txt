@@ -28,9 +28,11 @@ add_executable(validation_tests
   test_floating.cpp
   test_sphere_drop.cpp
   test_bucket.cpp
+  test_dam_break.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
-target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
+target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes"
+                           SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
 catch_discover_tests(validation_tests PROPERTIES LABELS validation)
 
 # The embedding demo (a user's own Bullet world with fluid added) runs and its crate floats at
