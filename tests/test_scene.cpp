@@ -91,6 +91,10 @@ TEST_CASE("scene errors name the path, the value and what was expected", "[scene
     j["output"]["fluid"] = 1;
     CHECK(error_of(j) == "output.fluid must be true or false, got 1");
     j["output"]["fluid"] = true;
+    j["solver"]["wall_tension"] = "yes";
+    CHECK(error_of(j) == "solver.wall_tension must be true or false, got \"yes\"");
+    j["solver"]["wall_tension"] = true;
+    CHECK(fsi::parse_scene(j).solver.wall_tension);
     j["threads"] = 1.5;
     CHECK(error_of(j) == "threads must be an integer, got 1.5");
   }

@@ -73,6 +73,9 @@ std::vector<ObjectDoc> make_schema() {
       {"no_slip", "string", "-", sph::to_string(S.no_slip), "",
        "no-slip velocity of Approach 2 markers: \"mirror\" (TR-2015-09 Eq. (9), 2 v_w - v~) or \"linear\" (v~ continued along the wall normal to the marker's depth, v_w - beta (v~ - v_w), beta = depth / fluid's mean distance)", "", ""},
       {"no_slip_beta_max", "number", "-", S.no_slip_beta_max, "", "no_slip \"linear\": the largest beta; > 0", "", ""},
+      {"wall_tension", "bool", "-", S.wall_tension, "",
+       "false: walls and bodies see the fluid's pressure as max(p, 0), so they push fluid off and never pull it in (needed with a free surface); "
+       "true: they see p itself (a sealed box with no free surface, whose reference pressure is arbitrary)", "", ""},
       {"cfl", "number", "-", S.cfl, "", "acoustic limit dt <= cfl h / (c0 + v_max), v_max the largest fluid speed; in (0, 1]", "", ""},
       {"viscous_factor", "number", "-", S.viscous_factor, "", "viscous limit dt <= viscous_factor h^2 / nu", "", ""},
       {"force_factor", "number", "-", S.force_factor, "", "force limit dt <= force_factor sqrt(h / a_max), a_max the largest fluid acceleration", "", ""},
@@ -445,6 +448,7 @@ void read_solver(const Reader& r, sph::SolverSettings& s) {
   s.diffusion_delta = r.non_negative("density_diffusion_delta");
   s.no_slip = r.choice("no_slip", {"mirror", "linear"}) == 0 ? sph::NoSlip::Mirror : sph::NoSlip::Linear;
   s.no_slip_beta_max = r.positive("no_slip_beta_max");
+  s.wall_tension = r.boolean("wall_tension");
   s.cfl = r.positive("cfl");
   if (s.cfl > 1.0) fail(r.path("cfl"), "in (0, 1]", r.value_ptr("cfl"));
   s.viscous_factor = r.positive("viscous_factor");
@@ -994,7 +998,7 @@ Json to_json(const Scene& s) {
                  {"density_diffusion", sph::to_string(st.density_diffusion)},
                  {"density_diffusion_delta", st.diffusion_delta},
                  {"no_slip", sph::to_string(st.no_slip)}, {"no_slip_beta_max", st.no_slip_beta_max},
-                 {"cfl", st.cfl},
+                 {"wall_tension", st.wall_tension}, {"cfl", st.cfl},
                  {"viscous_factor", st.viscous_factor}, {"force_factor", st.force_factor},
                  {"fixed_dt", st.fixed_dt}, {"min_dt_ratio", st.min_dt_ratio},
                  {"max_speed_ratio", st.max_speed_ratio},
