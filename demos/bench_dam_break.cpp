@@ -19,7 +19,7 @@
 
 #include "cases/dam_break.hpp"
 #include "cases/tank.hpp"
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 
 namespace {
 
@@ -75,26 +75,26 @@ int run(int argc, char** argv) {
   for (int nt : threads) {
     spec.threads = nt;
     spec.max_list_age = list_age;
-    auto sys = cases::make_dam_break(spec);
     // Bodies: 8 cm boxes of half the density of water on the floor downstream of the column,
     // in a row across the tank; Bullet has the tank floor as a static slab.
-    rigid::RigidWorld world(rigid::Vec3(0, 0, -9.81));
-    fsi::FsiSystem coupled(*sys, world);
+    fsi::World coupled(cases::make_dam_break(spec), fsi::WorldDef{});
+    sph::FluidSystem* sys = &coupled.fluid_system();
     if (boxes > 0) {
-      rigid::BodyDesc floor;
+      fsi::BodyDef floor;
       floor.name = "floor";
       floor.motion = rigid::Motion::Static;
       floor.half_extents = rigid::Vec3(1.0, 0.5, 0.05);
       floor.position = rigid::Vec3(0.8, 0.335, -0.05);
-      world.add_body(floor);
+      floor.coupled = false;
+      coupled.add_body(floor);
       for (int b = 0; b < boxes; ++b) {
-        rigid::BodyDesc d;
+        fsi::BodyDef d;
         d.name = "box " + std::to_string(b);
         d.half_extents = rigid::Vec3::Constant(0.04);
         d.density = 500.0;
         const int row = b / 5, col = b % 5;
         d.position = rigid::Vec3(1.15 + 0.12 * row, 0.0935 + 0.12 * col, 0.04);
-        coupled.add_body(world.add_body(d), d);
+        coupled.add_body(d);
       }
     }
     const auto step = [&] { boxes > 0 ? coupled.step() : sys->step(); };
@@ -132,7 +132,7 @@ int run(int argc, char** argv) {
     if (boxes > 0) {
       const double c = coupled.coupling_seconds() - c_before;
       std::size_t body_markers = 0;
-      for (int b = 0; b < coupled.body_count(); ++b) body_markers += coupled.marker_count(fsi::FsiBodyId{b});
+      for (int b = 0; b < coupled.body_count(); ++b) body_markers += coupled.marker_count(coupled.body(b));
       std::printf("  body markers             %zu\n", body_markers);
       std::printf("  coupling (forces to Bullet, Bullet step, states to markers) %.2f%% of the step, "
                   "%.1f us per step\n", 100.0 * c / wall, 1e6 * c / steps);

@@ -15,7 +15,7 @@
 #include <memory>
 #include <string>
 
-#include "fsi/fluid_world.hpp"
+#include "fsi/world.hpp"
 
 int main(int argc, char** argv) {
   int threads = 0;
@@ -50,28 +50,26 @@ int main(int argc, char** argv) {
   world.addRigidBody(&crate);
 
   // ---- fluid: water in a 0.2 m tank, 0.1 m deep, on the user's world. ----
-  sph::FluidParams water;  // rho0 = 1000 kg/m^3, nu = 1e-6 m^2/s
-  water.c0 = 10.0 * std::sqrt(9.81 * 0.1);
-  sph::SolverSettings numerics;
-  numerics.dx = 0.01;
-  numerics.artificial_viscosity = 0.1;  // damps the sloshing so the crate settles quickly
-  numerics.shepard_every = 20;
-  numerics.threads = threads;
-  numerics.domain.lo = sph::Vec3(-0.05, -0.05, -0.05);
-  numerics.domain.hi = sph::Vec3(0.25, 0.25, 0.25);
-  fsi::FluidWorld fluid(&world, water, numerics);
-  fluid.add_fluid_box(sph::Vec3(0, 0, 0), sph::Vec3(0.2, 0.2, 0.1));
-  fluid.set_hydrostatic(0.1);
-  fluid.add_tank(sph::Vec3(0, 0, 0), sph::Vec3(0.2, 0.2, 0.15));  // markers and Bullet walls
-  const fsi::FsiBodyId box = fluid.add_body(&crate, "crate", {sph::BceApproach::Adami});
-  while (fluid.time() < t_end) fluid.step();
+  fsi::WorldDef def;
+  def.bullet_world = &world;                  // ours to use, the user's to own
+  def.fluid.c0 = 10.0 * std::sqrt(9.81 * 0.1);  // water otherwise: 1000 kg/m^3, 1e-6 m^2/s
+  def.solver.dx = 0.01;
+  def.solver.artificial_viscosity = 0.1;  // damps the sloshing so the crate settles quickly
+  def.solver.shepard_every = 20;
+  def.solver.threads = threads;
+  def.solver.domain = {{-0.05, -0.05, -0.05}, {0.25, 0.25, 0.25}};
+  fsi::World fluid(def);
+  fluid.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.1}});  // at rest, hydrostatic
+  fluid.add_wall({.type = fsi::WallType::Tank, .lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.15}});
+  const fsi::BodyId box = fluid.add_body(fsi::BulletBodyDef{.body = &crate, .name = "crate"});
+  fluid.advance_to(t_end);
   // ---- end of the fluid part ----
 
-  const rigid::BodyState s = fluid.body_state(box);
+  const fsi::BodyState s = fluid.body_state(box);
   // The fluid the crate displaced at the start was removed, so the surface is at about 0.1 m
   // plus the rise from the crate's submerged volume over the tank's area.
   const double expected = crate_density / 1000.0 * 2 * half;  // Archimedes draft
-  const double removed = fluid.coupling().removed_fluid() * std::pow(numerics.dx, 3);
+  const double removed = fluid.fluid_removed_by_bodies() * std::pow(def.solver.dx, 3);
   const double surface = 0.1 - removed / (0.2 * 0.2) + expected * 4 * half * half / (0.2 * 0.2);
   const double draft = surface - (s.position.z() - half);
   std::printf("crate at (%.4f, %.4f, %.4f) m after %.2f s: draft %.4f m, Archimedes %.4f m "

@@ -11,9 +11,9 @@ add_library(fsi
   src/bce_sampling.cpp
   src/mesh_query.cpp
   src/coupling.cpp
-  src/fluid_world.cpp
   src/scene.cpp
-  src/simulation.cpp
+  src/world.cpp
+  src/build_world.cpp
   src/probes.cpp
   src/output.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp

@@ -9,7 +9,8 @@
 #include <cstdio>
 #include <unordered_set>
 
-#include "fsi/coupling.hpp"
+#include "fsi/bce_sampling.hpp"
+#include "fsi/world.hpp"
 #include "fsi/bce_sampling.hpp"
 #include "rigid/mesh.hpp"
 
@@ -42,29 +43,29 @@ Leak bucket_drop(sph::BceApproach approach) {
   st.threads = 2;
   st.domain.lo = Vec3(-0.1, -0.1, -0.1);
   st.domain.hi = Vec3(0.3, 0.3, 0.3);
-  sph::FluidSystem fluid(f, st);
+  fsi::WorldDef wd;
+  wd.gravity = Vec3(0, 0, -g);
+  fsi::World fsi(std::make_unique<sph::FluidSystem>(f, st), wd);
+  sph::FluidSystem& fluid = fsi.fluid_system();
   const Vec3 lo = origin + Vec3(-half_cavity, -half_cavity, floor_top);
   fluid.add_fluid_box(lo, lo + Vec3(0.1, 0.1, 0.08), Vec3(0, 0, -V));
 
-  rigid::RigidWorld world(Vec3(0, 0, -g));
   const rigid::BodyFrameMesh m =
       rigid::to_body_frame(rigid::load_mesh(std::string(SPHFSI_MESH_DIR) + "/bucket.obj"));
-  rigid::BodyDesc d;
+  fsi::BodyDef d;
   d.name = "bucket";
   d.shape = rigid::ShapeKind::Mesh;
   d.mesh = m.mesh;
   d.motion = rigid::Motion::Static;
   rigid::place_file_frame(d, Eigen::Isometry3d(Eigen::Translation3d(origin)), m.X_MB);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  o.remove_overlap = false;  // the column must fit the cavity exactly
-  const auto b = fsi.add_body(world.add_body(d), d, o);
+  d.approach = approach;
+  d.remove_overlap = false;  // the column must fit the cavity exactly
+  const auto b = fsi.add_body(d);
 
   Leak r;
   r.fluid = fluid.fluid_count();
   const fsi::ShapeQuery solid(d);
-  const rigid::BodyState pose = world.state(fsi.rigid_id(b));
+  const fsi::BodyState pose = fsi.body_state(b);
   const Eigen::Matrix3d R_BW = pose.orientation.toRotationMatrix().transpose();
   std::unordered_set<std::uint32_t> leaked, penetrated, spilled;
   const auto& ps = fluid.particles();

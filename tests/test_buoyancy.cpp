@@ -6,7 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
+#include "sph/walls.hpp"
 #include "cases/tank.hpp"
 
 using fsi::Vec3;
@@ -41,18 +42,17 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
     return off;
   }();
   sph::FluidSystem& fluid = *fluid_ptr;
-  rigid::RigidWorld world(Vec3(0, 0, -g));
-  rigid::BodyDesc d;
+  fsi::WorldDef wd;
+  wd.gravity = Vec3(0, 0, -g);
+  fsi::World fsi(std::move(fluid_ptr), wd);
+  fsi::BodyDef d;
   d.name = "submerged box";
   d.shape = rigid::ShapeKind::Box;
   d.motion = rigid::Motion::Static;  // held fixed
   d.half_extents = Vec3(0.02, 0.5 * ly, 0.02);  // spans the periodic slab: a 2D bar
   d.position = Vec3(0.1, 0.5 * ly, gap < 0.0 ? 0.07 : gap + 0.02);
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  const auto b = fsi.add_body(id, d, o);
+  d.approach = approach;
+  const auto b = fsi.add_body(d);
   fsi.advance_to(0.8);
   // Average over the last 0.2 s: the remaining acoustic oscillation averages out.
   Vec3 F = Vec3::Zero(), T = Vec3::Zero();

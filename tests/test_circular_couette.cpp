@@ -2,7 +2,7 @@
 // R1 rotating at w and a fixed outer cylinder of radius R2 (issue #8, item 5). Exact:
 //   u_theta(r) = A r + B / r,  A = -w R1^2 / (R2^2 - R1^2),  B = w R1^2 R2^2 / (R2^2 - R1^2),
 //   torque per unit length on the inner cylinder T = -4 pi mu w R1^2 R2^2 / (R2^2 - R1^2).
-// The inner cylinder is a kinematic Bullet body coupled through fsi::FsiSystem, a primitive
+// The inner cylinder is a kinematic Bullet body coupled through fsi::World, a primitive
 // cylinder (surface-conforming marker rings) or a closed 256-gon prism mesh (markers on the
 // lattice, a staircase); the outer cylinder is a static group of conforming marker rings at
 // R2 + (k + 1/2) dx. Periodic along the axis (a slab 8 spacings thick), low Reynolds number.
@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 #include "rigid/mesh.hpp"
 #include "sph/walls.hpp"
 
@@ -76,10 +76,9 @@ std::shared_ptr<const rigid::TriangleMesh> prism_mesh(double R, double H, int n)
 
 struct Couette {
   CouetteSpec spec;
-  std::unique_ptr<sph::FluidSystem> fluid;
-  std::unique_ptr<rigid::RigidWorld> world;
-  std::unique_ptr<fsi::FsiSystem> fsi;
-  fsi::FsiBodyId rotor;
+  std::unique_ptr<fsi::World> fsi;
+  sph::FluidSystem* fluid = nullptr;
+  fsi::BodyId rotor;
   int outer = -1;
   Vec3 centre;
 };
@@ -99,7 +98,10 @@ std::unique_ptr<Couette> make_couette(const CouetteSpec& s) {
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3(W, W, s.Lz());
   st.domain.periodic = {false, false, true};
-  c->fluid = std::make_unique<sph::FluidSystem>(f, st);
+  fsi::WorldDef wd;
+  wd.gravity = Vec3::Zero();
+  c->fsi = std::make_unique<fsi::World>(std::make_unique<sph::FluidSystem>(f, st), wd);
+  c->fluid = &c->fsi->fluid_system();
   c->centre = Vec3(0.5 * W, 0.5 * W, 0.5 * s.Lz());
   const Vec3 cen = c->centre;
   // Fluid on the lattice of the square around the gap, removed beyond the outer surface (as the
@@ -130,8 +132,7 @@ std::unique_ptr<Couette> make_couette(const CouetteSpec& s) {
       }
     }
   // The inner cylinder: a kinematic body spanning the periodic slab, rotating about its axis.
-  c->world = std::make_unique<rigid::RigidWorld>(Vec3::Zero());
-  rigid::BodyDesc d;
+  fsi::BodyDef d;
   d.name = s.mesh ? "rotor (mesh)" : "rotor";
   d.motion = rigid::Motion::Kinematic;
   d.position = cen;
@@ -145,11 +146,8 @@ std::unique_ptr<Couette> make_couette(const CouetteSpec& s) {
     d.half_height = 0.5 * s.Lz();
   }
   d.density = 1000.0;
-  const rigid::BodyId id = c->world->add_body(d);
-  c->fsi = std::make_unique<fsi::FsiSystem>(*c->fluid, *c->world);
-  fsi::CouplingOptions o;
-  o.approach = s.approach;
-  c->rotor = c->fsi->add_body(id, d, o);
+  d.approach = s.approach;
+  c->rotor = c->fsi->add_body(d);
   return c;
 }
 

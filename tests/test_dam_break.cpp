@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 TEST_CASE("dam break surge front follows Martin and Moyce", "[validation][dam_break]") {
   // Z = front / a against T = t sqrt(2 g / a), a = 2.25 in (Martin & Moyce 1952, Fig. 4 data).
@@ -15,9 +15,9 @@ TEST_CASE("dam break surge front follows Martin and Moyce", "[validation][dam_br
   const std::vector<double> Z{1.217, 1.474, 2.292, 2.995, 4.134, 4.944, 5.881, 6.980, 7.945, 8.966};
   const double a = 0.1, g = 9.81, scale = std::sqrt(2.0 * g / a);
   fsi::Scene scene = fsi::load_scene(std::string(SPHFSI_SCENES_DIR) + "/dam_break_2d.json");
-  fsi::Simulation sim(scene);
-  const auto& ps = sim.fluid().particles();
-  const double dx = sim.fluid().dx();
+  fsi::World sim = fsi::build_world(scene);
+  const auto& ps = sim.fluid_system().particles();
+  const double dx = sim.fluid_system().dx();
   // The front: the furthest fluid particle along +x, plus half a spacing (its extent).
   const auto front = [&] {
     double x = 0.0;

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 #include "cases/tank.hpp"
 
 using fsi::Vec3;
@@ -22,8 +22,10 @@ Float floating_box(sph::BceApproach approach, double t_end) {
   const auto tank = cases::damped_tank(W, H, H + 0.05, static_cast<int>(std::lround(H / dx)), approach);
   auto fluid_ptr = cases::make_tank(tank);
   sph::FluidSystem& fluid = *fluid_ptr;
-  rigid::RigidWorld world(Vec3(0, 0, -g));
-  rigid::BodyDesc d;
+  fsi::WorldDef wd;
+  wd.gravity = Vec3(0, 0, -g);
+  fsi::World fsi(std::move(fluid_ptr), wd);
+  fsi::BodyDef d;
   d.name = "floating box";
   d.shape = rigid::ShapeKind::Box;
   d.half_extents = Vec3(half, 0.5 * ly, half);
@@ -32,11 +34,9 @@ Float floating_box(sph::BceApproach approach, double t_end) {
   d.position = Vec3(0.5 * W, 0.5 * ly, H + 0.1 * 2.0 * half);
   d.linear_factor = Vec3(1, 0, 1);  // quasi-2D: moves in the x-z plane, turns about y
   d.angular_factor = Vec3(0, 1, 0);
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  fsi.add_body(id, d, o);
+  d.approach = approach;
+  const fsi::BodyId id = fsi.add_body(d);
+  const rigid::RigidWorld& world = fsi.rigid_world();
   // The fluid the box displaces at equilibrium was removed with the overlap: the free surface
   // stays at H, and the draft is H - (z_centre - half).
   Float r;
@@ -45,7 +45,7 @@ Float floating_box(sph::BceApproach approach, double t_end) {
   int n = 0;
   while (fluid.time() < t_end) {
     fsi.step();
-    const auto s = world.state(id);
+    const auto s = world.state(fsi.rigid_id(id));
     if (fluid.time() < 1.0) continue;  // settling
     const double draft = H - (s.position.z() - half);
     sum += draft;

@@ -4,7 +4,8 @@
 #include <numbers>
 #include <random>
 
-#include "fsi/coupling.hpp"
+#include "fsi/bce_sampling.hpp"
+#include "fsi/world.hpp"
 #include "sph/walls.hpp"
 
 using Catch::Contains;
@@ -92,10 +93,9 @@ TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][mark
 namespace {
 
 struct BoxInBox {
-  std::unique_ptr<sph::FluidSystem> fluid;
-  std::unique_ptr<rigid::RigidWorld> world;
-  std::unique_ptr<fsi::FsiSystem> fsi;
-  fsi::FsiBodyId body;
+  std::unique_ptr<fsi::World> world;
+  sph::FluidSystem* fluid = nullptr;
+  fsi::BodyId body;
 };
 
 // A free box in a fully periodic box of fluid moving at 0.1 m/s, no gravity.
@@ -111,20 +111,20 @@ BoxInBox periodic_push(sph::BceApproach approach, int threads, double fixed_dt =
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3::Constant(0.16);
   st.domain.periodic = {true, true, true};
-  s.fluid = std::make_unique<sph::FluidSystem>(f, st);
-  s.fluid->add_fluid_box(st.domain.lo, st.domain.hi, Vec3(0.1, 0.0, 0.0));
-  s.world = std::make_unique<rigid::RigidWorld>(Vec3::Zero());
-  BodyDesc d;
+  auto fluid = std::make_unique<sph::FluidSystem>(f, st);
+  fluid->add_fluid_box(st.domain.lo, st.domain.hi, Vec3(0.1, 0.0, 0.0));
+  fsi::WorldDef wd;
+  wd.gravity = Vec3::Zero();
+  s.world = std::make_unique<fsi::World>(std::move(fluid), wd);
+  s.fluid = &s.world->fluid_system();
+  fsi::BodyDef d;
   d.name = "cube";
   d.shape = ShapeKind::Box;
   d.half_extents = Vec3::Constant(0.03);
   d.density = 1000.0;
   d.position = Vec3::Constant(0.08);
-  const auto id = s.world->add_body(d);
-  s.fsi = std::make_unique<fsi::FsiSystem>(*s.fluid, *s.world);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  s.body = s.fsi->add_body(id, d, o);
+  d.approach = approach;
+  s.body = s.world->add_body(d);
   return s;
 }
 
@@ -146,12 +146,12 @@ std::pair<Vec3, double> force_on_fluid(const sph::FluidSystem& fluid) {
 TEST_CASE("fluid-on-body force is minus body-on-fluid force to round-off", "[fsi][momentum]") {
   for (auto approach : {sph::BceApproach::Projection, sph::BceApproach::Adami}) {
     auto s = periodic_push(approach, 2);
-    CHECK(s.fsi->removed_fluid() > 0);
+    CHECK(s.world->fluid_removed_by_bodies() > 0);
     for (int k = 0; k < 20; ++k) {
-      s.fsi->step();
+      s.world->step();
       // No gravity, no walls: the fluid's total force is the force of the body's markers.
       const auto [on_fluid, scale] = force_on_fluid(*s.fluid);
-      const Vec3 on_body = s.fsi->fluid_force(s.body);
+      const Vec3 on_body = s.world->fluid_force(s.body);
       INFO(sph::to_string(approach) << " step " << k << ": on body " << on_body.transpose()
                                     << ", on fluid " << on_fluid.transpose());
       CHECK(on_body.norm() > 1e-6 * scale);  // the body is being pushed
@@ -167,22 +167,23 @@ TEST_CASE("a body whose markers would overlap the fluid is refused when asked", 
   st.dx = 0.01;
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3::Constant(0.2);
-  sph::FluidSystem fluid(f, st);
-  fluid.add_fluid_box(Vec3::Zero(), Vec3::Constant(0.2));
-  rigid::RigidWorld world;
-  BodyDesc d;
+  fsi::WorldDef wd;
+  wd.fluid = f;
+  wd.solver = st;
+  fsi::World world(wd);
+  world.add_fluid({.lo = Vec3::Zero(), .hi = Vec3::Constant(0.2)});
+  fsi::BodyDef d;
   d.name = "intruder";
   d.density = 500.0;
   d.position = Vec3::Constant(0.1);
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.remove_overlap = false;
-  REQUIRE_THROWS_WITH(fsi.add_body(id, d, o), Contains("body 'intruder' overlaps fluid particle") &&
-                                                  Contains(" m inside its surface: fluid must start outside the body"));
-  o.remove_overlap = true;
-  const std::size_t before = fluid.fluid_count();
-  fsi.add_body(id, d, o);
+  d.remove_overlap = false;
+  REQUIRE_THROWS_AS(world.add_body(d), fsi::InputError);
+  REQUIRE_THROWS_WITH(world.add_body(d), Contains("body 'intruder' overlaps fluid particle") &&
+                                             Contains(" m inside its surface: fluid must start outside the body"));
+  d.remove_overlap = true;
+  const std::size_t before = world.fluid_count();
+  world.add_body(d);
+  const sph::FluidSystem& fluid = world.fluid_system();
   // A 0.1 m cube on the fluid lattice: its 10^3 particles go, and none outside it.
   CHECK(before - fluid.fluid_count() == 1000);
 }
@@ -202,19 +203,21 @@ TEST_CASE("a kinematic cylinder rotating in fluid: markers move at w x r and the
   // sign acts on its markers (with the fluid's tension dropped against them, the noise is
   // rectified into a tilt of the torque).
   st.wall_tension = true;
-  sph::FluidSystem fluid(f, st);
+  fsi::WorldDef wd;
+  wd.gravity = Vec3::Zero();
+  fsi::World w(std::make_unique<sph::FluidSystem>(f, st), wd);
+  sph::FluidSystem& fluid = w.fluid_system();
   fluid.add_fluid_box(st.domain.lo, st.domain.hi);
-  rigid::RigidWorld world(Vec3::Zero());
-  BodyDesc d;
+  fsi::BodyDef d;
   d.name = "rotor";
   d.shape = ShapeKind::Cylinder;
   d.motion = rigid::Motion::Kinematic;
   d.radius = 0.06;
   d.half_height = 0.03;  // spans the periodic height: a 2D rotor
   d.position = Vec3(0.15, 0.15, 0.03);
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  const auto b = fsi.add_body(id, d);
+  const fsi::BodyId b = w.add_body(d);
+  rigid::RigidWorld& world = w.rigid_world();
+  const rigid::BodyId id = w.rigid_id(b);
   const double omega = 2.0;  // rad/s about z
   double worst = 0.0;
   Vec3 torque = Vec3::Zero();
@@ -225,7 +228,7 @@ TEST_CASE("a kinematic cylinder rotating in fluid: markers move at w x r and the
     s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(omega * t_next, Vec3::UnitZ()));
     s.angular_velocity = Vec3(0, 0, omega);
     world.set_kinematic_state(id, s);
-    fsi.step();
+    w.step();
     // Bullet derives a kinematic body's velocities from the change of its pose over the step,
     // so its angular velocity is omega to ~1e-9; the markers must move at exactly w x r with
     // the body's own w.
@@ -237,13 +240,13 @@ TEST_CASE("a kinematic cylinder rotating in fluid: markers move at w x r and the
       const Vec3 r = ps.pos[i] - now.position;
       worst = std::max(worst, (ps.vel[i] - now.angular_velocity.cross(r)).norm());
     }
-    torque = fsi.fluid_torque(b);
+    torque = w.fluid_torque(b);
   }
   INFO("torque " << torque.transpose() << " N m after " << fluid.time() << " s");
   CHECK(worst < 1e-14);         // v = w x r exactly (to round-off: |v| ~ 0.1 m/s)
   CHECK(torque.z() < 0.0);      // the fluid brakes the rotor
   CHECK(std::abs(torque.z()) > 10.0 * std::hypot(torque.x(), torque.y()));
-  CHECK(fsi.marker_count(b) > 0);
+  CHECK(w.marker_count(b) > 0);
 }
 
 TEST_CASE("fluid plus a free body keep their total momentum over 1000 steps of varying length",
@@ -252,20 +255,20 @@ TEST_CASE("fluid plus a free body keep their total momentum over 1000 steps of v
   // every step, also when the adaptive step changes length.
   for (auto approach : {sph::BceApproach::Projection, sph::BceApproach::Adami}) {
     auto s = periodic_push(approach, 2, 0.0);
-    const double m_body = s.world->mass(s.fsi->rigid_id(s.body));
+    const double m_body = s.world->rigid_world().mass(s.world->rigid_id(s.body));
     const auto total = [&] {
-      return Vec3(s.fluid->fluid_momentum() + m_body * s.fsi->body_state(s.body).velocity);
+      return Vec3(s.fluid->fluid_momentum() + m_body * s.world->body_state(s.body).velocity);
     };
     const Vec3 P0 = total();
     double worst_pair = 0.0, dt_min = 1e9, dt_max = 0.0;
     for (int k = 0; k < 1000; ++k) {
-      const double dt = s.fsi->step();
+      const double dt = s.world->step();
       dt_min = std::min(dt_min, dt);
       dt_max = std::max(dt_max, dt);
       const auto [on_fluid, scale] = force_on_fluid(*s.fluid);
-      worst_pair = std::max(worst_pair, (s.fsi->fluid_force(s.body) + on_fluid).norm() / scale);
+      worst_pair = std::max(worst_pair, (s.world->fluid_force(s.body) + on_fluid).norm() / scale);
     }
-    const Vec3 v_body = s.fsi->body_state(s.body).velocity;
+    const Vec3 v_body = s.world->body_state(s.body).velocity;
     const double drift = (total() - P0).norm() / P0.norm();
     INFO(sph::to_string(approach) << ": momentum drift " << drift << " of " << P0.norm()
                                   << " kg m/s; body at " << v_body.transpose() << " m/s; dt "

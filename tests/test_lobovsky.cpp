@@ -19,10 +19,9 @@
 #include <fstream>
 #include <vector>
 
-#include "fsi/probes.hpp"
 #include "hard_bound.hpp"
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 namespace {
 
@@ -38,7 +37,7 @@ constexpr double kSensor2[][2] = {
 TEST_CASE("dam break impact pressure on the wall follows Lobovsky et al. 2014",
           "[validation][lobovsky][long][!mayfail]") {
   fsi::Scene scene = fsi::load_scene(std::string(SPHFSI_SCENES_DIR) + "/lobovsky_dam_break.json");
-  fsi::Simulation sim(scene);
+  fsi::World sim = fsi::build_world(scene);
   const double H = 0.3, g = 9.81, rho = scene.fluid.rho0;
   const double pH = rho * g * H, tscale = std::sqrt(g / H);
   // Sensors: the scene's point probes, read every 0.25 ms (the experiment sampled at 20 kHz).
@@ -51,7 +50,7 @@ TEST_CASE("dam break impact pressure on the wall follows Lobovsky et al. 2014",
     next = sim.time() + 2.5e-4;
     ts.push_back(sim.time() * tscale);
     for (int s = 0; s < 4; ++s) {
-      const auto r = fsi::read_probe(sim.fluid(), scene.probes[s]);
+      const auto r = sim.read_probe(sim.probe(static_cast<int>(s)));
       p[s].push_back(std::isfinite(r[0].value) ? r[0].value / pH : 0.0);
     }
   }
@@ -95,7 +94,7 @@ TEST_CASE("dam break impact pressure on the wall follows Lobovsky et al. 2014",
               "%zu fluid\n",
               t_impact, peak[0], peak[1], peak[2], peak[3], t_peak[0], t_peak[1], t_peak[2], t_peak[3],
               plateau[0], plateau[1], plateau[2], plateau[3], std::sqrt(se / ne),
-              (long long)sim.steps(), sim.fluid().fluid_count());
+              (long long)sim.steps(), sim.fluid_system().fluid_count());
   // Targets: the impact within the experiment's 12 ms scatter (0.07 in t*) of 2.45, the
   // plateau at the lowest sensors within 10% of the experimental median 0.59, the first peaks
   // within the experiment's 2.5-97.5% band of peaks.

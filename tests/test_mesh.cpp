@@ -11,7 +11,8 @@
 #include <numbers>
 #include <random>
 
-#include "fsi/coupling.hpp"
+#include "fsi/bce_sampling.hpp"
+#include "fsi/world.hpp"
 #include "rigid/mesh.hpp"
 
 using Catch::Contains;
@@ -520,14 +521,14 @@ TEST_CASE("a mesh body in fluid: the same overlap removal and markers as the ana
     st.dx = 0.01;
     st.domain.lo = Vec3::Zero();
     st.domain.hi = Vec3::Constant(0.2);
-    sph::FluidSystem fluid(f, st);
-    fluid.add_fluid_box(Vec3::Zero(), Vec3::Constant(0.2));
-    rigid::RigidWorld world;
-    const auto id = world.add_body(d);
-    fsi::FsiSystem fsi(fluid, world);
-    const std::size_t before = fluid.fluid_count();
-    const auto b = fsi.add_body(id, d);
-    return std::pair{before - fluid.fluid_count(), fsi.marker_count(b)};
+    auto fluid = std::make_unique<sph::FluidSystem>(f, st);
+    fluid->add_fluid_box(Vec3::Zero(), Vec3::Constant(0.2));
+    fsi::World world(std::move(fluid), fsi::WorldDef{});
+    const std::size_t before = world.fluid_count();
+    fsi::BodyDef def;
+    static_cast<BodyDesc&>(def) = d;
+    const fsi::BodyId b = world.add_body(def);
+    return std::pair{before - world.fluid_count(), world.marker_count(b)};
   };
   BodyDesc box;
   box.name = "box";

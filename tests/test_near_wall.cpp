@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "cases/tank.hpp"
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 
 using fsi::Vec3;
 
@@ -61,14 +61,12 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   auto fluid_ptr = cases::make_tank(spec);
   sph::FluidSystem& fluid = *fluid_ptr;
   const double dx = fluid.dx(), ly = 6 * dx;
-  rigid::RigidWorld world(Vec3(0, 0, -g));
-  fsi::FsiSystem fsi(fluid, world);
-  sph::WallOptions w;
-  w.name = "tank";
-  w.approach = approach;
-  w.track_force = true;
-  fsi.add_tank(Vec3::Zero(), Vec3(W, ly, H + 0.03), false, w);
-  rigid::BodyDesc d;
+  fsi::WorldDef wd;
+  wd.gravity = Vec3(0, 0, -g);
+  fsi::World fsi(std::move(fluid_ptr), wd);
+  fsi.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = Vec3::Zero(), .hi = Vec3(W, ly, H + 0.03),
+                .approach = approach, .track_force = true});
+  fsi::BodyDef d;
   d.name = "light box";
   d.shape = rigid::ShapeKind::Box;
   d.half_extents = Vec3(half, 0.5 * ly, half);
@@ -76,10 +74,8 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   d.position = Vec3(0.5 * W, 0.5 * ly, half);  // resting on the floor
   d.linear_factor = Vec3(1, 0, 1);
   d.angular_factor = Vec3(0, 1, 0);
-  const auto id = world.add_body(d);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  const auto b = fsi.add_body(id, d, o);
+  d.approach = approach;
+  const auto b = fsi.add_body(d);
 
   LiftOff r;
   r.expected = rho_s / 1000.0 * 2.0 * half;
@@ -91,7 +87,7 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   long n = 0;
   while (fluid.time() < t_end) {
     fsi.step();
-    const rigid::BodyState s = fsi.body_state(b);
+    const fsi::BodyState s = fsi.body_state(b);
     if (r.lift_time < 0.0 && s.position.z() - half > dx) r.lift_time = fluid.time();
     if (fluid.time() < t_end - 1.0) continue;
     r.max_speed_late = std::max(r.max_speed_late, s.velocity.norm());
@@ -115,20 +111,18 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
 
 // A box held fixed in the tank `fluid` (its bottom `gap` above the floor, centred in x and y):
 // the mean vertical fluid force over t = t0..t1.
-double held_box_force(sph::FluidSystem& fluid, sph::BceApproach approach, const Vec3& half,
-                      const Vec3& centre, double t0, double t1) {
-  rigid::RigidWorld world(Vec3(0, 0, -9.81));
-  rigid::BodyDesc d;
+double held_box_force(std::unique_ptr<sph::FluidSystem> fluid_ptr, sph::BceApproach approach,
+                      const Vec3& half, const Vec3& centre, double t0, double t1) {
+  fsi::World fsi(std::move(fluid_ptr), fsi::WorldDef{});
+  const sph::FluidSystem& fluid = fsi.fluid_system();
+  fsi::BodyDef d;
   d.name = "held box";
   d.shape = rigid::ShapeKind::Box;
   d.motion = rigid::Motion::Static;
   d.half_extents = half;
   d.position = centre;
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = approach;
-  const auto b = fsi.add_body(id, d, o);
+  d.approach = approach;
+  const auto b = fsi.add_body(d);
   fsi.advance_to(t0);
   double sum = 0.0;
   long n = 0;
@@ -146,9 +140,8 @@ double fixed_box_force(sph::BceApproach approach, double gap) {
   const double g = 9.81, W = 0.2, H = 0.1, half = 0.02;
   cases::TankSpec spec = cases::damped_tank(W, H, H + 0.03, 20, approach);
   auto fluid_ptr = cases::make_tank(spec);
-  sph::FluidSystem& fluid = *fluid_ptr;
-  const double dx = fluid.dx(), ly = 6 * dx;
-  const double f = held_box_force(fluid, approach, Vec3(half, 0.5 * ly, half), Vec3(0.5 * W, 0.5 * ly, half + gap), 0.3, 0.4);
+  const double dx = fluid_ptr->dx(), ly = 6 * dx;
+  const double f = held_box_force(std::move(fluid_ptr), approach, Vec3(half, 0.5 * ly, half), Vec3(0.5 * W, 0.5 * ly, half + gap), 0.3, 0.4);
   const double rgv = 1000.0 * g * 2.0 * half * ly * 2.0 * half;
   std::printf("fixed box %s, gap %.3f dx: force %.5f N = %.4f rho g V\n", sph::to_string(approach),
               gap / dx, f, f / rgv);
@@ -166,11 +159,11 @@ Force3D cube_near_floor(sph::BceApproach approach, double gap) {
   cases::TankSpec spec = cases::damped_tank(W, H, H + 0.02, 14, approach);
   spec.thickness = W;
   auto fluid_ptr = cases::make_tank(spec);
-  sph::FluidSystem& fluid = *fluid_ptr;
-  const double f = held_box_force(fluid, approach, Vec3::Constant(a), Vec3(0.5 * W, 0.5 * W, gap + a), 0.5, 0.6);
+  const double dx = fluid_ptr->dx();
+  const double f = held_box_force(std::move(fluid_ptr), approach, Vec3::Constant(a), Vec3(0.5 * W, 0.5 * W, gap + a), 0.5, 0.6);
   Force3D r{f, 1000.0 * g * 8.0 * a * a * a};
   std::printf("3D cube %s, bottom %.1f dx above the floor: fluid force %.5f N, rho g V %.5f N, error %.2f%%\n",
-              sph::to_string(approach), gap / fluid.dx(), r.fz, r.expected,
+              sph::to_string(approach), gap / dx, r.fz, r.expected,
               100.0 * (r.fz - r.expected) / r.expected);
   return r;
 }

@@ -7,9 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "fsi/bce_sampling.hpp"
 #include "fsi/output.hpp"
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 using Catch::Contains;
 using fsi::Json;
@@ -68,8 +69,14 @@ fsi::Scene tank_scene(bool box) {
   return fsi::parse_scene(j);
 }
 
-void check_same_particles(const fsi::VtkData& d, const fsi::Simulation& sim, bool markers) {
-  const auto& ps = sim.fluid().particles();
+// The index of the body whose markers form group g, -1 for a wall (the markers file's "body").
+std::int64_t body_index(const fsi::World& sim, int g) {
+  const fsi::BodyId b = sim.body_of_group(g);
+  return b.valid() ? static_cast<std::int64_t>(b.index) : -1;
+}
+
+void check_same_particles(const fsi::VtkData& d, const fsi::World& sim, bool markers) {
+  const auto& ps = sim.fluid_system().particles();
   const auto* vel = d.point_array("velocity");
   const auto* p = d.point_array("pressure");
   const auto* rho = d.point_array("density");
@@ -92,7 +99,7 @@ void check_same_particles(const fsi::VtkData& d, const fsi::Simulation& sim, boo
     bool same = d.points[k] == ps.pos[i] && Vec3(vel->real[3 * k], vel->real[3 * k + 1], vel->real[3 * k + 2]) == ps.vel[i] &&
                 p->real[k] == ps.p[i] && rho->real[k] == ps.rho[i] && id->integer[k] == ps.id[i];
     if (markers)
-      same = same && group->integer[k] == ps.group[i] && body->integer[k] == sim.body_of_group(ps.group[i]);
+      same = same && group->integer[k] == ps.group[i] && body->integer[k] == body_index(sim, ps.group[i]);
     differing += !same;
     ++k;
   }
@@ -103,7 +110,8 @@ void check_same_particles(const fsi::VtkData& d, const fsi::Simulation& sim, boo
 }  // namespace
 
 TEST_CASE(".vtu files read back give the particle data, bit for bit", "[output]") {
-  fsi::Simulation sim(tank_scene(true));
+  const fsi::Scene scene = tank_scene(true);
+  fsi::World sim = fsi::build_world(scene);
   for (int k = 0; k < 5; ++k) sim.step();
   const std::string dir = temp_dir("vtu");
   for (auto enc : {fsi::VtkEncoding::Raw, fsi::VtkEncoding::Base64}) {
@@ -111,15 +119,15 @@ TEST_CASE(".vtu files read back give the particle data, bit for bit", "[output]"
       fsi::write_vtu(dir + "/f.vtu", fsi::fluid_vtk(sim), enc);
       fsi::write_vtu(dir + "/m.vtu", fsi::markers_vtk(sim), enc);
       const fsi::VtkData f = fsi::read_vtk(dir + "/f.vtu");
-      CHECK(f.points.size() == sim.fluid().fluid_count());
+      CHECK(f.points.size() == sim.fluid_system().fluid_count());
       check_same_particles(f, sim, false);
       const fsi::VtkData m = fsi::read_vtk(dir + "/m.vtu");
-      CHECK(m.points.size() == sim.fluid().marker_count());
+      CHECK(m.points.size() == sim.fluid_system().marker_count());
       check_same_particles(m, sim, true);
       // The box's markers carry its body index 0, the tank's -1.
       const auto* body = m.point_array("body");
       const auto boxed = std::count(body->integer.begin(), body->integer.end(), 0);
-      CHECK(static_cast<std::size_t>(boxed) == sim.coupling().marker_count(fsi::FsiBodyId{0}));
+      CHECK(static_cast<std::size_t>(boxed) == sim.marker_count(sim.body(0)));
       CHECK(!fs::exists(dir + "/f.vtu.tmp"));
     }
   }
@@ -154,14 +162,15 @@ TEST_CASE("body surfaces are the shapes, posed", "[output]") {
     CHECK(volume == Approx(rigid::mass_properties(d).volume).epsilon(shape == rigid::ShapeKind::Box ? 1e-12 : 0.06));
   }
   // Posed by the body's state in the .vtp.
-  fsi::Simulation sim(tank_scene(true));
+  const fsi::Scene scene = tank_scene(true);
+  fsi::World sim = fsi::build_world(scene);
   for (int k = 0; k < 20; ++k) sim.step();
   const std::string dir = temp_dir("vtp");
   fsi::write_vtp(dir + "/b.vtp", fsi::bodies_vtk(sim), fsi::VtkEncoding::Raw);
   const fsi::VtkData b = fsi::read_vtk(dir + "/b.vtp");
   REQUIRE(b.points.size() == 8);
   CHECK(b.offsets.size() == 6);
-  const rigid::BodyState st = sim.body_state(0);
+  const fsi::BodyState st = sim.body_state(sim.body(0));
   double worst = 0.0;
   for (const Vec3& x : b.points) {
     const Vec3 local = st.orientation.conjugate() * (x - st.position);
@@ -172,9 +181,10 @@ TEST_CASE("body surfaces are the shapes, posed", "[output]") {
 }
 
 TEST_CASE("bodies.csv has the documented columns and the bodies' state", "[output]") {
-  fsi::Simulation sim(tank_scene(true));
+  const fsi::Scene scene = tank_scene(true);
+  fsi::World sim = fsi::build_world(scene);
   const std::string dir = temp_dir("bodies");
-  fsi::OutputWriter out(sim, dir);
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
   out.write_frame();
   for (int k = 0; k < 10; ++k) sim.step();
   out.write_frame();
@@ -186,13 +196,13 @@ TEST_CASE("bodies.csv has the documented columns and the bodies' state", "[outpu
   const auto& r = rows[2];
   REQUIRE(r.size() == 21);
   const auto v = [&](int k) { return std::stod(r[k]); };
-  const rigid::BodyState s = sim.body_state(0);
-  const Vec3 F = sim.fluid_force(0), T = sim.fluid_torque(0);
+  const fsi::BodyState s = sim.body_state(sim.body(0));
+  const Vec3 F = sim.fluid_force(sim.body(0)), T = sim.fluid_torque(sim.body(0));
   // Written at full precision: equal to the bit.
   CHECK(v(0) == sim.time());
   CHECK(r[1] == "box");
   CHECK(Vec3(v(2), v(3), v(4)) == s.position);
-  CHECK(s.position == sim.rigid().state(sim.body(0)).position);  // Bullet's pose
+  CHECK(s.position == sim.rigid_world().state(sim.rigid_id(sim.body(0))).position);  // Bullet's pose
   CHECK(Eigen::Vector4d(v(5), v(6), v(7), v(8)) == Eigen::Vector4d(s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()));
   CHECK(Vec3(v(9), v(10), v(11)) == s.velocity);
   CHECK(Vec3(v(12), v(13), v(14)) == s.angular_velocity);
@@ -207,9 +217,10 @@ TEST_CASE("bodies.csv has the documented columns and the bodies' state", "[outpu
 }
 
 TEST_CASE("probes.csv: a point probe in a tank at rest reads rho g (H - z)", "[output]") {
-  fsi::Simulation sim(tank_scene(false));
+  const fsi::Scene scene = tank_scene(false);
+  fsi::World sim = fsi::build_world(scene);
   const std::string dir = temp_dir("probes");
-  fsi::OutputWriter out(sim, dir);
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
   out.write_frame();
   for (int k = 0; k < 150; ++k) sim.step();  // about 0.03 s
   out.write_frame();
@@ -246,9 +257,9 @@ TEST_CASE("probes.csv: a point probe in a tank at rest reads rho g (H - z)", "[o
 TEST_CASE("a run writes a valid .pvd series and run.json; a stopped run stays readable", "[output]") {
   fsi::Scene scene = tank_scene(true);
   scene.output.interval = 0.002;
-  fsi::Simulation sim(scene);
+  fsi::World sim = fsi::build_world(scene);
   const std::string dir = temp_dir("run");
-  fsi::OutputWriter out(sim, dir);
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
   std::atomic<bool> stop{false};
   int calls = 0;
   const auto r = fsi::run(sim, out, 1.0, &stop, [&](const fsi::Progress& p) {
@@ -275,8 +286,8 @@ TEST_CASE("a run writes a valid .pvd series and run.json; a stopped run stays re
   const Json run = Json::parse(slurp(dir + "/run.json"));
   CHECK(run["status"] == "interrupted");
   CHECK(run["steps"] == 25);
-  CHECK(run["particles"]["fluid"] == sim.fluid().fluid_count());
-  CHECK(run["particles"]["markers"] == sim.fluid().marker_count());
+  CHECK(run["particles"]["fluid"] == sim.fluid_system().fluid_count());
+  CHECK(run["particles"]["markers"] == sim.fluid_system().marker_count());
   CHECK(run["engine"]["version"] == fsi::engine_version());
   CHECK(run["simulated_time"].get<double>() == sim.time());
   CHECK(fsi::parse_scene(run["scene"]).solver.dx == 0.01);  // the resolved scene reads back
@@ -292,9 +303,10 @@ TEST_CASE("a state that goes bad stops the run with the error, output readable",
     "fluid_blocks": [{"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1], "velocity": [0, 0, 2]}],
     "output": {"interval": 0.01}, "threads": 1
   })");
-  fsi::Simulation sim(fsi::parse_scene(j));
+  const fsi::Scene scene = fsi::parse_scene(j);
+  fsi::World sim = fsi::build_world(scene);
   const std::string dir = temp_dir("bad");
-  fsi::OutputWriter out(sim, dir);
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
   const auto r = fsi::run(sim, out, 1.0, nullptr);
   CHECK(r.status == "failed");
   CHECK_THAT(r.error, Contains("step ") && Contains("(t = ") && Contains("fluid particle") && Contains("left the domain"));
@@ -317,16 +329,17 @@ TEST_CASE("removed fluid is counted in run.json, and losing too much stops the r
     "fluid_blocks": [{"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1], "velocity": [0, 0, 2]}],
     "output": {"interval": 0.01}, "threads": 1
   })");
-  fsi::Simulation sim(fsi::parse_scene(j));
+  const fsi::Scene scene = fsi::parse_scene(j);
+  fsi::World sim = fsi::build_world(scene);
   const std::string dir = temp_dir("removed");
-  fsi::OutputWriter out(sim, dir);
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
   const auto r = fsi::run(sim, out, 1.0, nullptr);
   CHECK(r.status == "failed");
   CHECK_THAT(r.error, Contains("fluid particles have been removed") && Contains("max_lost_fraction"));
   const Json run = Json::parse(slurp(dir + "/run.json"));
-  CHECK(run["fluid_removed"]["total"] == sim.fluid().removed_total());
-  CHECK(run["fluid_removed"]["out_of_domain"] == sim.fluid().removed_total());
+  CHECK(run["fluid_removed"]["total"] == sim.fluid_system().removed_total());
+  CHECK(run["fluid_removed"]["out_of_domain"] == sim.fluid_system().removed_total());
   CHECK(run["fluid_removed"]["initial_fluid"] == 1000);
-  CHECK(run["particles"]["fluid"].get<std::size_t>() == 1000 - sim.fluid().removed_total());
+  CHECK(run["particles"]["fluid"].get<std::size_t>() == 1000 - sim.fluid_system().removed_total());
   fs::remove_all(dir);
 }

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 using Catch::Contains;
 using Catch::StartsWith;
@@ -34,7 +34,7 @@ Json base_scene() {
 std::string error_of(const Json& j) {
   try {
     fsi::parse_scene(j);
-  } catch (const fsi::SceneError& e) {
+  } catch (const fsi::InputError& e) {
     return e.what();
   }
   return "no error";
@@ -43,7 +43,7 @@ std::string error_of(const Json& j) {
 std::string error_of_text(const std::string& text) {
   try {
     fsi::parse_scene(text, "scene.json");
-  } catch (const fsi::SceneError& e) {
+  } catch (const fsi::InputError& e) {
     return e.what();
   }
   return "no error";
@@ -52,7 +52,7 @@ std::string error_of_text(const std::string& text) {
 std::string override_error(Json j, const std::string& set) {
   try {
     fsi::apply_override(j, set);
-  } catch (const fsi::SceneError& e) {
+  } catch (const fsi::InputError& e) {
     return e.what();
   }
   return "no error";
@@ -172,11 +172,11 @@ TEST_CASE("build errors name the scene entry", "[scene]") {
   j["bodies"][1]["position"] = {0.1, 0.1, 0.05};  // in the fluid, which it may not remove
   j["bodies"][1]["remove_overlap"] = false;
   const fsi::Scene s = fsi::parse_scene(j);
-  REQUIRE_THROWS_AS(fsi::Simulation(s), fsi::SceneError);
-  REQUIRE_THROWS_WITH(fsi::Simulation(s), StartsWith("bodies[1]: body 'b' overlaps fluid particle"));
+  REQUIRE_THROWS_AS(fsi::build_world(s), fsi::InputError);
+  REQUIRE_THROWS_WITH(fsi::build_world(s), StartsWith("bodies[1]: body 'b' overlaps fluid particle"));
   j = base_scene();
   j["domain"] = {{"lo", {0, 0, 0}}, {"hi", {0.1, 0.3, 0.3}}};  // the fluid sticks out
-  REQUIRE_THROWS_WITH(fsi::Simulation(fsi::parse_scene(j)), StartsWith("the scene: fluid particle") &&
+  REQUIRE_THROWS_WITH(fsi::build_world(fsi::parse_scene(j)), StartsWith("the scene: fluid particle") &&
                                                               Contains("outside the domain"));
 }
 
@@ -264,7 +264,7 @@ TEST_CASE("the automatic domain is exact along periodic axes and holds the tank'
   // Tank markers: 3 layers of 0.02 m (support 2.4 dx) beyond [0, 0.3] x [0, 0.2].
   CHECK(d.lo.x() < -0.06);
   CHECK(d.hi.x() > 0.36);
-  REQUIRE_NOTHROW(fsi::Simulation(s));
+  REQUIRE_NOTHROW(fsi::build_world(s));
 }
 
 TEST_CASE("every key of the table is documented in docs/SCENES.md with its default", "[scene]") {
@@ -287,9 +287,9 @@ TEST_CASE("the embedded default scene is demos/scenes/dam_break_box.json", "[sce
 
 namespace {
 
-void require_same_state(fsi::Simulation& a, fsi::Simulation& b) {
-  const auto& pa = a.fluid().particles();
-  const auto& pb = b.fluid().particles();
+void require_same_state(fsi::World& a, fsi::World& b) {
+  const auto& pa = a.fluid_system().particles();
+  const auto& pb = b.fluid_system().particles();
   REQUIRE(pa.size() == pb.size());
   REQUIRE(a.time() == b.time());
   std::size_t differing = 0;
@@ -298,12 +298,12 @@ void require_same_state(fsi::Simulation& a, fsi::Simulation& b) {
                    pa.rho[i] == pb.rho[i] && pa.p[i] == pb.p[i] && pa.mass[i] == pb.mass[i]);
   CHECK(differing == 0);
   for (int i = 0; i < a.body_count(); ++i) {
-    const auto sa = a.rigid().state(a.body(i)), sb = b.rigid().state(b.body(i));
+    const auto sa = a.rigid_world().state(a.rigid_id(a.body(i))), sb = b.rigid_world().state(b.rigid_id(b.body(i)));
     CHECK(sa.position == sb.position);
     CHECK(sa.orientation.coeffs() == sb.orientation.coeffs());
     CHECK(sa.velocity == sb.velocity);
     CHECK(sa.angular_velocity == sb.angular_velocity);
-    CHECK(a.fluid_force(i) == b.fluid_force(i));
+    CHECK(a.fluid_force(a.body(i)) == b.fluid_force(b.body(i)));
   }
 }
 
@@ -327,12 +327,13 @@ TEST_CASE("a scene written back out and read again runs the same simulation bit 
   const Json written = fsi::to_json(s1);
   const fsi::Scene s2 = fsi::parse_scene(fsi::parse_json(written.dump(2)));
   CHECK(fsi::to_json(s2) == written);
-  fsi::Simulation a(s1), b(s2);
+  fsi::World a = fsi::build_world(s1);
+  fsi::World b = fsi::build_world(s2);
   for (int k = 0; k < 30; ++k) {
     a.step();
     b.step();
   }
-  CHECK(a.fluid().max_fluid_speed() > 0.05);  // something happened
+  CHECK(a.fluid_system().max_fluid_speed() > 0.05);  // something happened
   require_same_state(a, b);
 }
 
@@ -364,11 +365,11 @@ TEST_CASE("kinematic motions and joints of a scene move the bodies as described"
   j["bodies"][2]["kinematic"] = {{"type", "rotation"}, {"angular_velocity", {0.0, 0.0, 3.0}}, {"pivot", {0.15, 0.1, 0.3}}};
   // Sphere b hangs from a hinge about y through a point 5 cm beside its centre: a pendulum.
   j["joints"] = Json::parse(R"([{"type": "hinge", "a": "b", "pivot": [0.15, 0.1, 0.16], "axis": [0, 1, 0]}])");
-  fsi::Simulation sim(fsi::parse_scene(j));
-  CHECK(sim.rigid().joint_count() == 1);
+  fsi::World sim = fsi::build_world(fsi::parse_scene(j));
+  CHECK(sim.rigid_world().joint_count() == 1);
   for (int k = 0; k < 40; ++k) sim.step();
   const double t = sim.time();
-  const auto a = sim.body_state(0), b = sim.body_state(1), c = sim.body_state(2);
+  const auto a = sim.body_state(sim.body(0)), b = sim.body_state(sim.body(1)), c = sim.body_state(sim.body(2));
   CHECK((a.position - fsi::Vec3(0.25, 0.1, 0.1 + 0.5 * t)).norm() < 1e-12);
   CHECK((a.velocity - fsi::Vec3(0, 0, 0.5)).norm() < 1e-12);
   // c turns about the vertical through (0.15, 0.1): its centre stays 5 cm from that axis at its

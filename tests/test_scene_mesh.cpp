@@ -5,7 +5,7 @@
 
 #include "fsi/output.hpp"
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 using Catch::Contains;
 using Catch::StartsWith;
@@ -26,7 +26,7 @@ Json scene_with(const Json& blocks, const Json& bodies) {
 std::string error_of(const Json& j) {
   try {
     fsi::parse_scene(j, kMeshes);
-  } catch (const fsi::SceneError& e) {
+  } catch (const fsi::InputError& e) {
     return e.what();
   }
   return "no error";
@@ -44,20 +44,20 @@ TEST_CASE("a mesh body of the cube mesh is the box: mass, markers, pose", "[scen
      "orientation": [0.7071067811865476, 0.7071067811865476, 0, 0]}
   ])");
   const fsi::Scene s = fsi::parse_scene(scene_with(blocks, bodies), kMeshes);
-  fsi::Simulation sim(s);
-  CHECK(sim.rigid().mass(sim.body(1)) == Approx(sim.rigid().mass(sim.body(0))).epsilon(1e-12));
-  CHECK(sim.rigid().mass(sim.body(0)) == Approx(0.5));
-  CHECK(sim.coupling().marker_count(fsi::FsiBodyId{1}) == sim.coupling().marker_count(fsi::FsiBodyId{0}));
+  fsi::World sim = fsi::build_world(s);
+  CHECK(sim.rigid_world().mass(sim.rigid_id(sim.body(1))) == Approx(sim.rigid_world().mass(sim.rigid_id(sim.body(0)))).epsilon(1e-12));
+  CHECK(sim.rigid_world().mass(sim.rigid_id(sim.body(0))) == Approx(0.5));
+  CHECK(sim.marker_count(sim.body(1)) == sim.marker_count(sim.body(0)));
   // The cube's file origin is its centre: the centre of mass is where the file's origin goes.
-  CHECK((sim.body_state(1).position - Vec3(0.3, 0.1, 0.2)).norm() < 1e-12);
+  CHECK((sim.body_state(sim.body(1)).position - Vec3(0.3, 0.1, 0.2)).norm() < 1e-12);
   // The cup's origin is its bottom centre; turned 90 degrees about x, its centre of mass lies
   // along -y from the origin (the cup's +z), at the height of the origin.
   const rigid::TriangleMesh cup = rigid::load_mesh(kMeshes + "/bucket.obj");
   const double zc = rigid::mesh_mass_properties(cup).centre.z();
   CHECK(zc > 0.02);
-  CHECK((sim.body_state(3).position - Vec3(0.2, 0.1 - zc, 0.4)).norm() < 1e-9);
+  CHECK((sim.body_state(sim.body(3)).position - Vec3(0.2, 0.1 - zc, 0.4)).norm() < 1e-9);
   // The hull of the L is its prism: (0.1^2 - 0.07^2 / 2) x 0.04 m^3 at 500 kg/m^3.
-  CHECK(sim.rigid().mass(sim.body(2)) == Approx(500.0 * (0.01 - 0.0049 / 2.0) * 0.04).epsilon(1e-9));
+  CHECK(sim.rigid_world().mass(sim.rigid_id(sim.body(2))) == Approx(500.0 * (0.01 - 0.0049 / 2.0) * 0.04).epsilon(1e-9));
   // Surfaces: the mesh's own triangles, posed.
   const fsi::VtkData v = fsi::bodies_vtk(sim);
   const auto* body = v.cell_array("body");
@@ -73,12 +73,12 @@ TEST_CASE("a mesh body of the cube mesh is the box: mass, markers, pose", "[scen
 TEST_CASE("fluid filling a mesh: the cube mesh gives the box block's particles", "[scene][mesh]") {
   const Json box = Json::parse(R"([{"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1]}])");
   const Json mesh = Json::parse(R"([{"shape": "mesh", "mesh": "cube.obj", "position": [0.05, 0.05, 0.05]}])");
-  fsi::Simulation a(fsi::parse_scene(scene_with(box, Json::array()), kMeshes));
-  fsi::Simulation b(fsi::parse_scene(scene_with(mesh, Json::array()), kMeshes));
-  const auto& pa = a.fluid().particles();
-  const auto& pb = b.fluid().particles();
-  REQUIRE(a.fluid().fluid_count() == 1000);
-  REQUIRE(b.fluid().fluid_count() == 1000);
+  fsi::World a = fsi::build_world(fsi::parse_scene(scene_with(box, Json::array()), kMeshes));
+  fsi::World b = fsi::build_world(fsi::parse_scene(scene_with(mesh, Json::array()), kMeshes));
+  const auto& pa = a.fluid_system().particles();
+  const auto& pb = b.fluid_system().particles();
+  REQUIRE(a.fluid_system().fluid_count() == 1000);
+  REQUIRE(b.fluid_system().fluid_count() == 1000);
   // The same lattice points at the same hydrostatic pressure (surface: the mesh's top).
   std::map<std::array<long, 3>, double> pressure;
   for (std::size_t i = 0; i < pa.size(); ++i)
@@ -92,11 +92,11 @@ TEST_CASE("fluid filling a mesh: the cube mesh gives the box block's particles",
   // A sphere (the icosphere, r = 5 cm) at dx = 1 cm: the particles fill the ball of radius
   // r - dx/2 (half a spacing inside the surface), within the lattice's roughness.
   const Json sphere = Json::parse(R"([{"shape": "mesh", "mesh": "icosphere.obj", "position": [0.2, 0.2, 0.2]}])");
-  fsi::Simulation c(fsi::parse_scene(scene_with(sphere, Json::array()), kMeshes));
+  fsi::World c = fsi::build_world(fsi::parse_scene(scene_with(sphere, Json::array()), kMeshes));
   const double r = 0.05 - 0.005;
-  CHECK(c.fluid().fluid_count() * 1e-6 == Approx(4.0 / 3.0 * M_PI * r * r * r).epsilon(0.1));
-  for (std::size_t i = 0; i < c.fluid().particles().size(); ++i)
-    CHECK((c.fluid().particles().pos[i] - Vec3(0.2, 0.2, 0.2)).norm() < r + 1e-9);
+  CHECK(c.fluid_system().fluid_count() * 1e-6 == Approx(4.0 / 3.0 * M_PI * r * r * r).epsilon(0.1));
+  for (std::size_t i = 0; i < c.fluid_system().particles().size(); ++i)
+    CHECK((c.fluid_system().particles().pos[i] - Vec3(0.2, 0.2, 0.2)).norm() < r + 1e-9);
 }
 
 TEST_CASE("mesh errors name the scene entry and the file", "[scene][mesh]") {

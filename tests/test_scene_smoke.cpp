@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
+#include "fsi/world.hpp"
 
 namespace {
 
@@ -15,11 +15,11 @@ void smoke(const std::string& path) {
   CHECK(fsi::to_json(fsi::parse_scene(fsi::to_json(scene))) == fsi::to_json(scene));
   // One thread: test programs run side by side on the shared cores.
   scene.threads = scene.solver.threads = 1;
-  fsi::Simulation sim(scene);
-  CHECK(sim.fluid().fluid_count() > 0);
+  fsi::World sim = fsi::build_world(scene);
+  CHECK(sim.fluid_system().fluid_count() > 0);
   for (int k = 0; k < 3; ++k) sim.step();
   CHECK(sim.time() > 0.0);
-  CHECK(std::isfinite(sim.fluid().max_fluid_speed()));
+  CHECK(std::isfinite(sim.fluid_system().max_fluid_speed()));
 }
 
 class SmokeTest : public Catch::ITestInvoker {

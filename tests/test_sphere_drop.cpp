@@ -1,5 +1,5 @@
 // A sphere twice as dense as water sinks in a 3D tank and comes to rest on the floor through
-// Bullet contact; the tank exists in both worlds from one description (FsiSystem::add_tank).
+// Bullet contact; the tank exists in both worlds from one description (a tank wall of fsi::World).
 #include <catch2/catch.hpp>
 #include <btBulletDynamicsCommon.h>
 
@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "cases/tank.hpp"
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 
 using fsi::Vec3;
 
@@ -20,19 +20,17 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
   auto fluid_ptr = cases::make_tank(spec);
   sph::FluidSystem& fluid = *fluid_ptr;
   const double dx = fluid.dx();
-  rigid::RigidWorld world(Vec3(0, 0, -g));
-  fsi::FsiSystem fsi(fluid, world);
-  sph::WallOptions w;
-  w.name = "tank";
-  fsi.add_tank(Vec3::Zero(), Vec3(W, W, 0.09), false, w);
-  rigid::BodyDesc d;
+  fsi::WorldDef wd;
+  wd.gravity = Vec3(0, 0, -g);
+  fsi::World fsi(std::move(fluid_ptr), wd);
+  fsi.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = Vec3::Zero(), .hi = Vec3(W, W, 0.09)});
+  fsi::BodyDef d;
   d.name = "sphere";
   d.shape = rigid::ShapeKind::Sphere;
   d.radius = R;
   d.density = rho_s;
   d.position = Vec3(0.5 * W, 0.5 * W, H - R - dx);  // just under the surface, at rest
-  const auto id = world.add_body(d);
-  const auto b = fsi.add_body(id, d);
+  const auto b = fsi.add_body(d);
 
   // Terminal speed bound: the sphere's speed must fall from its peak to near rest on the floor.
   double peak_speed = 0.0, t_floor = -1.0;
@@ -49,7 +47,7 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
       force_sum += fsi.fluid_force(b).z();
       ++force_n;
     }
-    const rigid::BodyState s = fsi.body_state(b);
+    const fsi::BodyState s = fsi.body_state(b);
     peak_speed = std::max(peak_speed, s.velocity.norm());
     if (t_floor < 0.0 && s.position.z() < R + 0.1 * dx) t_floor = fluid.time();
     for (std::size_t i = 0; i < ps.size(); ++i)
@@ -59,11 +57,11 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
         if (depth > 0.25 * dx) ++inside;
       }
   }
-  const rigid::BodyState s = fsi.body_state(b);
+  const fsi::BodyState s = fsi.body_state(b);
   // Bullet must hold it: a contact manifold between the sphere and the floor slab.
-  const btRigidBody* sphere = world.bullet_body(id);
+  const btRigidBody* sphere = fsi.bullet_body(b);
   int contacts = 0;
-  auto* disp = world.bullet_world()->getDispatcher();
+  auto* disp = fsi.rigid_world().bullet_world()->getDispatcher();
   for (int k = 0; k < disp->getNumManifolds(); ++k) {
     const btPersistentManifold* mf = disp->getManifoldByIndexInternal(k);
     if (mf->getBody0() != sphere && mf->getBody1() != sphere) continue;

@@ -11,7 +11,7 @@
 // known to 0.1% (a box's wall correction is not, to 5%, at affordable box sizes), and the
 // fluid needs no inflow or outflow. The inertial correction of an array is of order Re^2 (the
 // isolated sphere's Oseen 3/16 Re_d is 1.9% at Re_d = 0.1, an upper bound here).
-// The sphere is a static Bullet body coupled through fsi::FsiSystem, its markers in layers
+// The sphere is a static Bullet body coupled through fsi::World, its markers in layers
 // parallel to the surface (fsi::sample_markers). Figures and the study: docs/VALIDATION.md,
 // "Stokes drag".
 #include <catch2/catch.hpp>
@@ -22,7 +22,8 @@
 #include <numbers>
 #include <vector>
 
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
+#include "sph/walls.hpp"
 #include "hard_bound.hpp"
 
 using fsi::Vec3;
@@ -107,23 +108,22 @@ DragFigures run(const DragSpec& s, const char* label) {
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3::Constant(L);
   st.domain.periodic = {true, true, true};
-  sph::FluidSystem fluid(fp, st);
+  fsi::WorldDef wd;
+  wd.gravity = Vec3::Zero();
+  fsi::World fsi(std::make_unique<sph::FluidSystem>(fp, st), wd);
+  sph::FluidSystem& fluid = fsi.fluid_system();
   // The fluid starts in uniform motion at the target interstitial velocity U / (1 - phi): the
   // viscous boundary layer forms in a few L^2 / (4 pi^2 nu), while the cell's mean momentum
   // would take M / (6 pi mu a K) (0.4 s at L = 4 d) to come up from rest.
   fluid.add_fluid_box(st.domain.lo, st.domain.hi, Vec3(s.U() / (1.0 - s.phi()), 0, 0));
-  rigid::RigidWorld world(Vec3::Zero());
-  rigid::BodyDesc d;
+  fsi::BodyDef d;
   d.name = "sphere";
   d.shape = rigid::ShapeKind::Sphere;
   d.motion = rigid::Motion::Static;
   d.radius = s.a();
   d.position = Vec3::Constant(0.5 * L);
-  const rigid::BodyId id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = s.approach;
-  const fsi::FsiBodyId b = fsi.add_body(id, d, o);
+  d.approach = s.approach;
+  const fsi::BodyId b = fsi.add_body(d);
 
   const auto& ps = fluid.particles();
   // Superficial velocity: sum over the fluid of V u_x over the cell volume L^3.
@@ -263,7 +263,10 @@ TEST_CASE("linear no-slip extrapolation continues a shear flow into a plane wall
       st.domain.lo = Vec3(0, 0, -6 * dx);
       st.domain.hi = Vec3(8 * dx, 8 * dx, 12 * dx);
       st.domain.periodic = {true, true, false};
-      sph::FluidSystem fluid(fp, st);
+      fsi::WorldDef wd;
+  wd.gravity = Vec3::Zero();
+  fsi::World fsi(std::make_unique<sph::FluidSystem>(fp, st), wd);
+  sph::FluidSystem& fluid = fsi.fluid_system();
       fluid.add_fluid_box(Vec3(0, 0, 0), Vec3(8 * dx, 8 * dx, 10 * dx));
       // The wall surface at z = -offset dx: the markers' slab behind it.
       sph::add_plane_wall(fluid, 2, +1, -offset * dx, st.domain.lo, st.domain.hi);

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cases/tank.hpp"
-#include "fsi/coupling.hpp"
+#include "fsi/world.hpp"
 
 namespace cases {
 
@@ -56,12 +56,13 @@ BodyTankResult run_body_tank(const BodyTankSpec& s, const std::function<void(dou
   t.diffusion = s.diffusion;
   t.approach = s.approach;
   t.threads = s.threads;
-  auto fluid_ptr = make_tank(t);
-  sph::FluidSystem& fluid = *fluid_ptr;
+  fsi::WorldDef wd;
+  wd.gravity = sph::Vec3(0, 0, -s.g);
+  fsi::World world(make_tank(t), wd);
+  sph::FluidSystem& fluid = world.fluid_system();
   const std::size_t tank_markers = fluid.particles().size() - fluid.fluid_count();
 
-  rigid::RigidWorld world(sph::Vec3(0, 0, -s.g));
-  rigid::BodyDesc d;
+  fsi::BodyDef d;
   d.name = to_string(s.body);
   const sph::Vec3 centre(0.5 * r.width, 0.5 * r.width, floating ? r.depth + s.release * L : m + 0.5 * L);
   d.position = centre;
@@ -83,14 +84,11 @@ BodyTankResult run_body_tank(const BodyTankSpec& s, const std::function<void(dou
   } else {
     d.motion = rigid::Motion::Static;
   }
-  const auto id = world.add_body(d);
-  fsi::FsiSystem fsi(fluid, world);
-  fsi::CouplingOptions o;
-  o.approach = s.approach;
-  const auto b = fsi.add_body(id, d, o);
+  d.approach = s.approach;
+  const fsi::BodyId b = world.add_body(d);
   r.fluid = fluid.fluid_count();
-  r.markers = fsi.marker_count(b) + tank_markers;
-  r.removed = fsi.removed_fluid();
+  r.markers = world.marker_count(b) + tank_markers;
+  r.removed = world.fluid_removed_by_bodies();
 
   // Floating, the level the fluid's volume gives: the fluid removed where the box starts is not
   // its displacement at equilibrium, so the free surface settles at H + (L^2 d - V_removed) / A
@@ -133,13 +131,13 @@ BodyTankResult run_body_tank(const BodyTankSpec& s, const std::function<void(dou
   r.min = 1e300;
   r.max = -1e300;
   while (fluid.time() < s.t_end) {
-    fsi.step();
+    world.step();
     ++r.steps;
     const bool window = fluid.time() >= s.t_settle;
     double value;
     if (floating) {
       // The draft below the free surface measured away from the box.
-      const auto st = fsi.body_state(b);
+      const fsi::BodyState st = world.body_state(b);
       const double level = measured_level();
       value = level - (st.position.z() - 0.5 * L);
       if (window) {
@@ -148,7 +146,7 @@ BodyTankResult run_body_tank(const BodyTankSpec& s, const std::function<void(dou
         sum_volume_draft += volume_draft(st.position.z());
       }
     } else {
-      const sph::Vec3 F = fsi.fluid_force(b);
+      const sph::Vec3 F = world.fluid_force(b);
       value = F.z();
       if (window) sum_h += sph::Vec3(F.x(), F.y(), 0.0);
     }

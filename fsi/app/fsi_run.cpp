@@ -15,7 +15,6 @@
 
 #include "fsi/output.hpp"
 #include "fsi/scene.hpp"
-#include "fsi/simulation.hpp"
 
 namespace {
 
@@ -54,7 +53,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw fsi::SceneError(a + " needs a value");
+        if (i + 1 >= argc) throw fsi::InputError(a + " needs a value");
         return argv[++i];
       };
       if (a == "-h" || a == "--help") {
@@ -97,7 +96,7 @@ int main(int argc, char** argv) {
     // Mesh files are relative to the scene file's directory (docs/SCENES.md), not to the cwd.
     scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
     if (!out_dir.empty()) scene.output.directory = out_dir;
-  } catch (const fsi::SceneError& e) {
+  } catch (const fsi::InputError& e) {
     std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
     return 2;
   }
@@ -112,11 +111,11 @@ int main(int argc, char** argv) {
     std::printf("fsi-run %s: %s\n", fsi::engine_version(),
                 scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path.c_str());
     std::fflush(stdout);
-    fsi::Simulation sim(scene);
-    fsi::OutputWriter out(sim, scene.output.directory);
+    fsi::World sim = fsi::build_world(scene);
+    fsi::OutputWriter out(sim, scene.output, scene.output.directory, &scene);
     std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads; output in %s every %g s\n",
-                sim.fluid().fluid_count(), sim.fluid().marker_count(), sim.body_count(),
-                sim.fluid().threads(), scene.output.directory.c_str(), scene.output.interval);
+                sim.fluid_count(), sim.marker_count(), sim.body_count(),
+                sim.fluid_system().threads(), scene.output.directory.c_str(), scene.output.interval);
     std::fflush(stdout);
     auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
     int last_frames = 0;

@@ -1,4 +1,4 @@
-#include "fsi/coupling.hpp"
+#include "coupling.hpp"
 
 #include <chrono>
 #include <sstream>

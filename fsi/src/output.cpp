@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "fsi/probes.hpp"
+#include "probes.hpp"
 
 #ifndef SPHFSI_VERSION
 #define SPHFSI_VERSION "unknown"
@@ -36,7 +36,7 @@ std::size_t type_size(const std::string& t) {
   if (t == "Float64" || t == "Int64" || t == "UInt64") return 8;
   if (t == "Int32") return 4;
   if (t == "UInt8") return 1;
-  throw std::runtime_error("VTK type " + t + " is not one this writer uses");
+  throw IoError("VTK type " + t + " is not one this writer uses");
 }
 
 std::string bytes_of(const VtkArray& a) {
@@ -217,10 +217,10 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) throw IoError("cannot write " + tmp);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.flush();
-    if (!out) throw std::runtime_error("writing " + tmp + " failed");
+    if (!out) throw IoError("writing " + tmp + " failed");
   }
   fs::rename(tmp, path);
 }
@@ -241,7 +241,7 @@ void write_vtp(const std::string& path, const VtkData& d, VtkEncoding e) { write
 
 VtkData read_vtk(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
+  if (!in) throw IoError("cannot read " + path);
   std::ostringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
@@ -268,7 +268,7 @@ VtkData read_vtk(const std::string& path) {
     const std::string format = attribute(tag, "format");
     std::string block;
     if (format == "appended") {
-      if (base == std::string::npos) throw std::runtime_error(path + ": appended array without AppendedData");
+      if (base == std::string::npos) throw IoError(path + ": appended array without AppendedData");
       const std::size_t off = base + std::stoull(attribute(tag, "offset"));
       std::uint64_t nbytes;
       std::memcpy(&nbytes, text.data() + off, 8);
@@ -280,7 +280,7 @@ VtkData read_vtk(const std::string& path) {
       std::memcpy(&nbytes, raw.data(), 8);
       block = raw.substr(8, nbytes);
     } else {
-      throw std::runtime_error(path + ": DataArray format '" + format + "' is not read here");
+      throw IoError(path + ": DataArray format '" + format + "' is not read here");
     }
     from_bytes(a, block.data(), block.size());
     if (section == "PointData") d.point_data.push_back(a);
@@ -303,8 +303,8 @@ namespace {
 VtkArray real_array(const std::string& name, int components) { return VtkArray{name, "Float64", components, {}, {}}; }
 VtkArray int_array(const std::string& name, const std::string& type) { return VtkArray{name, type, 1, {}, {}}; }
 
-VtkData particles_vtk(const Simulation& sim, bool markers) {
-  const auto& ps = sim.fluid().particles();
+VtkData particles_vtk(const World& world, bool markers) {
+  const auto& ps = world.fluid_system().particles();
   VtkData d;
   VtkArray vel = real_array("velocity", 3), p = real_array("pressure", 1), rho = real_array("density", 1);
   VtkArray id = int_array("id", "Int64"), group = int_array("group", "Int32"), body = int_array("body", "Int32");
@@ -317,7 +317,8 @@ VtkData particles_vtk(const Simulation& sim, bool markers) {
     id.integer.push_back(ps.id[i]);
     if (markers) {
       group.integer.push_back(ps.group[i]);
-      body.integer.push_back(sim.body_of_group(ps.group[i]));
+      const BodyId b = world.body_of_group(ps.group[i]);
+      body.integer.push_back(b.valid() ? static_cast<std::int64_t>(b.index) : -1);
     }
   }
   d.point_data = {vel, p, rho, id};
@@ -397,15 +398,15 @@ Surface tessellate(const rigid::BodyDesc& d, int segments) {
   return {};
 }
 
-VtkData fluid_vtk(const Simulation& sim) { return particles_vtk(sim, false); }
-VtkData markers_vtk(const Simulation& sim) { return particles_vtk(sim, true); }
+VtkData fluid_vtk(const World& world) { return particles_vtk(world, false); }
+VtkData markers_vtk(const World& world) { return particles_vtk(world, true); }
 
-VtkData bodies_vtk(const Simulation& sim) {
+VtkData bodies_vtk(const World& world) {
   VtkData d;
   VtkArray body = int_array("body", "Int32"), vel = real_array("velocity", 3);
-  for (int i = 0; i < sim.body_count(); ++i) {
-    const Surface s = tessellate(sim.scene().bodies[i].desc);
-    const rigid::BodyState st = sim.body_state(i);
+  for (int i = 0; i < world.body_count(); ++i) {
+    const Surface s = tessellate(world.shape(world.body(i)));
+    const BodyState st = world.body_state(world.body(i));
     const Eigen::Matrix3d R = st.orientation.toRotationMatrix();
     const std::int64_t first = static_cast<std::int64_t>(d.points.size());
     for (const Vec3& v : s.vertices) {
@@ -437,17 +438,20 @@ void PvdSeries::add(double time, const std::string& file) {
 
 // --- the writer ---
 
-OutputWriter::OutputWriter(const Simulation& sim, const std::string& directory)
-    : sim_(sim),
+OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
+                           const Scene* scene)
+    : world_(world),
+      spec_(spec),
+      scene_(scene),
       dir_(directory),
-      encoding_(sim.scene().output.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
+      encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
       fluid_pvd_(directory + "/fluid.pvd"),
       markers_pvd_(directory + "/markers.pvd"),
       bodies_pvd_(directory + "/bodies.pvd") {
   std::error_code ec;
   fs::create_directories(dir_, ec);
-  if (!fs::is_directory(dir_)) throw std::runtime_error("cannot create the output directory " + dir_);
-  const OutputSpec& o = sim.scene().output;
+  if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " must be creatable, got an error: " + ec.message());
+  const OutputSpec& o = spec_;
   if (o.bodies_csv) {
     bodies_csv_.open(dir_ + "/bodies.csv", std::ios::trunc);
     bodies_csv_ << kBodiesHeader << "\n" << std::flush;
@@ -457,12 +461,12 @@ OutputWriter::OutputWriter(const Simulation& sim, const std::string& directory)
     probes_csv_ << kProbesHeader << "\n" << std::flush;
   }
   if ((o.bodies_csv && !bodies_csv_) || (o.probes_csv && !probes_csv_))
-    throw std::runtime_error("cannot write the CSV files in " + dir_);
+    throw IoError("the CSV files in " + dir_ + " must be writable, got an error opening them");
 }
 
 void OutputWriter::write_frame() {
-  const OutputSpec& o = sim_.scene().output;
-  const double t = sim_.time();
+  const OutputSpec& o = spec_;
+  const double t = world_.time();
   char name[32];
   const auto file = [&](const char* stem, const char* ext) {
     std::snprintf(name, sizeof name, "%s_%06d.%s", stem, frames_, ext);
@@ -470,24 +474,25 @@ void OutputWriter::write_frame() {
   };
   if (o.fluid) {
     const std::string f = file("fluid", "vtu");
-    write_vtu(dir_ + "/" + f, fluid_vtk(sim_), encoding_);
+    write_vtu(dir_ + "/" + f, fluid_vtk(world_), encoding_);
     fluid_pvd_.add(t, f);
   }
-  if (o.markers && sim_.fluid().marker_count() > 0) {
+  if (o.markers && world_.marker_count() > 0) {
     const std::string f = file("markers", "vtu");
-    write_vtu(dir_ + "/" + f, markers_vtk(sim_), encoding_);
+    write_vtu(dir_ + "/" + f, markers_vtk(world_), encoding_);
     markers_pvd_.add(t, f);
   }
-  if (o.surfaces && sim_.body_count() > 0) {
+  if (o.surfaces && world_.body_count() > 0) {
     const std::string f = file("bodies", "vtp");
-    write_vtp(dir_ + "/" + f, bodies_vtk(sim_), encoding_);
+    write_vtp(dir_ + "/" + f, bodies_vtk(world_), encoding_);
     bodies_pvd_.add(t, f);
   }
   if (o.bodies_csv) {
-    for (int i = 0; i < sim_.body_count(); ++i) {
-      const rigid::BodyState s = sim_.body_state(i);
-      const Vec3 F = sim_.fluid_force(i), T = sim_.fluid_torque(i);
-      bodies_csv_ << num(t) << "," << sim_.scene().bodies[i].desc.name;
+    for (int i = 0; i < world_.body_count(); ++i) {
+      const BodyId b = world_.body(i);
+      const BodyState s = world_.body_state(b);
+      const Vec3 F = world_.fluid_force(b), T = world_.fluid_torque(b);
+      bodies_csv_ << num(t) << "," << world_.name(b);
       for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(),
                        s.orientation.x(), s.orientation.y(), s.orientation.z(), s.velocity.x(),
                        s.velocity.y(), s.velocity.z(), s.angular_velocity.x(), s.angular_velocity.y(),
@@ -498,9 +503,11 @@ void OutputWriter::write_frame() {
     bodies_csv_.flush();
   }
   if (o.probes_csv) {
-    for (const ProbeSpec& p : sim_.scene().probes)
-      for (const ProbeReading& r : read_probe(sim_.fluid(), p))
-        probes_csv_ << num(t) << "," << p.name << "," << r.quantity << "," << num(r.value) << "\n";
+    for (int i = 0; i < world_.probe_count(); ++i) {
+      const ProbeId p = world_.probe(i);
+      for (const ProbeReading& r : world_.read_probe(p))
+        probes_csv_ << num(t) << "," << world_.name(p) << "," << r.quantity << "," << num(r.value) << "\n";
+    }
     probes_csv_.flush();
   }
   ++frames_;
@@ -508,18 +515,18 @@ void OutputWriter::write_frame() {
 }
 
 void OutputWriter::write_run_info(const std::string& status, const std::string& error, double wall) {
-  const sph::FluidSystem& f = sim_.fluid();
+  const sph::FluidSystem& f = world_.fluid_system();
   Json j;
   j["engine"] = {{"name", "sphfsi"}, {"version", engine_version()}};
   j["status"] = status;
   j["error"] = error.empty() ? Json(nullptr) : Json(error);
   j["particles"] = {{"fluid", f.fluid_count()}, {"markers", f.marker_count()},
-                    {"fluid_removed_by_bodies", sim_.removed_fluid()}};
+                    {"fluid_removed_by_bodies", world_.fluid_removed_by_bodies()}};
   // Fluid taken out by solver.out_of_domain = "remove", in all and by reason.
   Json removed = {{"total", f.removed_total()}, {"initial_fluid", f.initial_fluid_count()}};
   for (int k = 0; k < 3; ++k) removed[sph::kOutflowReasons[k]] = f.removed_by_reason()[k];
   j["fluid_removed"] = removed;
-  j["bodies"] = sim_.body_count();
+  j["bodies"] = world_.body_count();
   j["steps"] = f.step_count();
   j["simulated_time"] = f.time();
   j["wall_time"] = wall;
@@ -531,24 +538,24 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
   for (int k = 0; k < sph::StageTimes::kCount; ++k) stages[sph::StageTimes::names[k]] = f.stage_times().seconds[k];
   j["stage_seconds"] = stages;
   Json walls = Json::array();
-  for (std::size_t i = 0; i < sim_.scene().walls.size(); ++i) {
-    const sph::BoundaryGroup& g = f.group(sim_.wall_group(static_cast<int>(i)));
+  for (int i = 0; i < world_.wall_count(); ++i) {
+    const sph::BoundaryGroup& g = f.group(world_.group(world_.wall(i)));
     if (!g.track_force) continue;
     walls.push_back({{"name", g.name}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
   }
   j["wall_forces"] = walls;
-  j["scene"] = to_json(sim_.scene());
+  if (scene_) j["scene"] = to_json(*scene_);
   write_file_atomically(dir_ + "/run.json", j.dump(2) + "\n");
 }
 
 // --- the run loop ---
 
-RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
+RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
               const std::function<void(const Progress&)>& progress) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  const double interval = sim.scene().output.interval;
+  const double interval = out.spec().interval;
   RunResult r;
   r.status = "completed";
   const double t0 = sim.time();
@@ -569,10 +576,10 @@ RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::at
         p.end_time = end_time;
         p.dt = dt;
         p.steps = sim.steps();
-        p.removed = sim.fluid().removed_total();
+        p.removed = sim.fluid_removed_by_outflow();
         p.wall_seconds = wall();
         p.particle_steps_per_second =
-            p.wall_seconds > 0.0 ? static_cast<double>(sim.fluid().fluid_count()) * (sim.steps() - s0) / p.wall_seconds : 0.0;
+            p.wall_seconds > 0.0 ? static_cast<double>(sim.fluid_count()) * (sim.steps() - s0) / p.wall_seconds : 0.0;
         const double done = sim.time() - t0;
         p.eta_seconds = done > 0.0 ? std::max(0.0, end_time - sim.time()) * p.wall_seconds / done : 0.0;
         progress(p);
@@ -585,10 +592,10 @@ RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::at
       }
     }
     if (out.last_frame_time() != sim.time()) out.write_frame();
-  } catch (const sph::StateError& e) {
+  } catch (const StateError& e) {
     r.status = "failed";
     r.error = e.what();
-  } catch (const std::invalid_argument& e) {  // sph::InputError, rigid::InputError
+  } catch (const InputError& e) {
     r.status = "failed";
     r.error = e.what();
   }

@@ -1,4 +1,4 @@
-#include "fsi/probes.hpp"
+#include "probes.hpp"
 
 #include <cmath>
 #include <limits>
@@ -9,11 +9,11 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool inside(const Vec3& x, const ProbeSpec& p) {
+bool inside(const Vec3& x, const ProbeDef& p) {
   return (x.array() >= p.lo.array()).all() && (x.array() <= p.hi.array()).all();
 }
 
-std::vector<ProbeReading> point(const sph::FluidSystem& fluid, const ProbeSpec& probe) {
+std::vector<ProbeReading> point(const sph::FluidSystem& fluid, const ProbeDef& probe) {
   const auto& ps = fluid.particles();
   const auto& grid = fluid.grid();
   const sph::Kernel& W = fluid.kernel();
@@ -36,7 +36,7 @@ std::vector<ProbeReading> point(const sph::FluidSystem& fluid, const ProbeSpec& 
   return {{"pressure", p}, {"vx", v.x()}, {"vy", v.y()}, {"vz", v.z()}};
 }
 
-std::vector<ProbeReading> elevation(const sph::FluidSystem& fluid, const ProbeSpec& probe) {
+std::vector<ProbeReading> elevation(const sph::FluidSystem& fluid, const ProbeDef& probe) {
   const auto& ps = fluid.particles();
   const auto& grid = fluid.grid();
   const sph::Kernel& W = fluid.kernel();
@@ -85,7 +85,7 @@ std::vector<ProbeReading> elevation(const sph::FluidSystem& fluid, const ProbeSp
   return {{"elevation", kNaN}};
 }
 
-std::vector<ProbeReading> front(const sph::FluidSystem& fluid, const ProbeSpec& probe) {
+std::vector<ProbeReading> front(const sph::FluidSystem& fluid, const ProbeDef& probe) {
   const auto& ps = fluid.particles();
   double best = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < ps.size(); ++j) {
@@ -97,7 +97,7 @@ std::vector<ProbeReading> front(const sph::FluidSystem& fluid, const ProbeSpec& 
 
 }  // namespace
 
-std::vector<ProbeReading> read_probe(const sph::FluidSystem& fluid, const ProbeSpec& probe) {
+std::vector<ProbeReading> read_probe(const sph::FluidSystem& fluid, const ProbeDef& probe) {
   switch (probe.type) {
     case ProbeType::Point: return point(fluid, probe);
     case ProbeType::Elevation: return elevation(fluid, probe);

@@ -22,9 +22,9 @@ std::vector<ObjectDoc> make_schema() {
   const sph::FluidParams F;
   const sph::SolverSettings S;
   const rigid::BodyDesc B;
-  const CouplingOptions C;
-  const WallSpec W;
-  const FluidBlockSpec FB;
+  const BodyDef C;
+  const WallDef W;
+  const FluidBlockDef FB;
   const JointSpec J;
   const OutputSpec O;
   const Scene SC;
@@ -211,7 +211,7 @@ std::vector<ObjectDoc> make_schema() {
 std::string show(const Json* v) { return v ? v->dump() : std::string("nothing"); }
 
 [[noreturn]] void fail(const std::string& path, const std::string& expected, const Json* got) {
-  throw SceneError(path + " must be " + expected + ", got " + show(got));
+  throw InputError(path + " must be " + expected + ", got " + show(got));
 }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
@@ -238,7 +238,7 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::string msg = (path.empty() ? key : path + "." + key) + " is not a known key";
   if (!best.empty()) msg += " (did you mean \"" + best + "\"?)";
   msg += "; expected one of: " + all;
-  throw SceneError(msg);
+  throw InputError(msg);
 }
 
 // "a|b|c" -> "a, b or c"
@@ -274,7 +274,7 @@ class Reader {
       if (k->only.empty()) continue;
       const std::string only = "|" + k->only + "|";
       if (only.find("|" + variant + "|") == std::string::npos)
-        throw SceneError(path(item.key()) + " does not apply to " + what + " \"" + variant +
+        throw InputError(path(item.key()) + " does not apply to " + what + " \"" + variant +
                          "\" (only to " + or_list(k->only) + ")");
     }
   }
@@ -428,7 +428,7 @@ void read_fluid(const Reader& r, sph::FluidParams& f) {
   f.v_max = r.non_negative("max_velocity");
   f.c_factor = r.positive("sound_speed_factor");
   if (f.c0 == 0.0 && f.v_max == 0.0)
-    throw SceneError(r.path("sound_speed") + " must be > 0, or " + r.path("max_velocity") +
+    throw InputError(r.path("sound_speed") + " must be > 0, or " + r.path("max_velocity") +
                      " > 0 to derive it from, got sound_speed 0 and max_velocity 0");
 }
 
@@ -474,14 +474,14 @@ void read_solver(const Reader& r, sph::SolverSettings& s) {
 void require_box(const Reader& r, const Vec3& lo, const Vec3& hi) {
   for (int k = 0; k < 3; ++k)
     if (!(hi[k] > lo[k]))
-      throw SceneError(r.path("hi") + " must be > " + r.path("lo") + " on every axis, got lo " +
+      throw InputError(r.path("hi") + " must be > " + r.path("lo") + " on every axis, got lo " +
                        vec(lo).dump() + " and hi " + vec(hi).dump());
 }
 
 // Loads the mesh a block or body names: closed, in its body frame (the convex hull's, `hull`).
-MeshSpec read_mesh(const Reader& r, const std::string& base_dir, bool hull) {
+MeshDef read_mesh(const Reader& r, const std::string& base_dir, bool hull) {
   namespace fs = std::filesystem;
-  MeshSpec m;
+  MeshDef m;
   const std::string given = r.string("mesh");
   fs::path p(given);
   if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
@@ -490,18 +490,15 @@ MeshSpec read_mesh(const Reader& r, const std::string& base_dir, bool hull) {
   m.position = r.vec3("position");
   m.orientation = r.quat("orientation");
   try {
-    rigid::TriangleMesh mesh = rigid::load_mesh(m.file, m.scale);
-    if (hull) mesh = rigid::convex_hull(mesh);
-    rigid::require_closed(mesh);
-    m.body = rigid::to_body_frame(mesh);
-  } catch (const std::invalid_argument& e) {
-    throw SceneError(r.path("mesh") + ": " + e.what());
+    load_mesh(m, hull);
+  } catch (const InputError& e) {
+    throw InputError(r.path("mesh") + ": " + e.what());
   }
   return m;
 }
 
-FluidBlockSpec read_block(const Reader& r, std::size_t i, const std::string& base_dir) {
-  FluidBlockSpec b;
+FluidBlockDef read_block(const Reader& r, std::size_t i, const std::string& base_dir) {
+  FluidBlockDef b;
   const bool mesh = r.choice("shape", {"box", "mesh"}) == 1;
   r.check_variant(r.string("shape"), "a fluid block of shape");
   b.name = r.name("block" + std::to_string(i));
@@ -518,8 +515,8 @@ FluidBlockSpec read_block(const Reader& r, std::size_t i, const std::string& bas
   return b;
 }
 
-WallSpec read_wall(const Reader& r, std::size_t i) {
-  WallSpec w;
+WallDef read_wall(const Reader& r, std::size_t i) {
+  WallDef w;
   w.type = static_cast<WallType>(r.choice("type", {"tank", "plane", "solid_box"}));
   r.check_variant(r.string("type"), "a wall of type");
   w.name = r.name("wall" + std::to_string(i));
@@ -590,7 +587,7 @@ BodySpec read_body(const Reader& r, std::size_t i, const std::string& base_dir) 
   d.orientation = r.quat("orientation");
   if (b.mesh) rigid::place_file_frame(d, b.mesh->X_WM(), b.mesh->body.X_MB);
   if (r.has("kinematic") && d.motion != rigid::Motion::Kinematic)
-    throw SceneError(r.path("kinematic") + " applies to a kinematic body only, got motion " +
+    throw InputError(r.path("kinematic") + " applies to a kinematic body only, got motion " +
                      r.value("motion").dump());
   if (d.motion == rigid::Motion::Kinematic)
     d.kinematic = read_kinematic(Reader(r.has("kinematic") ? r.value("kinematic") : Json::object(),
@@ -600,11 +597,11 @@ BodySpec read_body(const Reader& r, std::size_t i, const std::string& base_dir) 
   if (r.has("mass")) d.mass = r.positive("mass");
   if (d.motion == rigid::Motion::Dynamic) {
     if (r.has("density") && r.has("mass"))
-      throw SceneError(r.path("density") + " and " + r.path("mass") +
+      throw InputError(r.path("density") + " and " + r.path("mass") +
                        " must not both be given, got density " + r.value("density").dump() +
                        " and mass " + r.value("mass").dump());
     if (!r.has("density") && !r.has("mass"))
-      throw SceneError(r.path("density") + " or " + r.path("mass") +
+      throw InputError(r.path("density") + " or " + r.path("mass") +
                        " must be given for a dynamic body, got neither");
   }
   d.inertia = r.vec3("inertia");
@@ -615,10 +612,10 @@ BodySpec read_body(const Reader& r, std::size_t i, const std::string& base_dir) 
   d.margin = r.non_negative("margin");
   d.linear_factor = r.vec3("linear_factor");
   d.angular_factor = r.vec3("angular_factor");
-  b.coupled = r.boolean("coupled");
-  b.coupling.approach = r.approach("approach");
-  b.coupling.layers = r.non_negative_int("layers");
-  b.coupling.remove_overlap = r.boolean("remove_overlap");
+  b.desc.coupled = r.boolean("coupled");
+  b.desc.approach = r.approach("approach");
+  b.desc.layers = r.non_negative_int("layers");
+  b.desc.remove_overlap = r.boolean("remove_overlap");
   return b;
 }
 
@@ -641,15 +638,15 @@ JointSpec read_joint(const Reader& r, std::size_t i, const Scene& s) {
     j.lower = r.optional_number("lower");
     j.upper = r.optional_number("upper");
     if (j.lower.has_value() != j.upper.has_value())
-      throw SceneError(r.path(j.lower ? "upper" : "lower") + " must be given with " +
+      throw InputError(r.path(j.lower ? "upper" : "lower") + " must be given with " +
                        r.path(j.lower ? "lower" : "upper") + ", got nothing");
     if (j.lower && !(*j.upper >= *j.lower)) fail(r.path("upper"), ">= lower", r.value_ptr("upper"));
   }
   return j;
 }
 
-ProbeSpec read_probe(const Reader& r, std::size_t i) {
-  ProbeSpec p;
+ProbeDef read_probe(const Reader& r, std::size_t i) {
+  ProbeDef p;
   p.type = static_cast<ProbeType>(r.choice("type", {"point", "elevation", "front"}));
   r.check_variant(r.string("type"), "a probe of type");
   p.name = r.name("probe" + std::to_string(i));
@@ -742,7 +739,7 @@ void resolve_domain(const Reader& r, Scene& s) {
       grow(lo, hi, b.desc.position - e, b.desc.position + e);
     }
     if (!(hi.x() >= lo.x() && hi.y() >= lo.y() && hi.z() >= lo.z()))
-      throw SceneError(r.path("lo") + " and " + r.path("hi") +
+      throw InputError(r.path("lo") + " and " + r.path("hi") +
                        " must be given for a scene without fluid blocks, walls or bodies, got nothing");
     margin = r.has("margin") ? r.non_negative("margin")
                              : std::max(4.0 * support, 0.25 * (hi - lo).maxCoeff());
@@ -750,7 +747,7 @@ void resolve_domain(const Reader& r, Scene& s) {
       double a = lo[k] - margin, b = hi[k] + margin;
       if (dom.periodic[k]) {
         if (!(fhi[k] > flo[k]))
-          throw SceneError(r.path("lo") + " and " + r.path("hi") + " must be given along the periodic axis " +
+          throw InputError(r.path("lo") + " and " + r.path("hi") + " must be given along the periodic axis " +
                            "xyz"[k] + " of a scene without fluid blocks or tanks, got nothing");
         a = flo[k], b = fhi[k];
       }
@@ -760,7 +757,7 @@ void resolve_domain(const Reader& r, Scene& s) {
   }
   for (int k = 0; k < 3; ++k)
     if (!(dom.hi[k] > dom.lo[k]))
-      throw SceneError(r.path("hi") + " must be > " + r.path("lo") + " on every axis, got lo " +
+      throw InputError(r.path("hi") + " must be > " + r.path("lo") + " on every axis, got lo " +
                        vec(dom.lo).dump() + " and hi " + vec(dom.hi).dump());
   // Plane walls without an extent span the domain.
   for (auto& w : s.walls)
@@ -786,7 +783,7 @@ void require_unique_names(const std::vector<T>& items, const std::string& key,
   for (std::size_t i = 0; i < items.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (name_of(items[i]) == name_of(items[j]))
-        throw SceneError(item_path(key, i) + ".name must be unique, got \"" + name_of(items[i]) +
+        throw InputError(item_path(key, i) + ".name must be unique, got \"" + name_of(items[i]) +
                          "\" (also " + item_path(key, j) + ")");
 }
 
@@ -839,12 +836,6 @@ int Scene::body_index(const std::string& name) const {
   return -1;
 }
 
-Eigen::Isometry3d MeshSpec::X_WM() const {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = orientation.normalized().toRotationMatrix();
-  X.translation() = position;
-  return X;
-}
 
 Scene parse_scene(const Json& j, const std::string& base_dir) {
   const Reader r(j, "", schema_object("scene"));
@@ -855,16 +846,16 @@ Scene parse_scene(const Json& j, const std::string& base_dir) {
   s.gravity = r.vec3("gravity");
   s.body_force = r.vec3("body_force");
   s.solver.body_force = s.gravity + s.body_force;
-  s.fluid_blocks = read_array<FluidBlockSpec>(r, "fluid_blocks", [&](const Reader& br, std::size_t i) { return read_block(br, i, base_dir); });
-  s.walls = read_array<WallSpec>(r, "walls", read_wall);
+  s.fluid_blocks = read_array<FluidBlockDef>(r, "fluid_blocks", [&](const Reader& br, std::size_t i) { return read_block(br, i, base_dir); });
+  s.walls = read_array<WallDef>(r, "walls", read_wall);
   s.bodies = read_array<BodySpec>(r, "bodies", [&](const Reader& br, std::size_t i) { return read_body(br, i, base_dir); });
   s.joints = read_array<JointSpec>(r, "joints", [&](const Reader& jr, std::size_t i) { return read_joint(jr, i, s); });
-  s.probes = read_array<ProbeSpec>(r, "probes", read_probe);
-  require_unique_names<FluidBlockSpec>(s.fluid_blocks, "fluid_blocks", [](const FluidBlockSpec& b) { return b.name; });
-  require_unique_names<WallSpec>(s.walls, "walls", [](const WallSpec& w) { return w.name; });
+  s.probes = read_array<ProbeDef>(r, "probes", read_probe);
+  require_unique_names<FluidBlockDef>(s.fluid_blocks, "fluid_blocks", [](const FluidBlockDef& b) { return b.name; });
+  require_unique_names<WallDef>(s.walls, "walls", [](const WallDef& w) { return w.name; });
   require_unique_names<BodySpec>(s.bodies, "bodies", [](const BodySpec& b) { return b.desc.name; });
   require_unique_names<JointSpec>(s.joints, "joints", [](const JointSpec& x) { return x.name; });
-  require_unique_names<ProbeSpec>(s.probes, "probes", [](const ProbeSpec& p) { return p.name; });
+  require_unique_names<ProbeDef>(s.probes, "probes", [](const ProbeDef& p) { return p.name; });
   resolve_domain(Reader(r.value("domain"), "domain", schema_object("domain")), s);
   read_output(Reader(r.value("output"), "output", schema_object("output")), s.output);
   s.end_time = r.non_negative("end_time");
@@ -902,7 +893,7 @@ class DuplicateKeyCheck {
         Level& l = stack_.back();
         l.key = parsed.get<std::string>();
         if (std::find(l.keys.begin(), l.keys.end(), l.key) != l.keys.end())
-          throw SceneError(path() + " must be given once, got it twice");
+          throw InputError(path() + " must be given once, got it twice");
         l.keys.push_back(l.key);
         break;
       }
@@ -954,7 +945,7 @@ Json parse_json(const std::string& text, const std::string& source) {
     std::string what = e.what();
     const std::size_t colon = what.find(": ", what.find("parse error"));
     if (colon != std::string::npos) what = what.substr(colon + 2);
-    throw SceneError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
+    throw InputError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
                      ": JSON syntax error: " + what);
   }
 }
@@ -965,7 +956,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
 
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError("cannot read the scene file " + path);
+  if (!in) throw InputError("cannot read the scene file " + path);
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
@@ -1013,7 +1004,7 @@ Json to_json(const Scene& s) {
                  {"periodic", Json::array({d.periodic[0], d.periodic[1], d.periodic[2]})},
                  {"margin", nullptr}};
   j["fluid_blocks"] = Json::array();
-  const auto mesh_json = [](Json& o, const MeshSpec& m) {
+  const auto mesh_json = [](Json& o, const MeshDef& m) {
     o["mesh"] = m.file;
     o["scale"] = m.scale;
     o["position"] = vec(m.position);
@@ -1093,7 +1084,7 @@ Json to_json(const Scene& s) {
           m["angular_velocity"] = vec(k.vector());
           m["pivot"] = vec(k.pivot());
           break;
-        case K::Callback: throw SceneError(bd.name + ": a callback motion cannot be written to a scene file");
+        case K::Callback: throw InputError(bd.name + ": a callback motion cannot be written to a scene file");
       }
       o["kinematic"] = m;
     }
@@ -1112,10 +1103,10 @@ Json to_json(const Scene& s) {
     o["margin"] = bd.margin;
     o["linear_factor"] = vec(bd.linear_factor);
     o["angular_factor"] = vec(bd.angular_factor);
-    o["coupled"] = b.coupled;
-    o["approach"] = approach_json(b.coupling.approach);
-    o["layers"] = b.coupling.layers;
-    o["remove_overlap"] = b.coupling.remove_overlap;
+    o["coupled"] = b.desc.coupled;
+    o["approach"] = approach_json(b.desc.approach);
+    o["layers"] = b.desc.layers;
+    o["remove_overlap"] = b.desc.remove_overlap;
     j["bodies"].push_back(o);
   }
   j["joints"] = Json::array();
@@ -1143,7 +1134,7 @@ Json to_json(const Scene& s) {
     if (p.type != ProbeType::Front) o["position"] = vec(p.position);
     if (p.type == ProbeType::Front) o["axis"] = signed_axis_name(p.axis, p.side);
     if (p.type != ProbeType::Point) {
-      const bool open_lo = p.lo == ProbeSpec{}.lo, open_hi = p.hi == ProbeSpec{}.hi;
+      const bool open_lo = p.lo == ProbeDef{}.lo, open_hi = p.hi == ProbeDef{}.hi;
       o["lo"] = open_lo ? Json(nullptr) : vec(p.lo);
       o["hi"] = open_hi ? Json(nullptr) : vec(p.hi);
     }
@@ -1164,7 +1155,7 @@ void apply_override(Json& scene, const std::string& assignment) {
   const std::string where = "--set " + assignment;
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw SceneError(where + ": must be key.path=value, got no '='");
+    throw InputError(where + ": must be key.path=value, got no '='");
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   Json value;
   try {
@@ -1187,7 +1178,7 @@ void apply_override(Json& scene, const std::string& assignment) {
       const std::size_t close = path.find(']', i);
       const std::string n = close == std::string::npos ? "" : path.substr(i + 1, close - i - 1);
       if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos)
-        throw SceneError(where + ": the index in " + path + " must be a number in [...], got \"" +
+        throw InputError(where + ": the index in " + path + " must be a number in [...], got \"" +
                          path.substr(i) + "\"");
       tokens.push_back({"", std::stol(n)});
       i = close + 1;
@@ -1197,20 +1188,20 @@ void apply_override(Json& scene, const std::string& assignment) {
     tokens.push_back({path.substr(i, end - i)});
     i = end == std::string::npos ? path.size() : end;
   }
-  if (tokens.empty() || tokens[0].index >= 0) throw SceneError(where + ": must start with a key, got \"" + path + "\"");
-  if (!scene.is_object()) throw SceneError(where + ": the scene must be an object");
+  if (tokens.empty() || tokens[0].index >= 0) throw InputError(where + ": must start with a key, got \"" + path + "\"");
+  if (!scene.is_object()) throw InputError(where + ": the scene must be an object");
   const ObjectDoc* doc = &schema_object("scene");
   Json* node = &scene;
   std::string at;  // the path so far
   for (std::size_t t = 0; t < tokens.size(); ++t) {
     const Token& tok = tokens[t];
-    if (tok.index >= 0) throw SceneError(where + ": " + at + " is not an array, got an index");
+    if (tok.index >= 0) throw InputError(where + ": " + at + " is not an array, got an index");
     const KeyDoc* k = doc->find(tok.key);
     if (!k) {
       try {
         unknown_key(at, tok.key, *doc);
-      } catch (const SceneError& e) {
-        throw SceneError(where + ": " + e.what());
+      } catch (const InputError& e) {
+        throw InputError(where + ": " + e.what());
       }
     }
     at = child_path(at, tok.key);
@@ -1218,18 +1209,18 @@ void apply_override(Json& scene, const std::string& assignment) {
     if (k->type == "object" && !last) {
       Json& child = (*node)[tok.key];
       if (child.is_null()) child = Json::object();
-      if (!child.is_object()) throw SceneError(where + ": " + at + " must be an object, got " + child.dump());
+      if (!child.is_object()) throw InputError(where + ": " + at + " must be an object, got " + child.dump());
       node = &child;
       doc = &schema_object(k->object);
       continue;
     }
     if (k->type == "array" && !last) {
       const Token& idx = tokens[++t];
-      if (idx.index < 0) throw SceneError(where + ": " + at + " is an array: give an index, " + at + "[i]");
+      if (idx.index < 0) throw InputError(where + ": " + at + " is an array: give an index, " + at + "[i]");
       Json& arr = (*node)[tok.key];
       const std::size_t n = arr.is_array() ? arr.size() : 0;
       if (static_cast<std::size_t>(idx.index) >= n)
-        throw SceneError(where + ": " + at + " has " + std::to_string(n) + " entries, got index " +
+        throw InputError(where + ": " + at + " has " + std::to_string(n) + " entries, got index " +
                          std::to_string(idx.index));
       at.append("[").append(std::to_string(idx.index)).append("]");  // (GCC 12 -Wrestrict false positive on "[" + s)
       node = &arr[idx.index];
@@ -1248,14 +1239,14 @@ void apply_override(Json& scene, const std::string& assignment) {
     const Token& idx = tokens[t + 1];
     const std::size_t size = k->type == "vec3" || k->type == "bool3" ? 3 : k->type == "quat" ? 4 : 0;
     if (idx.index < 0 || size == 0 || t + 2 != tokens.size())
-      throw SceneError(where + ": " + at + " is a " + k->type + ", it has no key \"" + idx.key + "\"");
+      throw InputError(where + ": " + at + " is a " + k->type + ", it has no key \"" + idx.key + "\"");
     if (static_cast<std::size_t>(idx.index) >= size)
-      throw SceneError(where + ": " + at + " has " + std::to_string(size) + " components, got index " +
+      throw InputError(where + ": " + at + " has " + std::to_string(size) + " components, got index " +
                        std::to_string(idx.index));
     Json& v = (*node)[tok.key];
     if (v.is_null()) v = k->default_value;
     if (!v.is_array() || v.size() != size)
-      throw SceneError(where + ": " + at + " has no value to change a component of (give all of it)");
+      throw InputError(where + ": " + at + " has no value to change a component of (give all of it)");
     v[idx.index] = value;
     return;
   }

@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "fsi/simulation.hpp"
+#include "fsi/scene.hpp"
+#include "fsi/world.hpp"
 
 namespace fsi {
 
@@ -51,16 +52,16 @@ struct VtkData {
 // (PolyData with polygons). The file is written under a temporary name, then renamed.
 void write_vtu(const std::string& path, const VtkData& d, VtkEncoding e);
 void write_vtp(const std::string& path, const VtkData& d, VtkEncoding e);
-// Reads back a .vtu or .vtp in the layout written above (either encoding). Throws
-// std::runtime_error on anything else.
+// Reads back a .vtu or .vtp in the layout written above (either encoding). Throws IoError on
+// anything else.
 VtkData read_vtk(const std::string& path);
 
 // Fluid particles (velocity, pressure, density, id) and markers (velocity, pressure, density,
-// id, group, body: the scene body index, -1 for walls).
-VtkData fluid_vtk(const Simulation& sim);
-VtkData markers_vtk(const Simulation& sim);
-// The surfaces of the scene's bodies, posed, as polygons (cell data: body; point data: velocity).
-VtkData bodies_vtk(const Simulation& sim);
+// id, group, body: the body's index in the world, -1 for walls).
+VtkData fluid_vtk(const World& world);
+VtkData markers_vtk(const World& world);
+// The surfaces of the world's bodies, posed, as polygons (cell data: body; point data: velocity).
+VtkData bodies_vtk(const World& world);
 
 // The surface of a body shape in its own frame: vertices and polygons.
 struct Surface {
@@ -86,8 +87,11 @@ void write_file_atomically(const std::string& path, const std::string& text);
 
 class OutputWriter {
  public:
-  // Creates the directory; opens the CSV files and writes their headers.
-  OutputWriter(const Simulation& sim, const std::string& directory);
+  // Creates the directory; opens the CSV files and writes their headers (IoError if it cannot).
+  // A world built from a scene passes it, for run.json; the writer keeps references to world
+  // and scene.
+  OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
+               const Scene* scene = nullptr);
 
   // Writes one frame at the simulation's current time.
   void write_frame();
@@ -97,13 +101,16 @@ class OutputWriter {
   int frames() const { return frames_; }
   double last_frame_time() const { return last_time_; }
   const std::string& directory() const { return dir_; }
+  const OutputSpec& spec() const { return spec_; }
 
   static constexpr const char* kBodiesHeader =
       "time,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz";
   static constexpr const char* kProbesHeader = "time,probe,quantity,value";
 
  private:
-  const Simulation& sim_;
+  const World& world_;
+  OutputSpec spec_;
+  const Scene* scene_;
   std::string dir_;
   VtkEncoding encoding_;
   PvdSeries fluid_pvd_, markers_pvd_, bodies_pvd_;
@@ -129,12 +136,12 @@ struct RunResult {
   double wall_seconds = 0.0;
 };
 
-// Runs to end_time, writing a frame at t = 0, at each multiple of the output interval (the first
+// Runs to end_time, writing a frame at the start, at each multiple of the output interval (the first
 // step that reaches it) and at the end. Stops at the end of the step during which *stop became
 // true ("interrupted", the last state written as a frame), or at a StateError / InputError
 // ("failed": the output so far stays readable). run.json is rewritten at every frame and at the
 // end. progress is called after every step.
-RunResult run(Simulation& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
+RunResult run(World& world, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
               const std::function<void(const Progress&)>& progress = {});
 
 }  // namespace fsi

@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "fsi/coupling.hpp"
+#include "fsi/errors.hpp"
+#include "fsi/world.hpp"
 #include "rigid/mesh.hpp"
 #include "rigid/rigid_world.hpp"
 #include "sph/fluid_system.hpp"
@@ -21,60 +22,17 @@ namespace fsi {
 
 using Json = nlohmann::ordered_json;
 
-// Bad scene input. The message names the JSON path, the value and what was expected:
+// Bad scene input is an fsi::InputError whose message names the JSON path, the value and what
+// was expected:
 //   bodies[2].density must be > 0, got -3
 //   scene.json:4:17: JSON syntax error: ...
-class SceneError : public sph::InputError {
- public:
-  using sph::InputError::InputError;
-};
 
-// --- the resolved scene ---
-
-// A mesh from a file, placed by the pose of the file's frame M in the world.
-struct MeshSpec {
-  std::string file;                               // as resolved: absolute path
-  double scale = 1.0;                             // file units to m
-  Vec3 position = Vec3::Zero();                   // origin of M, world, m
-  rigid::Quat orientation = rigid::Quat::Identity();  // of M, as given (normalised on use)
-  rigid::BodyFrameMesh body;                      // loaded: in its body frame, with X_MB
-  Eigen::Isometry3d X_WM() const;
-};
-
-struct FluidBlockSpec {
-  std::string name;
-  // A box filled on the lattice lo + (i + 1/2) dx, or (with `mesh`) the inside of a closed mesh
-  // filled on the lattice (i + 1/2) dx at least half a spacing from its surface.
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // m
-  std::optional<MeshSpec> mesh;
-  Vec3 velocity = Vec3::Zero();               // initial velocity, m/s
-  bool hydrostatic = true;                    // start at the hydrostatic pressure below `surface`
-  std::optional<double> surface;              // free-surface height, m; none: the block's top
-};
-
-enum class WallType { Tank, Plane, SolidBox };
-
-struct WallSpec {
-  std::string name;
-  WallType type = WallType::Tank;
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // tank: fluid region; solid box: the solid; plane: extent, m
-  bool closed_top = false;                    // tank
-  int axis = 2, side = 1;                     // plane: normal axis and sign (fluid on the +side)
-  double offset = 0.0;                        // plane: coordinate of the plane along the axis, m
-  sph::BceApproach approach = sph::BceApproach::Adami;
-  int layers = 0;                             // marker layers; 0: one kernel support
-  Vec3 velocity = Vec3::Zero();               // sliding velocity, m/s (plane, solid box)
-  bool track_force = false;
-  bool collide = true;                        // rigid bodies collide with it (Bullet boxes)
-  double friction = rigid::BodyDesc{}.friction;  // of those boxes
-};
+// --- the resolved scene: the World's definitions, with names for what refers to bodies ---
 
 struct BodySpec {
-  rigid::BodyDesc desc;       // shape, motion (with a kinematic body's prescribed motion),
-                              // mass or density, pose, velocities, contact
-  bool coupled = true;        // BCE markers on the body (false: a Bullet-only body)
-  CouplingOptions coupling;   // BCE approach, layers, overlap removal
-  std::optional<MeshSpec> mesh;  // mesh and convex-hull bodies: the file and its placement
+  BodyDef desc;                  // shape, motion (with a kinematic body's prescribed motion),
+                                 // mass or density, pose, velocities, contact, coupling
+  std::optional<MeshDef> mesh;   // mesh and convex-hull bodies: the file and its placement
 };
 
 struct JointSpec {
@@ -84,16 +42,6 @@ struct JointSpec {
   Vec3 pivot = Vec3::Zero();            // world, m
   Vec3 axis = Vec3(0, 0, 1);            // world; hinge axis, slider direction
   std::optional<double> lower, upper;   // limits, rad or m; none: free
-};
-
-enum class ProbeType { Point, Elevation, Front };
-
-struct ProbeSpec {
-  std::string name;
-  ProbeType type = ProbeType::Point;
-  Vec3 position = Vec3::Zero();  // point: where; elevation: (x, y) of the vertical line, z unused
-  int axis = 0, side = 1;        // front: the axis and direction the front advances along
-  Vec3 lo = Vec3::Constant(-1e300), hi = Vec3::Constant(1e300);  // front / elevation: region searched, m
 };
 
 struct OutputSpec {
@@ -113,11 +61,11 @@ struct Scene {
   sph::SolverSettings solver;   // solver.domain and solver.body_force are resolved here
   Vec3 gravity = Vec3(0, 0, -9.81);   // fluid and bodies, m/s^2
   Vec3 body_force = Vec3::Zero();     // extra acceleration of the fluid only, m/s^2
-  std::vector<FluidBlockSpec> fluid_blocks;
-  std::vector<WallSpec> walls;
+  std::vector<FluidBlockDef> fluid_blocks;
+  std::vector<WallDef> walls;
   std::vector<BodySpec> bodies;
   std::vector<JointSpec> joints;
-  std::vector<ProbeSpec> probes;
+  std::vector<ProbeDef> probes;
   OutputSpec output;
   double end_time = 1.0;
   int threads = 0;
@@ -125,6 +73,11 @@ struct Scene {
   // Index of the body of that name, or -1.
   int body_index(const std::string& name) const;
 };
+
+// The world a scene describes, initialised (pressures and forces at t = 0). Errors are
+// InputErrors naming the scene entry ("bodies[1]: ..."). The scene's names find the ids:
+// world.find_body("crate"); its bodies, walls, probes and joints are the world's in order.
+World build_world(const Scene& scene);
 
 // --- reading and writing ---
 
@@ -143,7 +96,7 @@ std::string read_text_file(const std::string& path);
 Json to_json(const Scene& s);
 
 // Applies one "key.path[i].key=value" override (the value parsed as JSON, else taken as a
-// string) to raw scene JSON. The path must name a documented key (SceneError otherwise).
+// string) to raw scene JSON. The path must name a documented key (InputError otherwise).
 void apply_override(Json& scene, const std::string& assignment);
 
 // The embedded default scene (demos/scenes/dam_break_box.json), as text.

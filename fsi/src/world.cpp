@@ -1,0 +1,544 @@
+#include "fsi/world.hpp"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "coupling.hpp"
+#include "fsi/bce_sampling.hpp"
+#include "probes.hpp"
+#include "sph/walls.hpp"
+
+namespace fsi {
+
+namespace {
+
+std::uint32_t next_generation() {
+  static std::atomic<std::uint32_t> counter{0};
+  std::uint32_t g = ++counter;
+  if (g == 0) g = ++counter;  // 0 marks a null id
+  return g;
+}
+
+std::string fmt(const Vec3& v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return os.str();
+}
+
+// The lower layers' errors as fsi::Errors. `context` names what was being done, for input
+// errors whose message does not say it ("add_body 'crate'"); BodyDesc's fields are BodyDef's
+// here.
+template <class F>
+auto translated(const std::string& context, F&& f) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const sph::StateError& e) {
+    throw StateError(e.what());
+  } catch (const std::invalid_argument& e) {
+    std::string m = e.what();
+    for (std::size_t k; (k = m.find("BodyDesc::")) != std::string::npos;) m.replace(k, 10, "BodyDef::");
+    throw InputError(context.empty() ? m : context + ": " + m);
+  }
+}
+
+}  // namespace
+
+Eigen::Isometry3d MeshDef::X_WM() const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = orientation.normalized().toRotationMatrix();
+  X.translation() = position;
+  return X;
+}
+
+void load_mesh(MeshDef& m, bool hull) {
+  translated("", [&] {
+    if (!(m.scale > 0.0))
+      throw InputError("MeshDef::scale must be > 0, got " + std::to_string(m.scale));
+    rigid::TriangleMesh mesh = rigid::load_mesh(m.file, m.scale);
+    if (hull) mesh = rigid::convex_hull(mesh);
+    rigid::require_closed(mesh);
+    m.body = rigid::to_body_frame(mesh);
+    return 0;
+  });
+}
+
+struct World::Impl {
+  struct Body {
+    std::string name;
+    rigid::BodyId rid;
+    FsiBodyId fid;  // index -1: not coupled
+    rigid::BodyDesc shape;
+    int group = -1;
+  };
+  struct Wall {
+    std::string name;
+    int group = -1;
+  };
+  struct Joint {
+    std::string name;
+    rigid::JointId rid;
+  };
+
+  WorldDef def;
+  std::uint32_t generation = next_generation();
+  std::unique_ptr<rigid::RigidWorld> rigid;
+  std::unique_ptr<sph::FluidSystem> fluid;
+  std::unique_ptr<FsiSystem> fsi;
+  std::vector<Body> bodies;
+  std::vector<Wall> walls;
+  std::vector<Joint> joints;
+  std::vector<ProbeDef> probes;
+  std::vector<int> group_body;  // per marker group: the body's index, -1 for walls
+  std::size_t blocks = 0;
+
+  template <class Tag>
+  Id<Tag> make_id(std::size_t index) const {
+    return Id<Tag>{static_cast<std::uint32_t>(index), generation};
+  }
+  // The index an id refers to; InputError for a null id, one of another world, or out of range.
+  template <class Tag>
+  std::size_t check(Id<Tag> id, std::size_t count, const char* kind) const {
+    if (id.generation != generation || id.index >= count) {
+      std::ostringstream os;
+      os << kind << " must be one of this world's (generation " << generation << ", " << count
+         << " of them), got ";
+      if (!id.valid()) os << "a null id";
+      else os << "index " << id.index << " of generation " << id.generation;
+      throw InputError(os.str());
+    }
+    return id.index;
+  }
+  const Body& body(BodyId b) const { return bodies[check(b, bodies.size(), "BodyId")]; }
+  BodyId insert(Body b) {
+    if (b.group >= 0) {
+      if (group_body.size() <= static_cast<std::size_t>(b.group)) group_body.resize(b.group + 1, -1);
+      group_body[b.group] = static_cast<int>(bodies.size());
+    }
+    bodies.push_back(std::move(b));
+    return make_id<BodyTag>(bodies.size() - 1);
+  }
+  static CouplingOptions coupling(sph::BceApproach approach, int layers, bool remove_overlap) {
+    CouplingOptions o;
+    o.approach = approach;
+    o.layers = layers;
+    o.remove_overlap = remove_overlap;
+    return o;
+  }
+  const Wall& wall(WallId w) const { return walls[check(w, walls.size(), "WallId")]; }
+  template <class Tag>
+  Id<Tag> at_index(int index, std::size_t count, const char* kind) const {
+    if (index < 0 || static_cast<std::size_t>(index) >= count)
+      throw InputError(std::string(kind) + " index must be in [0, " + std::to_string(count) + "), got " +
+                       std::to_string(index));
+    return make_id<Tag>(index);
+  }
+  template <class Tag, class List>
+  Id<Tag> by_name(const List& list, const std::string& name) const {
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (list[i].name == name) return make_id<Tag>(i);
+    return {};
+  }
+  void require_unstepped(const std::string& what) const {
+    if (fluid->step_count() > 0)
+      throw InputError(what + " must be added before the first step, got it at step " +
+                       std::to_string(fluid->step_count()));
+  }
+  // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
+  void add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi);
+  std::size_t fill_mesh(const MeshDef& m, const Vec3& velocity, double& top);
+};
+
+namespace {
+
+sph::SolverSettings fluid_settings(const WorldDef& d, const Vec3& gravity) {
+  if (!d.solver.body_force.isZero(0.0))
+    throw InputError("WorldDef::solver.body_force must be (0, 0, 0) (set WorldDef::gravity and "
+                     "WorldDef::fluid_body_force), got " + fmt(d.solver.body_force));
+  sph::SolverSettings s = d.solver;
+  s.body_force = gravity + d.fluid_body_force;
+  return s;
+}
+
+Vec3 gravity_of(const WorldDef& d) {
+  if (!d.bullet_world) return d.gravity;
+  const btVector3 g = d.bullet_world->getGravity();
+  return Vec3(g.x(), g.y(), g.z());
+}
+
+}  // namespace
+
+World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.def = def;
+  translated("WorldDef", [&] {
+    const Vec3 g = gravity_of(def);
+    if (!g.allFinite()) throw InputError("WorldDef::gravity must be finite, got " + fmt(g));
+    w.rigid = def.bullet_world ? std::make_unique<rigid::RigidWorld>(def.bullet_world)
+                               : std::make_unique<rigid::RigidWorld>(g);
+    w.fluid = std::make_unique<sph::FluidSystem>(def.fluid, fluid_settings(def, g));
+    w.fsi = std::make_unique<FsiSystem>(*w.fluid, *w.rigid);
+    return 0;
+  });
+}
+
+World::World(std::unique_ptr<sph::FluidSystem> fluid, const WorldDef& def) : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  if (!fluid) throw InputError("World: the fluid must not be null, got null");
+  if (fluid->step_count() > 0)
+    throw InputError("World: the fluid must not have been stepped, got one at step " +
+                     std::to_string(fluid->step_count()));
+  w.def = def;
+  w.def.fluid = fluid->fluid();
+  w.def.solver = fluid->settings();
+  translated("WorldDef", [&] {
+    const Vec3 g = gravity_of(def);
+    if (!g.allFinite()) throw InputError("WorldDef::gravity must be finite, got " + fmt(g));
+    w.rigid = def.bullet_world ? std::make_unique<rigid::RigidWorld>(def.bullet_world)
+                               : std::make_unique<rigid::RigidWorld>(g);
+    w.fluid = std::move(fluid);
+    w.fsi = std::make_unique<FsiSystem>(*w.fluid, *w.rigid);
+    return 0;
+  });
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+std::size_t World::Impl::fill_mesh(const MeshDef& m, const Vec3& velocity, double& top) {
+  rigid::BodyDesc shape;
+  shape.shape = rigid::ShapeKind::Mesh;
+  shape.mesh = m.body.mesh;
+  const ShapeQuery q(shape);
+  const Eigen::Isometry3d X_WB = m.X_WM() * m.body.X_MB;
+  const Eigen::Isometry3d X_BW = X_WB.inverse();
+  Eigen::AlignedBox3d box_W;
+  for (const Vec3& v : m.body.mesh->vertices) box_W.extend(X_WB * v);
+  const double dx = fluid->dx();
+  // The world lattice (i + 1/2) dx, the points at least half a spacing inside the surface.
+  const Eigen::Array3d lo = (box_W.min().array() / dx - 0.5).floor(), hi = (box_W.max().array() / dx - 0.5).ceil();
+  top = -std::numeric_limits<double>::infinity();
+  std::size_t added = 0;
+  for (double k = lo.z(); k <= hi.z(); ++k)
+    for (double j = lo.y(); j <= hi.y(); ++j)
+      for (double i = lo.x(); i <= hi.x(); ++i) {
+        const Vec3 x_W = dx * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        if (!(q.signed_distance(X_BW * x_W) <= -0.5 * dx * (1.0 - 1e-9))) continue;
+        fluid->add_fluid(x_W, velocity, fluid->fluid().rho0);
+        top = std::max(top, x_W.z() + 0.5 * dx);
+        ++added;
+      }
+  if (added == 0)
+    throw InputError("the mesh " + m.file + " must hold a lattice point half a spacing (" +
+                     std::to_string(0.5 * dx) + " m) inside it, got none");
+  return added;
+}
+
+std::size_t World::add_fluid(const FluidBlockDef& d) {
+  Impl& w = *impl_;
+  const std::string name = d.name.empty() ? "block" + std::to_string(w.blocks) : d.name;
+  w.require_unstepped("fluid block '" + name + "'");
+  return translated("fluid block '" + name + "'", [&] {
+    sph::FluidSystem& fl = *w.fluid;
+    const std::size_t first = fl.particles().size();
+    double top = d.hi.z();
+    std::size_t added = 0;
+    if (d.mesh) {
+      if (!d.mesh->body.mesh) {
+        MeshDef m = *d.mesh;
+        load_mesh(m);
+        added = w.fill_mesh(m, d.velocity, top);
+      } else {
+        added = w.fill_mesh(*d.mesh, d.velocity, top);
+      }
+    } else {
+      added = fl.add_fluid_box(d.lo, d.hi, d.velocity);
+    }
+    ++w.blocks;
+    // Each block at its own hydrostatic pressure (not with a gravity ramp: the fluid then starts
+    // weightless).
+    const double g = -fl.settings().body_force.z();
+    if (!d.hydrostatic || fl.settings().body_force_ramp > 0.0 || g <= 0.0) return added;
+    const double surface = d.surface.value_or(top);
+    auto& ps = fl.particles();
+    const double dx = fl.dx();
+    for (std::size_t k = first; k < ps.size(); ++k) {
+      const double p = fl.fluid().rho0 * g * (surface - ps.pos[k].z());
+      ps.rho[k] = fl.eos().density(p);
+      ps.p[k] = fl.eos().pressure(ps.rho[k]);
+      ps.mass[k] = ps.rho[k] * dx * dx * dx;
+    }
+    return added;
+  });
+}
+
+void World::Impl::add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi) {
+  // Bullet is not periodic: along a periodic axis the box spans the domain three times over.
+  const sph::Domain& dom = fluid->settings().domain;
+  for (int a = 0; a < 3; ++a)
+    if (dom.periodic[a]) {
+      const double L = dom.hi[a] - dom.lo[a];
+      lo[a] = dom.lo[a] - L;
+      hi[a] = dom.hi[a] + L;
+    }
+  rigid::BodyDesc d;
+  d.name = w.name;
+  d.shape = rigid::ShapeKind::Box;
+  d.half_extents = 0.5 * (hi - lo);
+  d.position = 0.5 * (hi + lo);
+  d.friction = w.friction;
+  d.motion = rigid::Motion::Static;
+  if (w.velocity.squaredNorm() > 0.0) {  // a sliding wall: the box slides with the markers
+    d.motion = rigid::Motion::Kinematic;
+    d.kinematic = rigid::KinematicMotion::linear(w.velocity);
+  }
+  rigid->add_body(d);
+}
+
+WallId World::add_wall(const WallDef& def) {
+  Impl& w = *impl_;
+  WallDef d = def;
+  if (d.name.empty()) d.name = "wall" + std::to_string(w.walls.size());
+  w.require_unstepped("wall '" + d.name + "'");
+  const int group = translated("", [&] {
+    if (d.layers < 0) throw InputError("WallDef::layers must be >= 0, got " + std::to_string(d.layers));
+    sph::FluidSystem& fl = *w.fluid;
+    sph::WallOptions o;
+    o.name = d.name;
+    o.approach = d.approach;
+    o.layers = d.layers;
+    o.velocity = d.velocity;
+    o.track_force = d.track_force;
+    const double depth = (d.layers > 0 ? d.layers : sph::layers_for_support(fl)) * fl.dx();
+    switch (d.type) {
+      case WallType::Tank:
+        return d.collide ? w.fsi->add_tank(d.lo, d.hi, d.closed_top, o, d.friction)
+                         : sph::add_tank(fl, d.lo, d.hi, d.closed_top, o);
+      case WallType::Plane: {
+        const int g = sph::add_plane_wall(fl, d.axis, d.side, d.offset, d.lo, d.hi, o);
+        if (!d.collide) return g;
+        Vec3 lo = d.lo, hi = d.hi;
+        lo[d.axis] = d.side > 0 ? d.offset - depth : d.offset;
+        hi[d.axis] = d.side > 0 ? d.offset : d.offset + depth;
+        w.add_wall_box(d, lo, hi);
+        return g;
+      }
+      case WallType::SolidBox: {
+        const int g = sph::add_solid_box(fl, d.lo, d.hi, o);
+        if (d.collide) w.add_wall_box(d, d.lo, d.hi);
+        return g;
+      }
+    }
+    throw InputError("WallDef::type must be Tank, Plane or SolidBox, got " +
+                     std::to_string(static_cast<int>(d.type)));
+  });
+  w.walls.push_back({d.name, group});
+  return w.make_id<WallTag>(w.walls.size() - 1);
+}
+
+BodyId World::add_body(const BodyDef& d) {
+  Impl& w = *impl_;
+  if (d.coupled) w.require_unstepped("body '" + d.name + "'");
+  Impl::Body b;
+  b.name = d.name;
+  b.shape = d;
+  translated("", [&] {
+    if (d.layers < 0) throw InputError("BodyDef::layers must be >= 0, got " + std::to_string(d.layers));
+    b.rid = w.rigid->add_body(d);
+    if (d.coupled) {
+      b.fid = w.fsi->add_body(b.rid, d, Impl::coupling(d.approach, d.layers, d.remove_overlap));
+      b.group = w.fsi->group(b.fid);
+    }
+    return 0;
+  });
+  return w.insert(std::move(b));
+}
+
+BodyId World::add_body(const BulletBodyDef& d) {
+  Impl& w = *impl_;
+  w.require_unstepped("body '" + d.name + "'");
+  if (!w.def.bullet_world)
+    throw InputError("BulletBodyDef '" + d.name + "' needs a world attached to a Bullet world of "
+                     "the caller's (WorldDef::bullet_world must not be null), got null");
+  if (!d.body) throw InputError("BulletBodyDef::body must not be null, got null (body '" + d.name + "')");
+  Impl::Body b;
+  b.name = d.name;
+  translated("", [&] {
+    if (d.layers < 0) throw InputError("BulletBodyDef::layers must be >= 0, got " + std::to_string(d.layers));
+    b.fid = w.fsi->add_body(d.body, d.name, Impl::coupling(d.approach, d.layers, d.remove_overlap));
+    b.rid = w.fsi->rigid_id(b.fid);
+    b.group = w.fsi->group(b.fid);
+    b.shape = w.rigid->shape_of(b.rid).desc;
+    return 0;
+  });
+  return w.insert(std::move(b));
+}
+
+JointId World::add_joint(const JointDef& d) {
+  Impl& w = *impl_;
+  rigid::JointDesc j;
+  j.name = d.name;
+  j.kind = d.kind;
+  j.a = w.body(d.a).rid;
+  if (d.b.valid()) j.b = w.body(d.b).rid;
+  j.pivot = d.pivot;
+  j.axis = d.axis;
+  if (d.lower.has_value() != d.upper.has_value())
+    throw InputError("JointDef::lower and JointDef::upper must be given together, got only " +
+                     std::string(d.lower ? "lower" : "upper") + " (joint '" + d.name + "')");
+  if (d.lower) {
+    j.lower = *d.lower;
+    j.upper = *d.upper;
+  }
+  const rigid::JointId id = translated("", [&] { return w.rigid->add_joint(j); });
+  w.joints.push_back({d.name, id});
+  return w.make_id<JointTag>(w.joints.size() - 1);
+}
+
+ProbeId World::add_probe(const ProbeDef& d) {
+  Impl& w = *impl_;
+  if (d.axis < 0 || d.axis > 2)
+    throw InputError("ProbeDef::axis must be 0, 1 or 2, got " + std::to_string(d.axis) + " (probe '" + d.name + "')");
+  if (d.side != 1 && d.side != -1)
+    throw InputError("ProbeDef::side must be +1 or -1, got " + std::to_string(d.side) + " (probe '" + d.name + "')");
+  w.probes.push_back(d);
+  return w.make_id<ProbeTag>(w.probes.size() - 1);
+}
+
+void World::set_motion(BodyId b, const rigid::KinematicMotion& m) {
+  const Impl::Body& body = impl_->body(b);
+  translated("", [&] {
+    impl_->rigid->set_motion(body.rid, m);
+    return 0;
+  });
+}
+
+void World::initialize() {
+  translated("", [&] {
+    impl_->fluid->initialize();
+    return 0;
+  });
+}
+
+double World::step() {
+  return translated("", [&] { return impl_->fsi->step(); });
+}
+
+void World::advance_to(double t) {
+  if (!std::isfinite(t)) throw InputError("advance_to: the time must be finite, got " + std::to_string(t));
+  translated("", [&] {
+    impl_->fsi->advance_to(t);
+    return 0;
+  });
+}
+
+double World::time() const { return impl_->fluid->time(); }
+std::int64_t World::steps() const { return impl_->fluid->step_count(); }
+
+BodyState World::body_state(BodyId id) const {
+  const Impl::Body& b = impl_->body(id);
+  const rigid::BodyState s = b.fid.index >= 0 ? impl_->fsi->body_state(b.fid) : impl_->rigid->state(b.rid);
+  return BodyState{s.position, s.orientation, s.velocity, s.angular_velocity};
+}
+
+Vec3 World::fluid_force(BodyId id) const {
+  const Impl::Body& b = impl_->body(id);
+  return b.group >= 0 ? impl_->fluid->group(b.group).force : Vec3::Zero();
+}
+Vec3 World::fluid_torque(BodyId id) const {
+  const Impl::Body& b = impl_->body(id);
+  return b.group >= 0 ? impl_->fluid->group(b.group).torque : Vec3::Zero();
+}
+
+Vec3 World::wall_force(WallId id) const {
+  const sph::BoundaryGroup& g = impl_->fluid->group(impl_->wall(id).group);
+  if (!g.track_force)
+    throw InputError("wall '" + g.name + "' must have WallDef::track_force set for its force, got false");
+  return g.force;
+}
+Vec3 World::wall_torque(WallId id) const {
+  const sph::BoundaryGroup& g = impl_->fluid->group(impl_->wall(id).group);
+  if (!g.track_force)
+    throw InputError("wall '" + g.name + "' must have WallDef::track_force set for its torque, got false");
+  return g.torque;
+}
+
+std::vector<ProbeReading> World::read_probe(ProbeId p) const {
+  return fsi::read_probe(*impl_->fluid, probe_def(p));
+}
+
+ParticleView World::particles() const {
+  const sph::ParticleSet& ps = impl_->fluid->particles();
+  ParticleView v;
+  v.size = ps.size();
+  v.position = ps.pos.data();
+  v.velocity = ps.vel.data();
+  v.pressure = ps.p.data();
+  v.density = ps.rho.data();
+  v.mass = ps.mass.data();
+  v.kind = ps.kind.data();
+  v.group = ps.group.data();
+  v.id = ps.id.data();
+  return v;
+}
+
+std::size_t World::fluid_count() const { return impl_->fluid->fluid_count(); }
+std::size_t World::marker_count() const { return impl_->fluid->marker_count(); }
+std::size_t World::marker_count(BodyId b) const {
+  const Impl::Body& body = impl_->body(b);
+  return body.group >= 0 ? impl_->fluid->group(body.group).markers : 0;
+}
+std::size_t World::fluid_removed_by_bodies() const { return impl_->fsi->removed_fluid(); }
+std::size_t World::fluid_removed_by_outflow() const { return impl_->fluid->removed_total(); }
+double World::coupling_seconds() const { return impl_->fsi->coupling_seconds(); }
+
+int World::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+int World::wall_count() const { return static_cast<int>(impl_->walls.size()); }
+int World::probe_count() const { return static_cast<int>(impl_->probes.size()); }
+int World::joint_count() const { return static_cast<int>(impl_->joints.size()); }
+
+
+BodyId World::body(int i) const { return impl_->at_index<BodyTag>(i, impl_->bodies.size(), "body"); }
+WallId World::wall(int i) const { return impl_->at_index<WallTag>(i, impl_->walls.size(), "wall"); }
+ProbeId World::probe(int i) const { return impl_->at_index<ProbeTag>(i, impl_->probes.size(), "probe"); }
+JointId World::joint(int i) const { return impl_->at_index<JointTag>(i, impl_->joints.size(), "joint"); }
+BodyId World::find_body(const std::string& n) const { return impl_->by_name<BodyTag>(impl_->bodies, n); }
+WallId World::find_wall(const std::string& n) const { return impl_->by_name<WallTag>(impl_->walls, n); }
+ProbeId World::find_probe(const std::string& n) const { return impl_->by_name<ProbeTag>(impl_->probes, n); }
+JointId World::find_joint(const std::string& n) const { return impl_->by_name<JointTag>(impl_->joints, n); }
+
+const std::string& World::name(BodyId b) const { return impl_->body(b).name; }
+const std::string& World::name(WallId w) const { return impl_->wall(w).name; }
+const std::string& World::name(ProbeId p) const { return probe_def(p).name; }
+const std::string& World::name(JointId j) const {
+  return impl_->joints[impl_->check(j, impl_->joints.size(), "JointId")].name;
+}
+const ProbeDef& World::probe_def(ProbeId p) const {
+  return impl_->probes[impl_->check(p, impl_->probes.size(), "ProbeId")];
+}
+const rigid::BodyDesc& World::shape(BodyId b) const { return impl_->body(b).shape; }
+bool World::coupled(BodyId b) const { return impl_->body(b).group >= 0; }
+int World::group(BodyId b) const { return impl_->body(b).group; }
+int World::group(WallId w) const { return impl_->wall(w).group; }
+BodyId World::body_of_group(int g) const {
+  const std::vector<int>& gb = impl_->group_body;
+  if (g < 0 || static_cast<std::size_t>(g) >= gb.size() || gb[g] < 0) return {};
+  return impl_->make_id<BodyTag>(gb[g]);
+}
+
+const WorldDef& World::def() const { return impl_->def; }
+sph::FluidSystem& World::fluid_system() { return *impl_->fluid; }
+const sph::FluidSystem& World::fluid_system() const { return *impl_->fluid; }
+rigid::RigidWorld& World::rigid_world() { return *impl_->rigid; }
+const rigid::RigidWorld& World::rigid_world() const { return *impl_->rigid; }
+rigid::BodyId World::rigid_id(BodyId b) const { return impl_->body(b).rid; }
+btRigidBody* World::bullet_body(BodyId b) const { return impl_->rigid->bullet_body(impl_->body(b).rid); }
+
+}  // namespace fsi
