@@ -13,17 +13,41 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # build for other machines turns this off and runs the same code with SSE2.
 option(SPHFSI_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(SPHFSI_BUILD_TESTS "Build the test suite" ON)
+option(BUILD_SHARED_LIBS "Build sph, rigid and fsi as shared libraries" OFF)
+include(GNUInstallDirs)
+
+# Eigen's ABI. Eigen aligns its fixed-size vectorisable types (Quaterniond, Isometry3d, Vector4d,
+# Vector2d, Matrix2d, ...) to the widest vector the compiler may use: 16 bytes with plain x86-64
+# flags, 32 with -march=native on an AVX machine, 64 with AVX-512. Public structs hold such types
+# (rigid::BodyDesc, rigid::BodyState, sph::RigidState, fsi::BodySpec, ...), so a program built
+# with other flags than the libraries saw them with another size and member offsets and crashed
+# in calls such as RigidWorld::add_body. The cap below is part of the targets' interface (PUBLIC,
+# and in sphfsi.pc), so the libraries and every consumer agree whatever their -march; 16 is also
+# what plain x86-64 and AArch64 flags give, so a consumer that misses the definition still
+# agrees unless it raises the ISA (sph/common.hpp and rigid/rigid_world.hpp then stop its build).
+# It costs the engine nothing measurable: the hot loops use plain arrays and 3-vectors, which
+# Eigen never aligns (docs/PERFORMANCE.md, "Eigen alignment cap"). The heap cap
+# (EIGEN_MAX_ALIGN_BYTES) is fixed too, for the ODR: inline Eigen code (aligned_malloc/free, the
+# packet kernels) is compiled into the libraries and the consumer with different -march, and the
+# linker keeps one copy of each non-inlined function for the whole program. With both caps equal
+# the copies agree on every layout and allocation (memory allocated by one copy can be freed by
+# the other) and differ only in the instructions they use; a program built from a -march=native
+# library needs that CPU anyway. They may still differ in the last bit where -march=native
+# contracts a*b+c to an FMA; shared libraries are linked with -Bsymbolic-functions (below) so
+# that they always call their own copies and the engine's numbers do not depend on the
+# consumer's flags.
+set(SPHFSI_EIGEN_ABI_DEFINITIONS EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# Bullet: Debian ships a double-precision build beside the float one. Its config also lists
-# BulletInverseDynamics-float64, which is not shipped, so the libraries are named explicitly.
+# Bullet: Debian ships a double-precision build beside the float one (the target bullet_f64;
+# the installed package's config file makes the same one, sphfsi::bullet_f64, for consumers).
 find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
-add_library(bullet_f64 INTERFACE)
-target_include_directories(bullet_f64 SYSTEM INTERFACE "${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR}")
-target_compile_definitions(bullet_f64 INTERFACE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(bullet_f64 INTERFACE BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
+include(cmake/sphfsiBulletF64.cmake)
+# No alias sphfsi::bullet_f64 here: rigid's installed interface names that target, and an alias
+# of the same name would make the export look for bullet_f64 in the export set.
+sphfsi_add_bullet_f64(bullet_f64)
 
 find_package(fcl REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -36,10 +60,18 @@ if(SPHFSI_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  # The installed fsi-run finds the installed libraries wherever the prefix is moved.
+  file(RELATIVE_PATH _sphfsi_bin_to_lib "/p/${CMAKE_INSTALL_BINDIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/${_sphfsi_bin_to_lib}")
+endif()
+
 add_subdirectory(sph)
 add_subdirectory(rigid)
 add_subdirectory(fsi)
 add_subdirectory(demos)
+
+include(cmake/sphfsiInstall.cmake)
 
 if(SPHFSI_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)

@@ -5,7 +5,11 @@
 // floats; the program prints its draft and exits non-zero if it is not the Archimedes draft
 // within 5% (this program is run by the test suite).
 //
-//   embed_bullet [--threads N] [--end-time T]
+//   embed_bullet [--threads N] [--end-time T] [--tolerance F]
+//
+// F (0.05) is the accepted relative error of the draft. The crate starts 30% short of its draft
+// and settles in about a second; a shorter run with a wider F (the installed-package test: 0.2 s,
+// 0.2) still checks that the fluid, not the tank's floor, holds the crate up.
 #include <btBulletDynamicsCommon.h>
 
 #include <cmath>
@@ -20,12 +24,14 @@
 int main(int argc, char** argv) {
   int threads = 0;
   double t_end = 1.0;
+  double tolerance = 0.05;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--end-time" && i + 1 < argc) t_end = std::atof(argv[++i]);
+    else if (a == "--tolerance" && i + 1 < argc) tolerance = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T)\n", argv[i]);
+      std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T, --tolerance F)\n", argv[i]);
       return 2;
     }
   }
@@ -79,5 +85,5 @@ int main(int argc, char** argv) {
               s.position.x(), s.position.y(), s.position.z(), fluid.time(), draft, expected,
               100.0 * (draft - expected) / expected, s.velocity.norm());
   world.removeRigidBody(&crate);
-  return std::abs(draft - expected) < 0.05 * expected ? 0 : 1;
+  return std::abs(draft - expected) < tolerance * expected ? 0 : 1;
 }

@@ -19,7 +19,7 @@ add_library(fsi
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl sphfsi_warnings)
+target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl $<BUILD_INTERFACE:sphfsi_warnings>)
 set_source_files_properties(src/output.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
 # Exact orientation predicates: every product and sum rounded on its own (no contraction to FMA).
 set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -10,7 +10,9 @@ add_library(sph
 target_include_directories(sph PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # sqrt without errno, so that the pair loops vectorise; nothing here reads errno.
 target_compile_options(sph PRIVATE -fno-math-errno)
-target_link_libraries(sph PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE sphfsi_warnings)
+# OpenMP only inside the library: the headers use none.
+target_link_libraries(sph PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:sphfsi_warnings>)
+target_compile_definitions(sph PUBLIC ${SPHFSI_EIGEN_ABI_DEFINITIONS})  # why: CMakeLists.txt
 # The default density diffusion ("none", "molteni", "fourtakas"); the suite is validated with
 # the term on and off (docs/VALIDATION.md): cmake -DSPHFSI_DEFAULT_DENSITY_DIFFUSION=none.
 set(SPHFSI_DEFAULT_DENSITY_DIFFUSION "" CACHE STRING "default of solver.density_diffusion (empty: none)")

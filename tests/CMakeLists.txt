@@ -98,3 +98,12 @@ add_test(NAME "vtk_read.py reads fsi-run's output (raw and base64)"
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_vtk_read.py $<TARGET_FILE:fsi-run>
                  ${PROJECT_SOURCE_DIR}/demos/scenes/floating_heave_roll.json ${CMAKE_CURRENT_BINARY_DIR}/vtk_read_out)
 set_tests_properties("vtk_read.py reads fsi-run's output (raw and base64)" PROPERTIES LABELS fast)
+
+# The installed package used from a project of a user's own (tests/consumer/run.sh): install,
+# find_package(sphfsi), the embedding demo built with plain flags and with -march=native, and
+# pkg-config. About 40 s.
+add_test(NAME "install: a consumer project builds and runs against the installed package"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+set_tests_properties("install: a consumer project builds and runs against the installed package"
+                     PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")

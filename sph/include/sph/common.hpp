@@ -7,6 +7,13 @@
 #include <stdexcept>
 #include <string>
 
+// The libraries are built with Eigen's alignment capped at 16 bytes (why: CMakeLists.txt) and
+// the sphfsi:: targets and sphfsi.pc pass the cap on: code compiled with another cap lays out
+// the public structs that hold a Quaterniond or an Isometry3d differently and corrupts memory.
+#if EIGEN_MAX_STATIC_ALIGN_BYTES != 16 || EIGEN_MAX_ALIGN_BYTES != 16
+#error "sphfsi: compile with -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16, as the libraries are (link sphfsi::fsi or use pkg-config --cflags sphfsi); the defines must come before any Eigen header"
+#endif
+
 namespace sph {
 
 using Real = double;
