@@ -17,25 +17,27 @@ option(BUILD_SHARED_LIBS "Build sph, rigid and fsi as shared libraries" OFF)
 include(GNUInstallDirs)
 
 # Eigen's ABI. Eigen aligns its fixed-size vectorisable types (Quaterniond, Isometry3d, Vector4d,
-# Vector2d, Matrix2d, ...) to the widest vector the compiler may use: 16 bytes with plain x86-64
-# flags, 32 with -march=native on an AVX machine, 64 with AVX-512. Public structs hold such types
-# (rigid::BodyDesc, rigid::BodyState, sph::RigidState, fsi::BodySpec, ...), so a program built
-# with other flags than the libraries saw them with another size and member offsets and crashed
-# in calls such as RigidWorld::add_body. The cap below is part of the targets' interface (PUBLIC,
-# and in sphfsi.pc), so the libraries and every consumer agree whatever their -march; 16 is also
-# what plain x86-64 and AArch64 flags give, so a consumer that misses the definition still
-# agrees unless it raises the ISA (sph/common.hpp and rigid/rigid_world.hpp then stop its build).
-# It costs the engine nothing measurable: the hot loops use plain arrays and 3-vectors, which
-# Eigen never aligns (docs/PERFORMANCE.md, "Eigen alignment cap"). The heap cap
-# (EIGEN_MAX_ALIGN_BYTES) is fixed too, for the ODR: inline Eigen code (aligned_malloc/free, the
-# packet kernels) is compiled into the libraries and the consumer with different -march, and the
-# linker keeps one copy of each non-inlined function for the whole program. With both caps equal
-# the copies agree on every layout and allocation (memory allocated by one copy can be freed by
-# the other) and differ only in the instructions they use; a program built from a -march=native
-# library needs that CPU anyway. They may still differ in the last bit where -march=native
-# contracts a*b+c to an FMA; shared libraries are linked with -Bsymbolic-functions (below) so
-# that they always call their own copies and the engine's numbers do not depend on the
-# consumer's flags.
+# Vector2d, ...) to the widest vector the compiler may use: 16 bytes with plain x86-64 flags, 32
+# with -march=native on AVX, 64 on AVX-512. Public structs hold such types (rigid::BodyDesc and
+# BodyState, sph::RigidState, fsi::BodySpec, ...), so a program built with other flags than the
+# libraries saw other sizes and member offsets, and crashed in RigidWorld::add_body. The cap
+# below is part of the targets' interface (PUBLIC, and in sphfsi.pc): the libraries and every
+# consumer agree whatever their -march. 16 is what plain x86-64 and AArch64 flags give anyway,
+# so a consumer that misses the definitions still agrees unless it raises the ISA, and then
+# sph/common.hpp and rigid/rigid_world.hpp stop its build. The engine loses nothing: its hot
+# loops use arrays and 3-vectors, which Eigen never aligns (docs/PERFORMANCE.md, "Eigen
+# alignment cap"). Rejected: Eigen types out of the public structs (an API change), or installed
+# libraries for a baseline ISA (the pair loops need AVX2 gathers to vectorise).
+# The heap cap (EIGEN_MAX_ALIGN_BYTES) is fixed too, for the ODR: inline functions, Eigen's
+# (aligned_malloc and aligned_free, the kernels) and our headers', are compiled into both the
+# libraries and the consumer, with different -march, and the linker keeps one copy of each
+# non-inlined one for the whole program. With the same caps the copies agree on every layout and
+# allocation (memory that one copy allocates the other can free) and differ only in their
+# instructions: the AVX copy runs wherever the -march=native library itself can, and the plain
+# one anywhere; results can differ in the last bit where -march=native contracts a*b+c into an
+# FMA. A static link keeps the copy it sees first (usually the consumer's); shared libraries
+# are linked with -Bsymbolic-functions (cmake/sphfsiInstall.cmake) so that they always call
+# their own and the engine's results do not depend on the consumer's flags.
 set(SPHFSI_EIGEN_ABI_DEFINITIONS EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
