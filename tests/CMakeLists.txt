@@ -15,6 +15,7 @@ add_executable(unit_tests
   test_mesh.cpp
   test_outflow.cpp
   test_diffusion.cpp
+  test_world.cpp
 )
 target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")

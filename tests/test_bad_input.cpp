@@ -28,33 +28,33 @@ TEST_CASE("non-positive parameters are refused with their name and value", "[inp
   auto s = settings();
   SECTION("spacing") {
     s.dx = -0.01;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.spacing") && Contains("-0.01"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("SolverSettings::dx") && Contains("-0.01"));
     s.dx = 0.0;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.spacing must be > 0 (got 0)"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("SolverSettings::dx must be > 0, got 0"));
   }
   SECTION("smoothing length") {
     s.h_over_dx = -1.2;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.h_over_dx") && Contains("-1.2"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("SolverSettings::h_over_dx") && Contains("-1.2"));
   }
   SECTION("density") {
     f.rho0 = 0.0;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.density must be > 0 (got 0)"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("FluidParams::rho0 must be > 0, got 0"));
   }
   SECTION("viscosity") {
     f.nu = -1e-6;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.viscosity") && Contains("-1e-06"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("FluidParams::nu") && Contains("-1e-06"));
   }
   SECTION("speed of sound") {
     f.c0 = -3.0;
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.sound_speed") && Contains("-3"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("FluidParams::c0") && Contains("-3"));
     f.c0 = 0.0;  // and no stated maximum velocity to derive it from
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("fluid.sound_speed") && Contains("max_velocity"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("FluidParams::c0") && Contains("v_max"));
     f.v_max = 2.0;  // c0 = 10 v_max is then fine
     REQUIRE_NOTHROW(sph::FluidSystem(f, s));
   }
   SECTION("NaN body force") {
     s.body_force.x() = std::numeric_limits<double>::quiet_NaN();
-    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("solver.body_force"));
+    REQUIRE_THROWS_WITH(sph::FluidSystem(f, s), Contains("SolverSettings::body_force"));
   }
 }
 
@@ -69,8 +69,8 @@ TEST_CASE("a particle outside a non-periodic domain is refused", "[input]") {
 
 TEST_CASE("an empty fluid is refused", "[input]") {
   sph::FluidSystem sys(water(), settings());
-  REQUIRE_THROWS_WITH(sys.initialize(), Contains("fluid is empty") && Contains("got 0"));
-  REQUIRE_THROWS_WITH(sys.step(), Contains("fluid is empty"));
+  REQUIRE_THROWS_WITH(sys.initialize(), Contains("at least one fluid particle, got 0"));
+  REQUIRE_THROWS_WITH(sys.step(), Contains("at least one fluid particle"));
 }
 
 TEST_CASE("a NaN in the state stops the step naming the step and the particle", "[input]") {

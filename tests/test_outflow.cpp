@@ -118,13 +118,13 @@ TEST_CASE("outflow settings out of range are refused naming the field", "[outflo
     return t;
   };
   REQUIRE_THROWS_WITH(sph::FluidSystem(f, with([](auto& t) { t.density_min = 1.2; })),
-                      Contains("solver.density_min must be in [0, 1) (got 1.2)"));
+                      Contains("SolverSettings::density_min must be in [0, 1), got 1.2"));
   REQUIRE_THROWS_WITH(sph::FluidSystem(f, with([](auto& t) { t.density_max = 0.9; })),
-                      Contains("solver.density_max must be > 1 (got 0.9)"));
+                      Contains("SolverSettings::density_max must be > 1, got 0.9"));
   REQUIRE_THROWS_WITH(sph::FluidSystem(f, with([](auto& t) { t.max_lost_fraction = 2; })),
-                      Contains("solver.max_lost_fraction must be in [0, 1] (got 2)"));
+                      Contains("SolverSettings::max_lost_fraction must be in [0, 1], got 2"));
   REQUIRE_THROWS_WITH(sph::FluidSystem(f, with([](auto& t) { t.diffusion_delta = -1; })),
-                      Contains("solver.density_diffusion_delta must be >= 0 (got -1)"));
+                      Contains("SolverSettings::diffusion_delta must be >= 0, got -1"));
   REQUIRE_THROWS_WITH(sph::density_diffusion_from_string("delta"),
-                      Contains("\"none\", \"molteni\" or \"fourtakas\" (got \"delta\")"));
+                      Contains("\"none\", \"molteni\" or \"fourtakas\", got \"delta\""));
 }

@@ -31,8 +31,9 @@ std::string fmt(const Vec3& v) {
 }
 
 // The lower layers' errors as fsi::Errors. `context` names what was being done, for input
-// errors whose message does not say it ("add_body 'crate'"); BodyDesc's fields are BodyDef's
-// here.
+// errors whose message does not say it; the lower layers' structs are named as the fields of
+// World's definitions that hold them (BodyDesc::density is BodyDef::density,
+// SolverSettings::dx is WorldDef::solver.dx).
 template <class F>
 auto translated(const std::string& context, F&& f) {
   try {
@@ -43,7 +44,12 @@ auto translated(const std::string& context, F&& f) {
     throw StateError(e.what());
   } catch (const std::invalid_argument& e) {
     std::string m = e.what();
-    for (std::size_t k; (k = m.find("BodyDesc::")) != std::string::npos;) m.replace(k, 10, "BodyDef::");
+    const auto rename = [&m](const std::string& from, const std::string& to) {
+      for (std::size_t k; (k = m.find(from)) != std::string::npos;) m.replace(k, from.size(), to);
+    };
+    rename("BodyDesc::", "BodyDef::");
+    rename("FluidParams::", "WorldDef::fluid.");
+    rename("SolverSettings::", "WorldDef::solver.");
     throw InputError(context.empty() ? m : context + ": " + m);
   }
 }
@@ -177,7 +183,7 @@ Vec3 gravity_of(const WorldDef& d) {
 World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.def = def;
-  translated("WorldDef", [&] {
+  translated("", [&] {
     const Vec3 g = gravity_of(def);
     if (!g.allFinite()) throw InputError("WorldDef::gravity must be finite, got " + fmt(g));
     w.rigid = def.bullet_world ? std::make_unique<rigid::RigidWorld>(def.bullet_world)
@@ -197,7 +203,7 @@ World::World(std::unique_ptr<sph::FluidSystem> fluid, const WorldDef& def) : imp
   w.def = def;
   w.def.fluid = fluid->fluid();
   w.def.solver = fluid->settings();
-  translated("WorldDef", [&] {
+  translated("", [&] {
     const Vec3 g = gravity_of(def);
     if (!g.allFinite()) throw InputError("WorldDef::gravity must be finite, got " + fmt(g));
     w.rigid = def.bullet_world ? std::make_unique<rigid::RigidWorld>(def.bullet_world)

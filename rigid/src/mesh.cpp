@@ -185,7 +185,7 @@ std::string lower(std::string s) {
 
 TriangleMesh load_mesh(const std::string& path, double scale) {
   if (!(scale > 0.0) || !std::isfinite(scale))
-    throw InputError(concat("mesh '", path, "': scale must be > 0 and finite (got ", scale, ")"));
+    throw InputError(concat("mesh '", path, "': scale must be > 0 and finite, got ", scale));
   const std::string ext = lower(std::filesystem::path(path).extension().string());
   if (ext != ".obj" && ext != ".stl")
     throw InputError(concat("mesh '", path, "': unknown extension '", ext,

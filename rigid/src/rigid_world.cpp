@@ -22,7 +22,7 @@ using internal::concat;
 
 void require_positive(const BodyDesc& d, const char* what, double v) {
   if (!(v > 0.0))
-    throw InputError(concat("body '", d.name, "' ", what, " must be > 0 (got ", v, ")"));
+    throw InputError(concat("body '", d.name, "': BodyDesc::", what, " must be > 0, got ", v));
 }
 
 double smallest_dimension(const BodyDesc& d) {
@@ -56,7 +56,7 @@ Quat rotation_between(const Vec3& a, const Vec3& b) {
 
 void require_finite(const char* what, const Vec3& v) {
   if (!v.allFinite())
-    throw InputError(concat(what, " must be finite (got ", v.transpose(), ")"));
+    throw InputError(concat(what, " must be finite, got ", v.transpose()));
 }
 
 }  // namespace
@@ -74,8 +74,8 @@ KinematicMotion KinematicMotion::linear(const Vec3& velocity) {
 KinematicMotion KinematicMotion::sinusoidal(const Vec3& amplitude, double frequency_hz, double phase) {
   require_finite("sinusoidal motion amplitude", amplitude);
   if (!(frequency_hz > 0.0) || !std::isfinite(frequency_hz))
-    throw InputError(concat("sinusoidal motion frequency must be > 0 Hz (got ", frequency_hz, ")"));
-  if (!std::isfinite(phase)) throw InputError(concat("sinusoidal motion phase must be finite (got ", phase, ")"));
+    throw InputError(concat("sinusoidal motion frequency must be > 0 Hz, got ", frequency_hz));
+  if (!std::isfinite(phase)) throw InputError(concat("sinusoidal motion phase must be finite, got ", phase));
   KinematicMotion m;
   m.kind_ = Kind::Sinusoidal;
   m.vec_ = amplitude;
@@ -162,7 +162,7 @@ MassProperties mass_properties(const BodyDesc& d) {
     case ShapeKind::Capsule: {
       require_positive(d, "radius", d.radius);
       if (!(d.half_height >= 0.0))
-        throw InputError(concat("body '", d.name, "' half_height must be >= 0 (got ", d.half_height, ")"));
+        throw InputError(concat("body '", d.name, "': BodyDesc::half_height must be >= 0, got ", d.half_height));
       const double r = d.radius, h = d.half_height, r2 = r * r;
       const double vc = 2.0 * pi * r2 * h, vs = 4.0 / 3.0 * pi * r2 * r;
       m.volume = vc + vs;
@@ -240,8 +240,8 @@ BodyId RigidWorld::add_body(const BodyDesc& d) {
   if (d.motion == Motion::Dynamic && !d.inertia.isZero(0.0)) {
     const Vec3& J = d.inertia;
     if (!J.allFinite() || !(J.minCoeff() > 0.0))
-      throw InputError(concat("body '", d.name, "' inertia must have three moments > 0 (got ",
-                              J.transpose(), " kg m^2)"));
+      throw InputError(concat("body '", d.name, "': BodyDesc::inertia must have three moments > 0, got ",
+                              J.transpose(), " kg m^2"));
     // Principal moments of a real body obey the triangle inequality (I_a + I_b >= I_c).
     if (J.sum() < 2.0 * J.maxCoeff() * (1.0 - 1e-12))
       throw InputError(concat("body '", d.name, "' inertia (", J.transpose(),
@@ -307,7 +307,7 @@ const RigidWorld::Body& RigidWorld::get(BodyId b) const {
 void RigidWorld::apply(BodyId b, const Vec3& force, const Vec3& torque, double impulse_scale) {
   btRigidBody* body = get(b).body;
   if (!std::isfinite(impulse_scale) || !(impulse_scale >= 0.0))
-    throw InputError(concat("body '", get(b).name, "' impulse scale must be >= 0 (got ", impulse_scale, ")"));
+    throw InputError(concat("body '", get(b).name, "' impulse scale must be >= 0, got ", impulse_scale));
   Vec3 F = force;
   if (impulse_scale != 1.0 && body->getInvMass() > 0.0) {
     // Bullet adds m g itself each step: scale it by adding (scale - 1) m g.
@@ -355,7 +355,7 @@ void RigidWorld::set_motion(BodyId id, const KinematicMotion& m) {
 }
 
 void RigidWorld::step(double dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError(concat("rigid step dt must be > 0 (got ", dt, ")"));
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError(concat("rigid step dt must be > 0, got ", dt));
   // Prescribed bodies go to their pose at the end of the step; Bullet derives their velocity
   // over the step from the change of pose and uses it in contacts.
   for (Body& b : bodies_)
@@ -376,7 +376,7 @@ JointId RigidWorld::add_joint(const JointDesc& j) {
   const auto fail = [&](const std::string& what) {
     throw InputError(concat("joint '", j.name, "': ", what));
   };
-  if (!j.a.valid()) fail("body a must be a body of this world (got an invalid handle)");
+  if (!j.a.valid()) fail("body a must be a body of this world, got an invalid handle");
   btRigidBody* A = get(j.a).body;
   btRigidBody* B = j.b.valid() ? get(j.b).body : &btTypedConstraint::getFixedBody();
   if (A == B) fail(concat("bodies a and b must differ (both are '", get(j.a).name, "')"));
@@ -384,9 +384,9 @@ JointId RigidWorld::add_joint(const JointDesc& j) {
   require_finite("joint pivot", j.pivot);
   const double len = j.axis.norm();
   if ((j.kind == JointKind::Hinge || j.kind == JointKind::Slider) && !(len > 0.0 && std::isfinite(len)))
-    fail(concat("axis must be a non-zero finite vector (got ", j.axis.transpose(), ")"));
+    fail(concat("axis must be a non-zero finite vector, got ", j.axis.transpose()));
   if (!std::isfinite(j.lower) || !std::isfinite(j.upper))
-    fail(concat("limits must be finite (got ", j.lower, ", ", j.upper, ")"));
+    fail(concat("limits must be finite, got ", j.lower, ", ", j.upper));
   // The joint frame in the world: origin at the pivot; Bullet's hinge turns about the frame's z
   // axis and its slider moves along the frame's x axis.
   const Vec3 n = len > 0.0 ? Vec3(j.axis / len) : Vec3::UnitZ();

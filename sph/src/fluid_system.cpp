@@ -32,46 +32,46 @@ class StageTimer {
 enum Stage { kIntegrate, kMotion, kSort, kNeighbours, kEosBce, kFluid, kMarker, kReduce, kCheck };
 
 FluidParams validated(const FluidParams& f) {
-  require_positive("fluid.density", f.rho0);
-  require_positive("fluid.viscosity", f.nu);
-  require_positive("fluid.gamma", f.gamma);
-  if (!(f.c0 >= 0.0)) throw InputError(concat("fluid.sound_speed must be > 0 (got ", f.c0, ")"));
+  require_positive("FluidParams::rho0", f.rho0);
+  require_positive("FluidParams::nu", f.nu);
+  require_positive("FluidParams::gamma", f.gamma);
+  if (!(f.c0 >= 0.0)) throw InputError(concat("FluidParams::c0 must be > 0, got ", f.c0));
   if (f.c0 == 0.0) {
     if (!(f.v_max > 0.0) || !(f.c_factor > 0.0))
-      throw InputError(concat("fluid.sound_speed must be > 0, or fluid.max_velocity and "
-                              "fluid.sound_speed_factor both > 0 (got sound_speed ", f.c0,
-                              ", max_velocity ", f.v_max, ", factor ", f.c_factor, ")"));
+      throw InputError(concat("FluidParams::c0 must be > 0, or FluidParams::v_max and "
+                              "FluidParams::c_factor both > 0, got c0 ", f.c0,
+                              ", v_max ", f.v_max, ", c_factor ", f.c_factor));
   }
   return f;
 }
 
 const SolverSettings& validated(const SolverSettings& s) {
-  require_positive("solver.spacing", s.dx);
-  require_positive("solver.h_over_dx", s.h_over_dx);
-  require_non_negative("solver.epsilon", s.epsilon);
-  require_non_negative("solver.artificial_viscosity", s.artificial_viscosity);
+  require_positive("SolverSettings::dx", s.dx);
+  require_positive("SolverSettings::h_over_dx", s.h_over_dx);
+  require_non_negative("SolverSettings::epsilon", s.epsilon);
+  require_non_negative("SolverSettings::artificial_viscosity", s.artificial_viscosity);
   if (!(s.xsph >= 0.0 && s.xsph <= 1.0))
-    throw InputError(concat("solver.xsph must be in [0, 1] (got ", s.xsph, ")"));
+    throw InputError(concat("SolverSettings::xsph must be in [0, 1], got ", s.xsph));
   if (s.shepard_every < 0)
-    throw InputError(concat("solver.shepard_every must be >= 0 (got ", s.shepard_every, ")"));
+    throw InputError(concat("SolverSettings::shepard_every must be >= 0, got ", s.shepard_every));
   if (!(s.cfl > 0.0 && s.cfl <= 1.0))
-    throw InputError(concat("solver.cfl must be in (0, 1] (got ", s.cfl, ")"));
-  require_positive("solver.viscous_factor", s.viscous_factor);
-  require_positive("solver.force_factor", s.force_factor);
-  require_non_negative("solver.fixed_dt", s.fixed_dt);
-  require_non_negative("solver.body_force_ramp", s.body_force_ramp);
-  require_non_negative("solver.density_diffusion_delta", s.diffusion_delta);
+    throw InputError(concat("SolverSettings::cfl must be in (0, 1], got ", s.cfl));
+  require_positive("SolverSettings::viscous_factor", s.viscous_factor);
+  require_positive("SolverSettings::force_factor", s.force_factor);
+  require_non_negative("SolverSettings::fixed_dt", s.fixed_dt);
+  require_non_negative("SolverSettings::body_force_ramp", s.body_force_ramp);
+  require_non_negative("SolverSettings::diffusion_delta", s.diffusion_delta);
   if (!(s.density_min >= 0.0 && s.density_min < 1.0))
-    throw InputError(concat("solver.density_min must be in [0, 1) (got ", s.density_min, ")"));
+    throw InputError(concat("SolverSettings::density_min must be in [0, 1), got ", s.density_min));
   if (!(s.density_max > 1.0))
-    throw InputError(concat("solver.density_max must be > 1 (got ", s.density_max, ")"));
+    throw InputError(concat("SolverSettings::density_max must be > 1, got ", s.density_max));
   if (!(s.max_lost_fraction >= 0.0 && s.max_lost_fraction <= 1.0))
-    throw InputError(concat("solver.max_lost_fraction must be in [0, 1] (got ",
-                            s.max_lost_fraction, ")"));
-  if (s.threads < 0) throw InputError(concat("solver.threads must be >= 0 (got ", s.threads, ")"));
+    throw InputError(concat("SolverSettings::max_lost_fraction must be in [0, 1], got ",
+                            s.max_lost_fraction));
+  if (s.threads < 0) throw InputError(concat("SolverSettings::threads must be >= 0, got ", s.threads));
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(s.body_force[k]))
-      throw InputError(concat("solver.body_force must be finite (got ", fmt(s.body_force), ")"));
+      throw InputError(concat("SolverSettings::body_force must be finite, got ", fmt(s.body_force)));
   return s;
 }
 
@@ -123,15 +123,15 @@ const char* to_string(NoSlip n) {
 NoSlip no_slip_from_string(const std::string& name) {
   if (name == "mirror") return NoSlip::Mirror;
   if (name == "linear") return NoSlip::Linear;
-  throw InputError("no_slip must be \"mirror\" or \"linear\" (got \"" + name + "\")");
+  throw InputError("no_slip must be \"mirror\" or \"linear\", got \"" + name + "\"");
 }
 
 DensityDiffusion density_diffusion_from_string(const std::string& name) {
   if (name == "none") return DensityDiffusion::None;
   if (name == "molteni") return DensityDiffusion::Molteni;
   if (name == "fourtakas") return DensityDiffusion::Fourtakas;
-  throw InputError("solver.density_diffusion must be \"none\", \"molteni\" or \"fourtakas\" (got \"" +
-                   name + "\")");
+  throw InputError("solver.density_diffusion must be \"none\", \"molteni\" or \"fourtakas\", got \"" +
+                   name + "\"");
 }
 
 const char* to_string(OutflowPolicy o) { return o == OutflowPolicy::Remove ? "remove" : "stop"; }
@@ -139,7 +139,7 @@ const char* to_string(OutflowPolicy o) { return o == OutflowPolicy::Remove ? "re
 OutflowPolicy outflow_from_string(const std::string& name) {
   if (name == "remove") return OutflowPolicy::Remove;
   if (name == "stop") return OutflowPolicy::Stop;
-  throw InputError("solver.out_of_domain must be \"remove\" or \"stop\" (got \"" + name + "\")");
+  throw InputError("solver.out_of_domain must be \"remove\" or \"stop\", got \"" + name + "\"");
 }
 
 const char* to_string(BceApproach a) {
@@ -151,9 +151,9 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
       settings_(validated(settings)),
       kernel_(settings.kernel, settings.h_over_dx * settings.dx),
       eos_(fluid.rho0, fluid_.sound_speed(), fluid.gamma) {
-  require_non_negative("solver.neighbor_skin", settings_.neighbor_skin);
+  require_non_negative("SolverSettings::neighbor_skin", settings_.neighbor_skin);
   if (settings_.max_list_age < 1)
-    throw InputError(concat("solver.max_list_age must be >= 1 (got ", settings_.max_list_age, ")"));
+    throw InputError(concat("SolverSettings::max_list_age must be >= 1, got ", settings_.max_list_age));
   grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support(),
                                          kernel_.support() * (1.0 + settings_.neighbor_skin));
   threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
@@ -183,8 +183,8 @@ int FluidSystem::add_group(const BoundaryGroup& g) {
 
 void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   if (g < 0 || g >= group_count())
-    throw InputError(concat("marker group must be in [0, ", group_count(), ") (got ", g, ")"));
-  if (!finite(x_G)) throw InputError(concat("marker position must be finite (got ", fmt(x_G), ")"));
+    throw InputError(concat("marker group must be in [0, ", group_count(), "), got ", g));
+  if (!finite(x_G)) throw InputError(concat("marker position must be finite, got ", fmt(x_G)));
   const BoundaryGroup& grp = groups_[g];
   const Real m = fluid_.rho0 * std::pow(settings_.dx, 3);
   const Vec3 x_W = grp.state.q_WG * x_G + grp.state.p_WG;
@@ -200,8 +200,8 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
   require_positive("fluid particle density", rho);
   if (!finite(x) || !finite(v))
-    throw InputError(concat("fluid particle position and velocity must be finite (got ", fmt(x),
-                            ", ", fmt(v), ")"));
+    throw InputError(concat("fluid particle position and velocity must be finite, got ", fmt(x),
+                            ", ", fmt(v)));
   ps_.add(Kind::Fluid, x, v, rho, rho * std::pow(settings_.dx, 3));
   ++n_fluid_;
   initialized_ = false;
@@ -212,8 +212,8 @@ std::size_t FluidSystem::add_fluid_box(const Vec3& lo, const Vec3& hi, const Vec
   std::array<long, 3> n{};
   for (int k = 0; k < 3; ++k) {
     if (!(hi[k] > lo[k]))
-      throw InputError(concat("fluid box must have hi > lo on every axis (got lo ", fmt(lo),
-                              ", hi ", fmt(hi), ")"));
+      throw InputError(concat("fluid box must have hi > lo on every axis, got lo ", fmt(lo),
+                              ", hi ", fmt(hi)));
     n[k] = std::lround((hi[k] - lo[k]) / dx);
     n[k] = std::max(1L, n[k]);
   }
@@ -246,7 +246,7 @@ Vec3 FluidSystem::body_force_at(Real t) const {
 
 void FluidSystem::initialize() {
   if (n_fluid_ == 0)
-    throw InputError("the fluid is empty: add at least one fluid particle (got 0)");
+    throw InputError("the fluid must hold at least one fluid particle, got 0");
   const Domain& d = settings_.domain;
   for (std::size_t i = 0; i < ps_.size(); ++i) {
     if (!d.contains(ps_.pos[i]))

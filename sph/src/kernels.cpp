@@ -18,7 +18,7 @@ const char* to_string(KernelType k) {
 KernelType kernel_from_string(const std::string& name) {
   if (name == "cubic_spline") return KernelType::CubicSpline;
   if (name == "wendland_c2") return KernelType::WendlandC2;
-  throw InputError("kernel must be \"cubic_spline\" or \"wendland_c2\" (got \"" + name + "\")");
+  throw InputError("kernel must be \"cubic_spline\" or \"wendland_c2\", got \"" + name + "\"");
 }
 
 }  // namespace sph

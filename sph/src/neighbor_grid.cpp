@@ -23,11 +23,11 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
   const Vec3 L = domain.length();
   for (int k = 0; k < 3; ++k) {
     if (!(L[k] > 0.0))
-      throw InputError(concat("domain length along ", axis[k], " must be > 0 (got ", L[k],
-                              " from lo ", domain.lo[k], " to hi ", domain.hi[k], ")"));
+      throw InputError(concat("domain length along ", axis[k], " must be > 0, got ", L[k],
+                              " from lo ", domain.lo[k], " to hi ", domain.hi[k]));
     if (domain.periodic[k] && L[k] < 2.0 * support * (1.0 - 1e-12))
       throw InputError(concat("periodic length along ", axis[k], " must be at least two kernel "
-                              "supports (", 2.0 * support, " m) (got ", L[k], " m)"));
+                              "supports (", 2.0 * support, " m), got ", L[k], " m"));
     const double cells = std::floor(L[k] / radius);
     if (cells > 1e6)
       throw InputError(concat("domain length along ", axis[k], " is ", L[k],

@@ -13,7 +13,7 @@ namespace {
 
 int group_for(FluidSystem& sys, const WallOptions& opt) {
   if (opt.layers < 0)
-    throw InputError(concat("wall '", opt.name, "' layers must be >= 0 (got ", opt.layers, ")"));
+    throw InputError(concat("wall '", opt.name, "' layers must be >= 0, got ", opt.layers));
   BoundaryGroup g;
   g.name = opt.name;
   g.approach = opt.approach;
@@ -24,7 +24,7 @@ int group_for(FluidSystem& sys, const WallOptions& opt) {
 }
 
 long cells(Real lo, Real hi, Real dx, const char* what) {
-  if (!(hi > lo)) throw InputError(concat(what, " must have hi > lo (got lo ", lo, ", hi ", hi, ")"));
+  if (!(hi > lo)) throw InputError(concat(what, " must have hi > lo, got lo ", lo, ", hi ", hi));
   return std::max(1L, std::lround((hi - lo) / dx));
 }
 
@@ -37,9 +37,9 @@ int layers_for_support(const FluidSystem& sys) {
 int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3& lo,
                    const Vec3& hi, const WallOptions& opt) {
   if (axis < 0 || axis > 2)
-    throw InputError(concat("wall '", opt.name, "' axis must be 0, 1 or 2 (got ", axis, ")"));
+    throw InputError(concat("wall '", opt.name, "' axis must be 0, 1 or 2, got ", axis));
   if (side != 1 && side != -1)
-    throw InputError(concat("wall '", opt.name, "' side must be +1 or -1 (got ", side, ")"));
+    throw InputError(concat("wall '", opt.name, "' side must be +1 or -1, got ", side));
   const int g = group_for(sys, opt);
   const int layers = opt.layers > 0 ? opt.layers : layers_for_support(sys);
   const Real dx = sys.dx();

@@ -44,14 +44,14 @@ inline std::string fmt(const Vec3& v) {
 }
 }  // namespace internal
 
-// require_positive("fluid.density", rho) throws "fluid.density must be > 0 (got -3)".
+// require_positive("fluid.density", rho) throws "fluid.density must be > 0, got -3".
 inline void require_positive(const char* name, Real value) {
   if (!(value > 0.0))
-    throw InputError(internal::concat(name, " must be > 0 (got ", value, ")"));
+    throw InputError(internal::concat(name, " must be > 0, got ", value));
 }
 inline void require_non_negative(const char* name, Real value) {
   if (!(value >= 0.0))
-    throw InputError(internal::concat(name, " must be >= 0 (got ", value, ")"));
+    throw InputError(internal::concat(name, " must be >= 0, got ", value));
 }
 
 }  // namespace sph
