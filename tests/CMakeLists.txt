@@ -98,3 +98,10 @@ add_test(NAME "vtk_read.py reads fsi-run's output (raw and base64)"
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_vtk_read.py $<TARGET_FILE:fsi-run>
                  ${PROJECT_SOURCE_DIR}/demos/scenes/floating_heave_roll.json ${CMAKE_CURRENT_BINARY_DIR}/vtk_read_out)
 set_tests_properties("vtk_read.py reads fsi-run's output (raw and base64)" PROPERTIES LABELS fast)
+
+# Heap allocations in a step (issue #9): global operator new and delete are replaced with
+# counting versions, so these tests have an executable of their own.
+add_executable(alloc_tests test_alloc.cpp)
+target_link_libraries(alloc_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(alloc_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
+catch_discover_tests(alloc_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

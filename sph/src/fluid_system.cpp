@@ -157,6 +157,7 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
   grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support(),
                                          kernel_.support() * (1.0 + settings_.neighbor_skin));
   threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
+  staging_.resize(threads_);
   // The lattice's second moment of the kernel gradient, -sum_d V d_x^2 F(|d|) (1 in the
   // continuum): markers of two groups lie on lattices, and the pressure force across their
   // contact is this sum times p A.
@@ -195,6 +196,7 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   ps_.proj[i] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
   ++groups_[g].markers;
   initialized_ = false;
+  state_checked_ = false;
 }
 
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
@@ -205,6 +207,7 @@ void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
   ps_.add(Kind::Fluid, x, v, rho, rho * std::pow(settings_.dx, 3));
   ++n_fluid_;
   initialized_ = false;
+  state_checked_ = false;
 }
 
 std::size_t FluidSystem::add_fluid_box(const Vec3& lo, const Vec3& hi, const Vec3& v) {
@@ -236,6 +239,7 @@ void FluidSystem::set_hydrostatic(Real z_surface, Real g) {
     ps_.p[i] = eos_.pressure(ps_.rho[i]);
     ps_.mass[i] = ps_.rho[i] * dx3;
   }
+  state_checked_ = false;
 }
 
 Vec3 FluidSystem::body_force_at(Real t) const {
@@ -258,11 +262,14 @@ void FluidSystem::initialize() {
   for (int g = 0; g < group_count(); ++g)
     if (groups_[g].moving) update_group_markers(g);
   if (steps_ == 0) n_fluid_initial_ = n_fluid_;
+  keep_.reserve(ps_.size());
   evaluate();
+  state_checked_ = false;
   initialized_ = true;
 }
 
 void FluidSystem::update_group_markers(int g) {
+  state_checked_ = false;
   const RigidState& s = groups_.at(g).state;
   const Eigen::Matrix3d R = s.q_WG.toRotationMatrix();
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
@@ -279,14 +286,12 @@ void FluidSystem::update_group_markers(int g) {
 
 Real FluidSystem::next_dt() const {
   if (settings_.fixed_dt > 0.0) return settings_.fixed_dt;
-  Real v2 = 0.0, a2 = 0.0;
-  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : v2, a2)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] != Kind::Fluid) continue;
-    v2 = std::max(v2, ps_.vel[i].squaredNorm());
-    a2 = std::max(a2, ps_.acc[i].squaredNorm());
-  }
+  if (state_checked_) return checked_dt_;
+  const StateScan s = scan_state();
+  return free_dt(s.v2, s.a2);
+}
+
+Real FluidSystem::free_dt(Real v2, Real a2) const {
   const Real h = kernel_.h();
   Real dt = settings_.cfl * h / (eos_.c0() + std::sqrt(v2));
   dt = std::min(dt, settings_.viscous_factor * h * h / fluid_.nu);
@@ -313,6 +318,7 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
   ps_.permute(keep, threads_);
   n_fluid_ -= removed;
   initialized_ = false;
+  state_checked_ = false;
   list_age_ = -1;
   return removed;
 }
@@ -325,11 +331,14 @@ Real FluidSystem::step_limited(Real dt_max) {
   if (!initialized_) initialize();
   {
     // The state as the user (or the coupling) left it: a NaN put in between steps is named
-    // here, before the pair loops spread it to the neighbours.
+    // here, before the pair loops spread it to the neighbours. The state the last step ended
+    // with was checked there, and its step computed in the same pass: unless it was changed
+    // through the API since, neither is done again.
     StageTimer t(times_, kCheck);
-    check_state(steps_ + 1);
+    if (!state_checked_) checked_dt_ = check_state(steps_ + 1);
+    state_checked_ = false;  // this step changes the state from here on
   }
-  const Real dt_free = next_dt();
+  const Real dt_free = settings_.fixed_dt > 0.0 ? settings_.fixed_dt : checked_dt_;
   if (first_dt_ == 0.0) first_dt_ = dt_free;
   if (!(dt_free >= settings_.min_dt_ratio * first_dt_))
     throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the time step collapsed to ",
@@ -407,7 +416,8 @@ Real FluidSystem::step_limited(Real dt_max) {
   }
   {
     StageTimer t(times_, kCheck);
-    check_state(steps_);
+    checked_dt_ = check_state(steps_);
+    state_checked_ = true;
   }
   last_dt_ = dt;
   return dt;
@@ -492,9 +502,11 @@ void FluidSystem::build_contact_list() {
     count[i] = c;
   }
   // Wall markers get their body markers (the transpose); body-body pairs are in both scans.
-  std::vector<std::uint64_t> body_start(n + 1, 0);
+  std::vector<std::uint64_t>& body_start = contact_body_start_;
+  body_start.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) body_start[i + 1] = body_start[i] + count[i];
-  std::vector<std::uint32_t> body_index(body_start[n]);
+  std::vector<std::uint32_t>& body_index = contact_body_index_;
+  internal::resize_with_headroom(body_index, body_start[n]);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < ni; ++i) {
     if (ps_.kind[i] != Kind::Body) continue;
@@ -508,8 +520,9 @@ void FluidSystem::build_contact_list() {
       for (std::uint64_t k = body_start[i]; k < body_start[i + 1]; ++k)
         if (ps_.kind[body_index[k]] == Kind::Wall) ++count[body_index[k]];
   for (std::size_t i = 0; i < n; ++i) contact_.start[i + 1] = contact_.start[i] + count[i];
-  contact_.index.resize(contact_.start[n]);
-  std::vector<std::uint32_t> fill(n, 0);
+  internal::resize_with_headroom(contact_.index, contact_.start[n]);
+  std::vector<std::uint32_t>& fill = contact_fill_;
+  fill.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Body) continue;
     std::copy(body_index.begin() + body_start[i], body_index.begin() + body_start[i + 1],
@@ -624,7 +637,7 @@ void FluidSystem::fluid_rates_impl() {
   {
     // Per-thread staging: the neighbours' data gathered into contiguous arrays, padded to a
     // whole block of lanes with entries that contribute exactly zero (mass 0, separation 0).
-    std::vector<Real> buf;
+    std::vector<Real>& buf = staging_[omp_get_thread_num()];
     enum { DX, DY, DZ, VX, VY, VZ, RHO, PR, M, kFields };
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
@@ -999,9 +1012,9 @@ void FluidSystem::remove_outflow() {
   for (std::int64_t i = 0; i < n; ++i)
     if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i) >= 0) ++out;
   if (out == 0) return;
-  // Survivors keep their order, so the run stays independent of the thread count.
+  // Survivors keep their order, so the run stays independent of the thread count. (keep_ has
+  // the capacity of the whole set since initialize(): a removal allocates nothing.)
   keep_.clear();
-  keep_.reserve(ps_.size());
   std::size_t first = ps_.size();
   for (std::size_t i = 0; i < ps_.size(); ++i) {
     const int reason = ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) ? outflow_reason(i) : -1;
@@ -1012,9 +1025,11 @@ void FluidSystem::remove_outflow() {
     }
     keep_.push_back(static_cast<std::uint32_t>(i));
   }
-  const std::string first_desc =
-      concat("fluid particle ", ps_.id[first], " (", kOutflowReasons[outflow_reason(first)], ", at ",
-             fmt(ps_.pos[first]), ", ", ps_.vel[first].norm(), " m/s, ", ps_.rho[first], " kg/m^3)");
+  // What the error below would name, taken before the reorder; formatted only if it is thrown.
+  const std::int64_t first_id = ps_.id[first];
+  const int first_reason = outflow_reason(first);
+  const Vec3 first_pos = ps_.pos[first];
+  const Real first_speed = ps_.vel[first].norm(), first_rho = ps_.rho[first];
   ps_.permute(keep_, threads_);
   removed_last_ = static_cast<std::size_t>(out);
   removed_total_ += removed_last_;
@@ -1025,27 +1040,39 @@ void FluidSystem::remove_outflow() {
     throw StateError(concat("step ", steps_, " (t = ", time_, " s): ", removed_total_,
                             " fluid particles have been removed (", 100.0 * removed_total_ / n_fluid_initial_,
                             "% of ", n_fluid_initial_, "), more than solver.max_lost_fraction = ",
-                            settings_.max_lost_fraction, "; the last: ", first_desc));
+                            settings_.max_lost_fraction, "; the last: fluid particle ", first_id,
+                            " (", kOutflowReasons[first_reason], ", at ", fmt(first_pos), ", ",
+                            first_speed, " m/s, ", first_rho, " kg/m^3)"));
   if (n_fluid_ == 0)
     throw StateError(concat("step ", steps_, " (t = ", time_, " s): every fluid particle has left"));
 }
 
-void FluidSystem::check_state(std::int64_t step) const {
+FluidSystem::StateScan FluidSystem::scan_state() const {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   // With the Remove policy, particles out of the domain, too fast or outside the density band
   // are taken out after the next drift; here only a broken state stops the run.
   const bool stop = settings_.out_of_domain == OutflowPolicy::Stop;
   std::int64_t bad = n;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(min : bad)
+  Real v2 = 0.0, a2 = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(min : bad) \
+    reduction(max : v2, a2)
   for (std::int64_t i = 0; i < n; ++i) {
     bool ok = finite(ps_.pos[i]) && finite(ps_.vel[i]) && std::isfinite(ps_.rho[i]) &&
               std::isfinite(ps_.p[i]);
-    if (ps_.kind[i] == Kind::Fluid)
+    if (ps_.kind[i] == Kind::Fluid) {
       ok = ok && finite(ps_.acc[i]) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i) >= 0);
+      v2 = std::max(v2, ps_.vel[i].squaredNorm());
+      a2 = std::max(a2, ps_.acc[i].squaredNorm());
+    }
     if (!ok) bad = std::min(bad, i);
   }
-  if (bad == n) return;
-  const std::size_t i = static_cast<std::size_t>(bad);
+  return StateScan{bad == n ? -1 : bad, v2, a2};
+}
+
+Real FluidSystem::check_state(std::int64_t step) const {
+  const StateScan s = scan_state();
+  if (s.bad < 0) return free_dt(s.v2, s.a2);
+  const std::size_t i = static_cast<std::size_t>(s.bad);
   const Domain& dom = settings_.domain;
   std::string what;
   if (!finite(ps_.pos[i])) what = concat("has a non-finite position ", fmt(ps_.pos[i]));

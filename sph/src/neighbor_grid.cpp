@@ -102,8 +102,9 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
   for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_particle_[i] + 1];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   order.resize(n);
-  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order[fill[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
@@ -117,9 +118,11 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const int nt = std::max(1, threads);
   std::vector<std::vector<std::uint32_t>>& part = scratch_;
   part.resize(std::max<std::size_t>(part.size(), nt));
+  used_.assign(nt, 0);
   std::vector<std::uint32_t>& count = count_;
   count.assign(n, 0);
-  std::vector<std::size_t> chunk_begin(nt + 1, n);
+  std::vector<std::size_t>& chunk_begin = chunk_begin_;
+  chunk_begin.assign(nt + 1, n);
 
   // Positions staged as three arrays for the distance filter below.
   px_.resize(n);
@@ -194,21 +197,21 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           }
       count[i] = static_cast<std::uint32_t>(used - before);
     }
-    out.resize(used);
+    used_[t] = used;
     if (t == team - 1) chunk_begin[team] = n;
   }
   // Marker lists: count the fluid that sees each marker (integer sums: order-independent).
   if (is_marker) {
     for (int t = 0; t < nt; ++t) {
-      const std::vector<std::uint32_t>& out = part[t];
-      for (std::uint32_t j : out)
-        if (is_marker[j]) ++count[j];
+      const std::uint32_t* out = part[t].data();
+      for (std::size_t k = 0; k < used_[t]; ++k)
+        if (is_marker[out[k]]) ++count[out[k]];
     }
   }
   list.start.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
-  list.index.resize(list.start[n] + NeighborList::kPadding);
+  internal::resize_with_headroom(list.index, list.start[n] + NeighborList::kPadding);
   std::fill(list.index.end() - NeighborList::kPadding, list.index.end(), 0u);
   // Scanned lists into place, in parallel by chunk.
 #pragma omp parallel for schedule(static, 1) num_threads(nt)

@@ -1,16 +1,30 @@
 #include "sph/particles.hpp"
 
 #include <limits>
+#include <type_traits>
 
 namespace sph {
 
 template <class T>
+std::vector<T>& ParticleSet::reorder_buffer() {
+  if constexpr (std::is_same_v<T, Vec3>) return reorder_vec3_;
+  else if constexpr (std::is_same_v<T, Real>) return reorder_real_;
+  else if constexpr (std::is_same_v<T, Kind>) return reorder_kind_;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return reorder_i32_;
+  else return reorder_i64_;
+}
+
+template <class T>
 void ParticleSet::register_field(const char* name, std::vector<T>& f) {
+  static_assert(std::is_same_v<T, Vec3> || std::is_same_v<T, Real> || std::is_same_v<T, Kind> ||
+                    std::is_same_v<T, std::int32_t> || std::is_same_v<T, std::int64_t>,
+                "a field of a new element type needs a reorder buffer of that type");
   std::vector<T>* field = &f;
   fields_.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
-      [field](const std::vector<std::uint32_t>& order, int threads) {
-        std::vector<T> out(order.size());
+      [this, field](const std::vector<std::uint32_t>& order, int threads) {
+        std::vector<T>& out = reorder_buffer<T>();
+        out.resize(order.size());
         const std::int64_t n = static_cast<std::int64_t>(order.size());
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
@@ -34,6 +35,14 @@ std::string concat(const Args&... args) {
 }
 inline std::string fmt(const Vec3& v) {
   return concat("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
+}
+// Sizes v to n; when that takes more than its capacity, reserves an eighth more. The pair lists
+// are rebuilt every few steps with a length that varies with the flow: with the headroom they
+// stop reallocating once they have seen their working size.
+template <class V>
+void resize_with_headroom(V& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 8);
+  v.resize(n);
 }
 }  // namespace internal
 

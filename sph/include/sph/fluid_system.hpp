@@ -172,7 +172,11 @@ class FluidSystem {
   Real step();                  // one step; returns its dt, s
   Real step(Real dt_max);       // one step of at most dt_max, s (the coupling fixes the step)
   void advance_to(Real t_end);  // steps until time() >= t_end (the last step is shortened)
-  Real next_dt() const;         // the step the next step() would take, s
+  // The step the next step() would take, s. Computed with the state check at the end of each
+  // step and kept until the state is changed through this class (particles(), the add_ and
+  // set_ functions, update_group_markers), so the coupling's call before each step costs
+  // nothing.
+  Real next_dt() const;
 
   // --- state and configuration ---
   const FluidParams& fluid() const { return fluid_; }
@@ -181,7 +185,14 @@ class FluidSystem {
   const TaitEos& eos() const { return eos_; }
   const NeighborGrid& grid() const { return *grid_; }
   const NeighborList& neighbors() const { return list_; }
-  ParticleSet& particles() { return ps_; }
+  // Mutable access counts as a change of the state: the next step checks it again before it
+  // starts (a NaN put in is then named before the pair loops spread it). A change written
+  // through a reference kept from before the last step() is only seen by the check at the end
+  // of the next step.
+  ParticleSet& particles() {
+    state_checked_ = false;
+    return ps_;
+  }
   const ParticleSet& particles() const { return ps_; }
   BoundaryGroup& group(int g) { return groups_.at(g); }
   const BoundaryGroup& group(int g) const { return groups_.at(g); }
@@ -234,7 +245,16 @@ class FluidSystem {
   // with the gap between their surfaces closed where neither marker sees fluid.
   Vec3 contact_separation(std::uint32_t i, std::uint32_t j) const;
   void shepard_filter();
-  void check_state(std::int64_t step) const;  // throws StateError naming `step`
+  // One pass over the particles: the first bad one (-1: none) and the largest fluid |v|^2
+  // and |a|^2, which give the free step.
+  struct StateScan {
+    std::int64_t bad;
+    Real v2, a2;
+  };
+  StateScan scan_state() const;
+  Real free_dt(Real v2, Real a2) const;  // the adaptive step for those maxima, s
+  // Throws StateError naming `step` if the state is bad; else returns the free step.
+  Real check_state(std::int64_t step) const;
   // Why fluid particle i must leave the run (an index of kOutflowReasons); -1 if it may stay.
   int outflow_reason(std::size_t i) const;
   void remove_outflow();  // applies the outflow policy after the drift
@@ -250,6 +270,10 @@ class FluidSystem {
   // (the transpose), within the list radius. Empty without bodies or with marker_contact off.
   NeighborList contact_;
   std::vector<std::uint32_t> contact_count_;
+  // build_contact_list's scratch, kept between builds: the body markers' own lists and the
+  // transpose's insertion points.
+  std::vector<std::uint64_t> contact_body_start_;
+  std::vector<std::uint32_t> contact_body_index_, contact_fill_;
   std::vector<Real> wet_, wet_prev_;  // 1: a marker with fluid in its support; else the
                                       // confidence of its pressure carried across a contact
   std::vector<Real> p_prev_;          // marker pressures of the last evaluation, Pa
@@ -267,6 +291,9 @@ class FluidSystem {
   std::vector<Vec3> pair_moment_;
   std::vector<Real> hydro_slope_;   // rho / c(rho)^2 per particle, s^2/m^2 (Fourtakas term)
   std::vector<Real> vol_fluid_;     // m / rho for fluid, 0 for markers (the diffusion's weights)
+  // Per thread (omp_get_thread_num): the momentum loop's staging of a particle's neighbours,
+  // kept across steps at the largest size needed so far.
+  std::vector<std::vector<Real>> staging_;
   int list_age_ = -1;               // steps since the list was built; -1: none yet
   std::int64_t list_builds_ = 0;
   StageTimes times_;
@@ -277,11 +304,14 @@ class FluidSystem {
   std::size_t n_fluid_initial_ = 0;
   std::size_t removed_last_ = 0, removed_total_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
-  std::vector<std::uint32_t> keep_;  // scratch of remove_outflow
+  std::vector<std::uint32_t> keep_;  // scratch of remove_outflow, reserved by initialize()
   Real time_ = 0.0;
   std::int64_t steps_ = 0;
   Real last_dt_ = 0.0;
   Real first_dt_ = 0.0;
+  // The state passed check_state since it last changed, and checked_dt_ is its free step.
+  bool state_checked_ = false;
+  Real checked_dt_ = 0.0;
 };
 
 }  // namespace sph

@@ -100,9 +100,15 @@ class NeighborGrid {
   Vec3 cell_size_, inv_cell_size_;
   Vec3 period_, inv_period_;  // zero along non-periodic axes
   Vec3 half_period_;          // infinite along non-periodic axes
+  // Scratch of sort() and build_list(), kept from one build to the next so that a rebuild
+  // allocates only where a buffer must grow past its capacity.
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
   std::vector<std::uint32_t> cell_of_particle_;
-  std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread list buffers
+  std::vector<std::uint32_t> cell_fill_;   // the sort's insertion points, per cell
+  // Per-thread list buffers; their size is their high-water mark (never shrunk), used_ the
+  // entries of the current build.
+  std::vector<std::vector<std::uint32_t>> scratch_;
+  std::vector<std::size_t> used_, chunk_begin_;     // per thread
   std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
   std::vector<std::uint32_t> count_, fill_;         // per-particle list sizes, scratch
 };

@@ -70,8 +70,18 @@ class ParticleSet {
   template <class T>
   void register_field(const char* name, std::vector<T>& f);
   void register_all();
+  template <class T>
+  std::vector<T>& reorder_buffer();
 
   std::vector<Field> fields_;
+  // One reorder buffer per element type: a field is gathered into its type's buffer and then
+  // swapped with it, so the buffer holds the field's old array for the next field of that
+  // type. A re-sort thus allocates nothing once the buffers have the set's size.
+  std::vector<Vec3> reorder_vec3_;
+  std::vector<Real> reorder_real_;
+  std::vector<Kind> reorder_kind_;
+  std::vector<std::int32_t> reorder_i32_;
+  std::vector<std::int64_t> reorder_i64_;
   std::int64_t next_id_ = 0;
 };
 
