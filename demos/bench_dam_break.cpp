@@ -6,10 +6,12 @@
 //                                     Bullet; reports the coupling's share of the step time)
 //                   [--diffusion none|molteni|fourtakas] [--alpha A]
 //
-// Prints particle counts, mean neighbours, steps/s, fluid-particle-steps/s, neighbour
-// interactions/s, wall seconds per simulated second, peak memory and bytes per particle, and
-// the time per stage.
+// Prints particle counts, mean neighbours, steps/s, CPU time per step, fluid-particle-steps/s,
+// neighbour interactions/s, wall seconds per simulated second, peak memory and bytes per
+// particle, and the time per stage.
 #include <sys/resource.h>
+
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -22,6 +24,14 @@
 #include "fsi/coupling.hpp"
 
 namespace {
+
+// CPU seconds of the process, all threads. On a machine shared with other jobs a 1-thread run's
+// CPU time hardly moves when its wall time does (time slices lost to the other jobs).
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double peak_rss_bytes() {
   rusage u{};
@@ -102,9 +112,11 @@ int run(int argc, char** argv) {
     const auto before = sys->stage_times();
     const double c_before = coupled.coupling_seconds();
     const double t0 = sys->time();
+    const double cpu_start = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     for (int s = 0; s < steps; ++s) step();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu = cpu_seconds() - cpu_start;
     const double sim = sys->time() - t0;
     const double nf = static_cast<double>(sys->fluid_count());
     const double nb = mean_fluid_neighbours(*sys);
@@ -115,6 +127,7 @@ int run(int argc, char** argv) {
     std::printf("  wall markers             %zu\n", sys->marker_count());
     std::printf("  mean neighbours (fluid)  %.1f\n", nb);
     std::printf("  steps per second         %.2f\n", steps / wall);
+    std::printf("  CPU per step             %.1f ms (all threads)\n", 1e3 * cpu / steps);
     std::printf("  fluid-particle-steps/s   %.4g\n", nf * steps / wall);
     std::printf("  neighbour interactions/s %.4g\n", nf * nb * steps / wall);
     std::printf("  wall s per simulated s   %.4g (dt %.3g s)\n", wall / sim, sim / steps);

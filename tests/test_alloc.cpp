@@ -6,12 +6,12 @@
 // counts every thread (the OpenMP workers too). Bullet does not allocate through operator new
 // but through btAlignedAlloc (malloc underneath), so its allocations are counted apart through
 // Bullet's own hook, btAlignedAllocSetCustom. The OpenMP runtime (libgomp) allocates with
-// malloc, outside both counts: it is not our code, and it allocates at the first use of a
-// thread team, which the warm-up covers.
+// malloc, outside both counts: it is not our code.
 #include <catch2/catch.hpp>
 
 #include <LinearMath/btAlignedAllocator.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -85,9 +85,9 @@ void print(const std::string& what, const Counts& c, int steps) {
 
 constexpr int kWarmup = 12, kSteps = 100;
 
-// A collapsing column (tests/scenes.hpp, 3,000 particles in a tank of walls): the flow moves
-// and its lists are rebuilt every 4 steps at the latest, with XSPH, Shepard filtering (every
-// 10 steps: the warm-up has one) and density diffusion on.
+// A collapsing column (tests/scenes.hpp: 3,000 fluid particles, 12,000 wall markers): the flow
+// moves and its lists are rebuilt every 4 steps at the latest, with XSPH, Shepard filtering
+// (every 10 steps: the warm-up has one) and density diffusion on.
 void dam_break(int threads, sph::BceApproach approach) {
   auto sys = test_scenes::small_dam_break(threads, approach, sph::DensityDiffusion::Fourtakas,
                                           [](sph::SolverSettings& s) { s.max_list_age = 4; });
@@ -103,8 +103,8 @@ void dam_break(int threads, sph::BceApproach approach) {
   CHECK(c.news == 0);
 }
 
-// demos/scenes/floating_box.json in a tank half as wide and about half as deep (2,900 fluid
-// particles at the scene's spacing, which the periodic width of 6 spacings does not let grow),
+// demos/scenes/floating_box.json in a tank half as wide and about half as deep, 2,900 fluid
+// particles (at the scene's spacing: its periodic width of 6 spacings allows no coarser one),
 // its lists rebuilt every 4 steps at the latest and Shepard filtering every 10.
 void floating_box(const char* what, int threads, std::initializer_list<const char*> body) {
   fsi::Json j = fsi::parse_json(fsi::read_text_file(std::string(SPHFSI_SCENES_DIR) + "/floating_box.json"));
