@@ -108,3 +108,10 @@ add_test(NAME "install: a consumer project builds and runs against the installed
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
 set_tests_properties("install: a consumer project builds and runs against the installed package"
                      PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
+
+# Heap allocations in a step (issue #9): global operator new and delete are replaced with
+# counting versions, so these tests have an executable of their own.
+add_executable(alloc_tests test_alloc.cpp)
+target_link_libraries(alloc_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(alloc_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
+catch_discover_tests(alloc_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
