@@ -11,16 +11,21 @@ add_library(fsi
   src/bce_sampling.cpp
   src/mesh_query.cpp
   src/coupling.cpp
-  src/scene.cpp
+  src/scene_schema.cpp
+  src/scene_read.cpp
+  src/scene_write.cpp
+  src/scene_override.cpp
   src/world.cpp
   src/build_world.cpp
   src/probes.cpp
-  src/output.cpp
+  src/vtk.cpp
+  src/output_files.cpp
+  src/run_loop.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl $<BUILD_INTERFACE:sphfsi_warnings>)
-set_source_files_properties(src/output.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(src/output_files.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
 # Exact orientation predicates: every product and sum rounded on its own (no contraction to FMA).
 set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 

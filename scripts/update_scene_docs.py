@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Replaces the key tables in docs/SCENES.md with `fsi-run --keys` (the defaults table of
-fsi/src/scene.cpp). Usage: scripts/update_scene_docs.py [path/to/fsi-run]"""
+"""Replaces the key tables in docs/SCENES.md with `fsi-run --keys` (the table of scene keys in
+fsi/src/scene_schema.cpp). Usage: scripts/update_scene_docs.py [path/to/fsi-run]"""
 import pathlib
 import subprocess
 import sys

@@ -1,9 +1,10 @@
 // Scene files: a JSON description of a coupled fluid / rigid-body simulation (docs/SCENES.md).
 //
 // Reading a scene resolves every default, so a Scene is complete: to_json(scene) writes it back
-// out with every key, and reading that again gives the same simulation, bit for bit. Every
-// default lives in one table, scene_schema(), which the parser reads and the documentation is
-// generated from. A key that is not in the table is an error, never ignored.
+// out with every key, and reading that again gives the same simulation, bit for bit. Every key
+// (type, unit, default, range, choices, meaning, the field it goes to) lives in one table,
+// scene_schema(), which the reader, the writer, --set overrides and the documentation all use.
+// A key that is not in the table is an error, never ignored.
 #pragma once
 
 #include <array>
@@ -96,13 +97,27 @@ std::string read_text_file(const std::string& path);
 Json to_json(const Scene& s);
 
 // Applies one "key.path[i].key=value" override (the value parsed as JSON, else taken as a
-// string) to raw scene JSON. The path must name a documented key (InputError otherwise).
+// string) to raw scene JSON. The path must name a documented key, and a value for a single key
+// must have its type, choices and range (InputError otherwise, prefixed "--set key.path=value: ").
 void apply_override(Json& scene, const std::string& assignment);
 
 // The embedded default scene (demos/scenes/dam_break_box.json), as text.
 const std::string& default_scene_text();
 
-// --- the documentation table: every key, its type, unit, default and meaning ---
+// --- the table: every key, its type, unit, default, range and meaning ---
+//
+// One table (fsi/src/scene_schema.cpp) describes every key once; the reader, to_json,
+// apply_override and schema_markdown all work from it. scene_schema() is its documentation view.
+
+// A bound on a number key (with every_axis, on each component of a vec3).
+struct KeyRange {
+  std::optional<double> min, max;
+  bool min_open = false, max_open = false;  // open: the bound itself is outside
+  bool every_axis = false;
+  std::string only;  // "a|b": for objects whose selector is a or b only; empty: for all
+  bool contains(double x) const;
+  std::string text() const;  // "> 0", ">= 1", "in (0, 1]", "> 0 on every axis"
+};
 
 struct KeyDoc {
   std::string key;
@@ -113,6 +128,12 @@ struct KeyDoc {
   std::string meaning;
   std::string object;  // for object / array keys: the name of the child object's table
   std::string only;    // "a|b": only for objects whose selector (type or shape) is a or b
+  std::vector<KeyRange> ranges;  // the first whose `only` admits the object's variant applies
+  std::vector<Json> choices;     // the names a choice key takes (strings, or approach's numbers)
+  std::string allowed;           // ranges or choices as the docs show them ("" if none)
+  // Read and written through its field in the resolved Scene by the table alone (no code of
+  // its own: not the mesh keys, the automatic domain, density-or-mass, ...).
+  bool generic = false;
 };
 
 struct ObjectDoc {

@@ -1,34 +1,17 @@
-#include "fsi/output.hpp"
-
-#include <charconv>
+// VTK XML files (particles as .vtu, surfaces as .vtp, both encodings), their reader, and the
+// ParaView .pvd series.
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 
-#include "probes.hpp"
-
-#ifndef SPHFSI_VERSION
-#define SPHFSI_VERSION "unknown"
-#endif
+#include "fsi/output.hpp"
+#include "output_internal.hpp"
 
 namespace fsi {
 
-const char* engine_version() { return SPHFSI_VERSION; }
-
 namespace {
-
-namespace fs = std::filesystem;
-
-// Shortest text that reads back to the same double.
-std::string num(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
 
 // --- binary blocks ---
 
@@ -212,18 +195,6 @@ std::string attribute(const std::string& tag, const std::string& name) {
 }
 
 }  // namespace
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError("cannot write " + tmp);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) throw IoError("writing " + tmp + " failed");
-  }
-  fs::rename(tmp, path);
-}
 
 const VtkArray* VtkData::point_array(const std::string& name) const {
   for (const VtkArray& a : point_data)
@@ -431,177 +402,9 @@ void PvdSeries::add(double time, const std::string& file) {
   std::ostringstream os;
   os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n";
   for (const auto& [t, f] : entries_)
-    os << "<DataSet timestep=\"" << num(t) << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+    os << "<DataSet timestep=\"" << shortest_text(t) << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
   os << "</Collection>\n</VTKFile>\n";
   write_file_atomically(path_, os.str());
-}
-
-// --- the writer ---
-
-OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
-                           const Scene* scene)
-    : world_(world),
-      spec_(spec),
-      scene_(scene),
-      dir_(directory),
-      encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
-      fluid_pvd_(directory + "/fluid.pvd"),
-      markers_pvd_(directory + "/markers.pvd"),
-      bodies_pvd_(directory + "/bodies.pvd") {
-  std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " must be creatable, got an error: " + ec.message());
-  const OutputSpec& o = spec_;
-  if (o.bodies_csv) {
-    bodies_csv_.open(dir_ + "/bodies.csv", std::ios::trunc);
-    bodies_csv_ << kBodiesHeader << "\n" << std::flush;
-  }
-  if (o.probes_csv) {
-    probes_csv_.open(dir_ + "/probes.csv", std::ios::trunc);
-    probes_csv_ << kProbesHeader << "\n" << std::flush;
-  }
-  if ((o.bodies_csv && !bodies_csv_) || (o.probes_csv && !probes_csv_))
-    throw IoError("the CSV files in " + dir_ + " must be writable, got an error opening them");
-}
-
-void OutputWriter::write_frame() {
-  const OutputSpec& o = spec_;
-  const double t = world_.time();
-  char name[32];
-  const auto file = [&](const char* stem, const char* ext) {
-    std::snprintf(name, sizeof name, "%s_%06d.%s", stem, frames_, ext);
-    return std::string(name);
-  };
-  if (o.fluid) {
-    const std::string f = file("fluid", "vtu");
-    write_vtu(dir_ + "/" + f, fluid_vtk(world_), encoding_);
-    fluid_pvd_.add(t, f);
-  }
-  if (o.markers && world_.marker_count() > 0) {
-    const std::string f = file("markers", "vtu");
-    write_vtu(dir_ + "/" + f, markers_vtk(world_), encoding_);
-    markers_pvd_.add(t, f);
-  }
-  if (o.surfaces && world_.body_count() > 0) {
-    const std::string f = file("bodies", "vtp");
-    write_vtp(dir_ + "/" + f, bodies_vtk(world_), encoding_);
-    bodies_pvd_.add(t, f);
-  }
-  if (o.bodies_csv) {
-    for (int i = 0; i < world_.body_count(); ++i) {
-      const BodyId b = world_.body(i);
-      const BodyState s = world_.body_state(b);
-      const Vec3 F = world_.fluid_force(b), T = world_.fluid_torque(b);
-      bodies_csv_ << num(t) << "," << world_.name(b);
-      for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(),
-                       s.orientation.x(), s.orientation.y(), s.orientation.z(), s.velocity.x(),
-                       s.velocity.y(), s.velocity.z(), s.angular_velocity.x(), s.angular_velocity.y(),
-                       s.angular_velocity.z(), F.x(), F.y(), F.z(), T.x(), T.y(), T.z()})
-        bodies_csv_ << "," << num(x);
-      bodies_csv_ << "\n";
-    }
-    bodies_csv_.flush();
-  }
-  if (o.probes_csv) {
-    for (int i = 0; i < world_.probe_count(); ++i) {
-      const ProbeId p = world_.probe(i);
-      for (const ProbeReading& r : world_.read_probe(p))
-        probes_csv_ << num(t) << "," << world_.name(p) << "," << r.quantity << "," << num(r.value) << "\n";
-    }
-    probes_csv_.flush();
-  }
-  ++frames_;
-  last_time_ = t;
-}
-
-void OutputWriter::write_run_info(const std::string& status, const std::string& error, double wall) {
-  const sph::FluidSystem& f = world_.fluid_system();
-  Json j;
-  j["engine"] = {{"name", "sphfsi"}, {"version", engine_version()}};
-  j["status"] = status;
-  j["error"] = error.empty() ? Json(nullptr) : Json(error);
-  j["particles"] = {{"fluid", f.fluid_count()}, {"markers", f.marker_count()},
-                    {"fluid_removed_by_bodies", world_.fluid_removed_by_bodies()}};
-  // Fluid taken out by solver.out_of_domain = "remove", in all and by reason.
-  Json removed = {{"total", f.removed_total()}, {"initial_fluid", f.initial_fluid_count()}};
-  for (int k = 0; k < 3; ++k) removed[sph::kOutflowReasons[k]] = f.removed_by_reason()[k];
-  j["fluid_removed"] = removed;
-  j["bodies"] = world_.body_count();
-  j["steps"] = f.step_count();
-  j["simulated_time"] = f.time();
-  j["wall_time"] = wall;
-  j["fluid_particle_steps_per_second"] =
-      wall > 0.0 ? static_cast<double>(f.fluid_count()) * static_cast<double>(f.step_count()) / wall : 0.0;
-  j["frames"] = frames_;
-  j["threads"] = f.threads();
-  Json stages = Json::object();
-  for (int k = 0; k < sph::StageTimes::kCount; ++k) stages[sph::StageTimes::names[k]] = f.stage_times().seconds[k];
-  j["stage_seconds"] = stages;
-  Json walls = Json::array();
-  for (int i = 0; i < world_.wall_count(); ++i) {
-    const sph::BoundaryGroup& g = f.group(world_.group(world_.wall(i)));
-    if (!g.track_force) continue;
-    walls.push_back({{"name", g.name}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
-  }
-  j["wall_forces"] = walls;
-  if (scene_) j["scene"] = to_json(*scene_);
-  write_file_atomically(dir_ + "/run.json", j.dump(2) + "\n");
-}
-
-// --- the run loop ---
-
-RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
-              const std::function<void(const Progress&)>& progress) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  const auto wall = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  const double interval = out.spec().interval;
-  RunResult r;
-  r.status = "completed";
-  const double t0 = sim.time();
-  const std::int64_t s0 = sim.steps();
-  double next_frame = std::floor(t0 / interval * (1.0 + 1e-12)) + 1.0;  // in intervals
-  try {
-    out.write_frame();
-    out.write_run_info("running", "", wall());
-    while (sim.time() < end_time * (1.0 - 1e-12)) {
-      if (stop && stop->load()) {
-        r.status = "interrupted";
-        break;
-      }
-      const double dt = sim.step();
-      if (progress) {
-        Progress p;
-        p.time = sim.time();
-        p.end_time = end_time;
-        p.dt = dt;
-        p.steps = sim.steps();
-        p.removed = sim.fluid_removed_by_outflow();
-        p.wall_seconds = wall();
-        p.particle_steps_per_second =
-            p.wall_seconds > 0.0 ? static_cast<double>(sim.fluid_count()) * (sim.steps() - s0) / p.wall_seconds : 0.0;
-        const double done = sim.time() - t0;
-        p.eta_seconds = done > 0.0 ? std::max(0.0, end_time - sim.time()) * p.wall_seconds / done : 0.0;
-        progress(p);
-      }
-      if (sim.time() >= next_frame * interval * (1.0 - 1e-12)) {
-        out.write_frame();
-        out.write_run_info("running", "", wall());
-        // The next multiple of the interval after now (steps longer than the interval skip some).
-        next_frame = std::floor(sim.time() / interval * (1.0 + 1e-12)) + 1.0;
-      }
-    }
-    if (out.last_frame_time() != sim.time()) out.write_frame();
-  } catch (const StateError& e) {
-    r.status = "failed";
-    r.error = e.what();
-  } catch (const InputError& e) {
-    r.status = "failed";
-    r.error = e.what();
-  }
-  r.wall_seconds = wall();
-  out.write_run_info(r.status, r.error, r.wall_seconds);
-  return r;
 }
 
 }  // namespace fsi

@@ -1,0 +1,151 @@
+// The files of a run besides the VTK frames: bodies.csv, probes.csv and run.json
+// (OutputWriter), and the atomic write every output file goes through.
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+
+#include "fsi/output.hpp"
+#include "output_internal.hpp"
+
+#ifndef SPHFSI_VERSION
+#define SPHFSI_VERSION "unknown"
+#endif
+
+namespace fsi {
+
+namespace fs = std::filesystem;
+
+const char* engine_version() { return SPHFSI_VERSION; }
+
+std::string shortest_text(double x) {
+  if (std::isnan(x)) return "nan";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot write " + tmp);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) throw IoError("writing " + tmp + " failed");
+  }
+  fs::rename(tmp, path);
+}
+
+// --- the writer ---
+
+OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
+                           const Scene* scene)
+    : world_(world),
+      spec_(spec),
+      scene_(scene),
+      dir_(directory),
+      encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
+      fluid_pvd_(directory + "/fluid.pvd"),
+      markers_pvd_(directory + "/markers.pvd"),
+      bodies_pvd_(directory + "/bodies.pvd") {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " must be creatable, got an error: " + ec.message());
+  const OutputSpec& o = spec_;
+  if (o.bodies_csv) {
+    bodies_csv_.open(dir_ + "/bodies.csv", std::ios::trunc);
+    bodies_csv_ << kBodiesHeader << "\n" << std::flush;
+  }
+  if (o.probes_csv) {
+    probes_csv_.open(dir_ + "/probes.csv", std::ios::trunc);
+    probes_csv_ << kProbesHeader << "\n" << std::flush;
+  }
+  if ((o.bodies_csv && !bodies_csv_) || (o.probes_csv && !probes_csv_))
+    throw IoError("the CSV files in " + dir_ + " must be writable, got an error opening them");
+}
+
+void OutputWriter::write_frame() {
+  const OutputSpec& o = spec_;
+  const double t = world_.time();
+  char name[32];
+  const auto file = [&](const char* stem, const char* ext) {
+    std::snprintf(name, sizeof name, "%s_%06d.%s", stem, frames_, ext);
+    return std::string(name);
+  };
+  if (o.fluid) {
+    const std::string f = file("fluid", "vtu");
+    write_vtu(dir_ + "/" + f, fluid_vtk(world_), encoding_);
+    fluid_pvd_.add(t, f);
+  }
+  if (o.markers && world_.marker_count() > 0) {
+    const std::string f = file("markers", "vtu");
+    write_vtu(dir_ + "/" + f, markers_vtk(world_), encoding_);
+    markers_pvd_.add(t, f);
+  }
+  if (o.surfaces && world_.body_count() > 0) {
+    const std::string f = file("bodies", "vtp");
+    write_vtp(dir_ + "/" + f, bodies_vtk(world_), encoding_);
+    bodies_pvd_.add(t, f);
+  }
+  if (o.bodies_csv) {
+    for (int i = 0; i < world_.body_count(); ++i) {
+      const BodyId b = world_.body(i);
+      const BodyState s = world_.body_state(b);
+      const Vec3 F = world_.fluid_force(b), T = world_.fluid_torque(b);
+      bodies_csv_ << shortest_text(t) << "," << world_.name(b);
+      for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(),
+                       s.orientation.x(), s.orientation.y(), s.orientation.z(), s.velocity.x(),
+                       s.velocity.y(), s.velocity.z(), s.angular_velocity.x(), s.angular_velocity.y(),
+                       s.angular_velocity.z(), F.x(), F.y(), F.z(), T.x(), T.y(), T.z()})
+        bodies_csv_ << "," << shortest_text(x);
+      bodies_csv_ << "\n";
+    }
+    bodies_csv_.flush();
+  }
+  if (o.probes_csv) {
+    for (int i = 0; i < world_.probe_count(); ++i) {
+      const ProbeId p = world_.probe(i);
+      for (const ProbeReading& r : world_.read_probe(p))
+        probes_csv_ << shortest_text(t) << "," << world_.name(p) << "," << r.quantity << "," << shortest_text(r.value) << "\n";
+    }
+    probes_csv_.flush();
+  }
+  ++frames_;
+  last_time_ = t;
+}
+
+void OutputWriter::write_run_info(const std::string& status, const std::string& error, double wall) {
+  const sph::FluidSystem& f = world_.fluid_system();
+  Json j;
+  j["engine"] = {{"name", "sphfsi"}, {"version", engine_version()}};
+  j["status"] = status;
+  j["error"] = error.empty() ? Json(nullptr) : Json(error);
+  j["particles"] = {{"fluid", f.fluid_count()}, {"markers", f.marker_count()},
+                    {"fluid_removed_by_bodies", world_.fluid_removed_by_bodies()}};
+  // Fluid taken out by solver.out_of_domain = "remove", in all and by reason.
+  Json removed = {{"total", f.removed_total()}, {"initial_fluid", f.initial_fluid_count()}};
+  for (int k = 0; k < 3; ++k) removed[sph::kOutflowReasons[k]] = f.removed_by_reason()[k];
+  j["fluid_removed"] = removed;
+  j["bodies"] = world_.body_count();
+  j["steps"] = f.step_count();
+  j["simulated_time"] = f.time();
+  j["wall_time"] = wall;
+  j["fluid_particle_steps_per_second"] =
+      wall > 0.0 ? static_cast<double>(f.fluid_count()) * static_cast<double>(f.step_count()) / wall : 0.0;
+  j["frames"] = frames_;
+  j["threads"] = f.threads();
+  Json stages = Json::object();
+  for (int k = 0; k < sph::StageTimes::kCount; ++k) stages[sph::StageTimes::names[k]] = f.stage_times().seconds[k];
+  j["stage_seconds"] = stages;
+  Json walls = Json::array();
+  for (int i = 0; i < world_.wall_count(); ++i) {
+    const sph::BoundaryGroup& g = f.group(world_.group(world_.wall(i)));
+    if (!g.track_force) continue;
+    walls.push_back({{"name", g.name}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
+  }
+  j["wall_forces"] = walls;
+  if (scene_) j["scene"] = to_json(*scene_);
+  write_file_atomically(dir_ + "/run.json", j.dump(2) + "\n");
+}
+
+}  // namespace fsi

@@ -1,0 +1,12 @@
+// Shared by the output files of fsi/ (vtk.cpp, output_files.cpp).
+#pragma once
+
+#include <string>
+
+namespace fsi {
+
+// The shortest text that reads back to the same double ("nan" for NaN): the CSV files and the
+// .pvd time steps.
+std::string shortest_text(double x);
+
+}  // namespace fsi

@@ -1,0 +1,63 @@
+// The run loop: steps to the end time, writing frames at the output interval, stopping cleanly
+// on request or on an error of the state.
+#include <cmath>
+
+#include "fsi/output.hpp"
+
+namespace fsi {
+
+RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
+              const std::function<void(const Progress&)>& progress) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto wall = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  const double interval = out.spec().interval;
+  RunResult r;
+  r.status = "completed";
+  const double t0 = sim.time();
+  const std::int64_t s0 = sim.steps();
+  double next_frame = std::floor(t0 / interval * (1.0 + 1e-12)) + 1.0;  // in intervals
+  try {
+    out.write_frame();
+    out.write_run_info("running", "", wall());
+    while (sim.time() < end_time * (1.0 - 1e-12)) {
+      if (stop && stop->load()) {
+        r.status = "interrupted";
+        break;
+      }
+      const double dt = sim.step();
+      if (progress) {
+        Progress p;
+        p.time = sim.time();
+        p.end_time = end_time;
+        p.dt = dt;
+        p.steps = sim.steps();
+        p.removed = sim.fluid_removed_by_outflow();
+        p.wall_seconds = wall();
+        p.particle_steps_per_second =
+            p.wall_seconds > 0.0 ? static_cast<double>(sim.fluid_count()) * (sim.steps() - s0) / p.wall_seconds : 0.0;
+        const double done = sim.time() - t0;
+        p.eta_seconds = done > 0.0 ? std::max(0.0, end_time - sim.time()) * p.wall_seconds / done : 0.0;
+        progress(p);
+      }
+      if (sim.time() >= next_frame * interval * (1.0 - 1e-12)) {
+        out.write_frame();
+        out.write_run_info("running", "", wall());
+        // The next multiple of the interval after now (steps longer than the interval skip some).
+        next_frame = std::floor(sim.time() / interval * (1.0 + 1e-12)) + 1.0;
+      }
+    }
+    if (out.last_frame_time() != sim.time()) out.write_frame();
+  } catch (const StateError& e) {
+    r.status = "failed";
+    r.error = e.what();
+  } catch (const InputError& e) {
+    r.status = "failed";
+    r.error = e.what();
+  }
+  r.wall_seconds = wall();
+  out.write_run_info(r.status, r.error, r.wall_seconds);
+  return r;
+}
+
+}  // namespace fsi

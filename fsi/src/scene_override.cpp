@@ -1,0 +1,132 @@
+// --set overrides: one key of raw scene JSON, named by its path through the table.
+#include "scene_internal.hpp"
+
+namespace fsi {
+
+using namespace scene_detail;
+
+namespace {
+
+struct Token {
+  std::string key;
+  long index = -1;  // >= 0: an [index]
+};
+
+// "a.b[2].c" -> a, b, [2], c
+std::vector<Token> tokens_of(const std::string& path, const std::string& where) {
+  std::vector<Token> tokens;
+  for (std::size_t i = 0; i < path.size();) {
+    if (path[i] == '.') {
+      ++i;
+      continue;
+    }
+    if (path[i] == '[') {
+      const std::size_t close = path.find(']', i);
+      const std::string n = close == std::string::npos ? "" : path.substr(i + 1, close - i - 1);
+      if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(where + ": the index in " + path + " must be a number in [...], got \"" +
+                         path.substr(i) + "\"");
+      tokens.push_back({"", std::stol(n)});
+      i = close + 1;
+      continue;
+    }
+    const std::size_t end = path.find_first_of(".[", i);
+    tokens.push_back({path.substr(i, end - i)});
+    i = end == std::string::npos ? path.size() : end;
+  }
+  return tokens;
+}
+
+// The table's errors, prefixed with the --set that caused them.
+template <class F>
+void as_set(const std::string& where, F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+}
+
+// A value for one key is checked now, so that the error names the --set; a variant's own range
+// (a capsule's half_height) waits for the reader, which knows the variant.
+void check_set_value(const std::string& where, const KeySpec& k, const Json& v, const std::string& at) {
+  if (!v.is_null()) as_set(where, [&] { check_value(k, &v, at, ""); });
+}
+
+}  // namespace
+
+void apply_override(Json& scene, const std::string& assignment) {
+  const std::string where = "--set " + assignment;
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(where + ": must be key.path=value, got no '='");
+  const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  Json value;
+  try {
+    value = Json::parse(text);
+  } catch (const Json::parse_error&) {
+    value = text;  // not JSON: a string
+  }
+  const std::vector<Token> tokens = tokens_of(path, where);
+  if (tokens.empty() || tokens[0].index >= 0) throw InputError(where + ": must start with a key, got \"" + path + "\"");
+  if (!scene.is_object()) throw InputError(where + ": the scene must be an object");
+  const ObjectSpec* spec = &object_spec("scene");
+  Json* node = &scene;
+  std::string at;  // the path so far
+  for (std::size_t t = 0; t < tokens.size(); ++t) {
+    const Token& tok = tokens[t];
+    if (tok.index >= 0) throw InputError(where + ": " + at + " is not an array, got an index");
+    const KeySpec* k = spec->find(tok.key);
+    if (!k) as_set(where, [&] { unknown_key(at, tok.key, *spec); });
+    at = child_path(at, tok.key);
+    const bool last = t + 1 == tokens.size();
+    if (k->type == Type::Object && !last) {
+      Json& child = (*node)[tok.key];
+      if (child.is_null()) child = Json::object();
+      if (!child.is_object()) throw InputError(where + ": " + at + " must be an object, got " + child.dump());
+      node = &child;
+      spec = &object_spec(k->object);
+      continue;
+    }
+    if (k->type == Type::Array && !last) {
+      const Token& idx = tokens[++t];
+      if (idx.index < 0) throw InputError(where + ": " + at + " is an array: give an index, " + at + "[i]");
+      Json& arr = (*node)[tok.key];
+      const std::size_t n = arr.is_array() ? arr.size() : 0;
+      if (static_cast<std::size_t>(idx.index) >= n)
+        throw InputError(where + ": " + at + " has " + std::to_string(n) + " entries, got index " +
+                         std::to_string(idx.index));
+      at.append("[").append(std::to_string(idx.index)).append("]");  // (GCC 12 -Wrestrict false positive on "[" + s)
+      node = &arr[idx.index];
+      spec = &object_spec(k->object);
+      if (t + 1 == tokens.size()) {
+        *node = value;  // the whole entry, read with the rest of the scene
+        return;
+      }
+      continue;
+    }
+    if (last) {
+      check_set_value(where, *k, value, at);
+      (*node)[tok.key] = value;
+      return;
+    }
+    // A component of a vector: key[i] as the last token.
+    const Token& idx = tokens[t + 1];
+    const std::size_t size = k->type == Type::Vector || k->type == Type::Bool3 ? 3 : k->type == Type::Quaternion ? 4 : 0;
+    if (idx.index < 0 || size == 0 || t + 2 != tokens.size())
+      throw InputError(where + ": " + at + " is a " + type_name(k->type) + ", it has no key \"" + idx.key + "\"");
+    if (static_cast<std::size_t>(idx.index) >= size)
+      throw InputError(where + ": " + at + " has " + std::to_string(size) + " components, got index " +
+                       std::to_string(idx.index));
+    Json v = (*node)[tok.key];
+    if (v.is_null()) v = k->default_value;
+    if (!v.is_array() || v.size() != size)
+      throw InputError(where + ": " + at + " has no value to change a component of (give all of it)");
+    v[idx.index] = value;
+    check_set_value(where, *k, v, at);
+    (*node)[tok.key] = v;
+    return;
+  }
+}
+
+}  // namespace fsi
