@@ -1,8 +1,10 @@
 // Scene files: every documented error gives its documented message (docs/SCENES.md, "Errors"),
 // the defaults are the table's, and a scene written back out runs the same simulation bit for bit.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "fsi/scene.hpp"
@@ -31,9 +33,9 @@ Json base_scene() {
   })");
 }
 
-std::string error_of(const Json& j) {
+std::string error_of(const Json& j, const std::string& base_dir = "") {
   try {
-    fsi::parse_scene(j);
+    fsi::parse_scene(j, base_dir);
   } catch (const fsi::InputError& e) {
     return e.what();
   }
@@ -383,4 +385,277 @@ TEST_CASE("kinematic motions and joints of a scene move the bodies as described"
   CHECK(rb.norm() == Approx(0.05).margin(5e-4));
   CHECK(std::abs(rb.y()) < 5e-4);
   CHECK(rb.z() < -1e-3);  // it has started to fall
+}
+
+// --- the table: every key it reads alone round-trips, every range and name list is enforced ---
+
+namespace {
+
+// A scene with an entry of every variant of every object (every shape, type and motion), so
+// that each key of the table applies somewhere. Joints leave bodies[0] alone, so it may be
+// renamed.
+Json every_variant_scene() {
+  return Json::parse(R"({
+    "description": "every variant",
+    "fluid": {"sound_speed": 10},
+    "solver": {"spacing": 0.02},
+    "fluid_blocks": [
+      {"name": "box", "lo": [0, 0, 0], "hi": [0.2, 0.2, 0.1], "surface": 0.12},
+      {"name": "m", "shape": "mesh", "mesh": "cube.obj", "scale": 0.1, "position": [0.5, 0.1, 0.05]}
+    ],
+    "walls": [
+      {"type": "tank", "lo": [0, 0, 0], "hi": [0.6, 0.2, 0.3]},
+      {"type": "plane", "normal": "-x", "offset": 0.6},
+      {"type": "solid_box", "lo": [0.3, 0, 0], "hi": [0.35, 0.2, 0.05]}
+    ],
+    "bodies": [
+      {"name": "free", "shape": "box", "half_extents": [0.03, 0.03, 0.03], "density": 500, "position": [0.25, 0.1, 0.1]},
+      {"name": "b", "shape": "sphere", "radius": 0.03, "density": 500, "position": [0.1, 0.1, 0.16]},
+      {"name": "c", "shape": "cylinder", "radius": 0.03, "half_height": 0.03, "mass": 1, "position": [0.1, 0.1, 0.3]},
+      {"name": "d", "shape": "capsule", "radius": 0.02, "half_height": 0.02, "density": 500, "position": [0.4, 0.1, 0.25]},
+      {"name": "e", "shape": "mesh", "mesh": "l_shape.obj", "scale": 0.1, "density": 500, "position": [0.45, 0.1, 0.2]},
+      {"name": "f", "shape": "convex_hull", "mesh": "icosphere.obj", "scale": 0.03, "density": 500, "position": [0.2, 0.1, 0.25]},
+      {"name": "k1", "shape": "box", "motion": "kinematic", "kinematic": {"type": "linear", "velocity": [0.1, 0, 0]}, "position": [0.1, 0.1, 0.5]},
+      {"name": "k2", "shape": "box", "motion": "kinematic", "kinematic": {"type": "sinusoidal", "amplitude": [0.1, 0, 0], "frequency": 1}, "position": [0.3, 0.1, 0.5]},
+      {"name": "k3", "shape": "box", "motion": "kinematic", "kinematic": {"type": "rotation", "angular_velocity": [0, 0, 1]}, "position": [0.5, 0.1, 0.5]},
+      {"name": "k4", "shape": "box", "motion": "kinematic", "position": [0.5, 0.1, 0.7]},
+      {"name": "s", "shape": "box", "motion": "static", "position": [0.5, 0.1, 0.9]}
+    ],
+    "joints": [
+      {"type": "hinge", "a": "b", "b": "c", "pivot": [0.2, 0.1, 0.1], "axis": [0, 1, 0], "lower": -1, "upper": 1},
+      {"type": "slider", "a": "c", "axis": [1, 0, 0]},
+      {"type": "fixed", "a": "d"},
+      {"type": "point", "a": "e", "b": "f"}
+    ],
+    "probes": [
+      {"type": "point", "position": [0.1, 0.1, 0.05]},
+      {"type": "elevation", "position": [0.1, 0.1, 0], "lo": [0, 0, 0]},
+      {"type": "front", "axis": "-y", "hi": [1, 1, 1]}
+    ],
+    "output": {"interval": 0.1},
+    "end_time": 0.5,
+    "threads": 1
+  })");
+}
+
+const std::string kMeshes = SPHFSI_MESHES_DIR;
+
+// An object of the scene: where it is (a JSON pointer and the path errors name) and its table.
+struct Place {
+  std::string pointer, path;
+  const fsi::ObjectDoc* table;
+  std::string variant;  // the selector's value, given or default
+};
+
+std::vector<Place> places(const Json& j) {
+  std::vector<Place> out;
+  const auto add = [&](const std::string& pointer, const std::string& path, const std::string& table) {
+    const fsi::ObjectDoc& doc = fsi::schema_object(table);
+    std::string variant;
+    if (!doc.selector.empty()) {
+      const Json::json_pointer p(pointer + "/" + doc.selector);
+      variant = j.contains(p) ? j.at(p).get<std::string>() : doc.find(doc.selector)->default_value.get<std::string>();
+    }
+    out.push_back({pointer, path, &doc, variant});
+  };
+  add("", "", "scene");
+  for (const char* o : {"fluid", "solver", "domain", "output"}) add(std::string("/") + o, o, o);
+  for (const char* a : {"fluid_blocks", "walls", "bodies", "joints", "probes"})
+    for (std::size_t i = 0; i < j.at(a).size(); ++i) {
+      const std::string at = std::string(a) + "[" + std::to_string(i) + "]";
+      add(std::string("/") + a + "/" + std::to_string(i), at, std::string(a) + "[]");
+      if (std::string(a) == "bodies" && j.at(a)[i].contains("kinematic"))
+        add("/bodies/" + std::to_string(i) + "/kinematic", at + ".kinematic", "kinematic");
+    }
+  return out;
+}
+
+bool admits(const std::string& only, const std::string& variant) {
+  return only.empty() || ("|" + only + "|").find("|" + variant + "|") != std::string::npos;
+}
+
+const fsi::KeyRange* range_for(const fsi::KeyDoc& k, const std::string& variant) {
+  for (const fsi::KeyRange& r : k.ranges)
+    if (admits(r.only, variant)) return &r;
+  return nullptr;
+}
+
+std::string key_path(const Place& p, const std::string& key) { return p.path.empty() ? key : p.path + "." + key; }
+
+// The first place where the key applies; for a key without a default, one that gives it (a body
+// with a mass for `mass`: one with a density too would be refused).
+const Place* place_for(const std::vector<Place>& all, const Json& j, const std::string& table, const fsi::KeyDoc& k) {
+  const Place* first = nullptr;
+  for (const Place& p : all) {
+    if (p.table->name != table || !admits(k.only, p.variant)) continue;
+    if (k.default_value.is_null() && j.contains(Json::json_pointer(p.pointer + "/" + k.key))) return &p;
+    if (!first) first = &p;
+  }
+  return first;
+}
+
+// A valid value other than the one the scene has (given, else the default).
+Json other_value(const fsi::KeyDoc& k, const Json& current, const std::string& variant) {
+  if (!k.choices.empty()) {
+    for (const Json& c : k.choices)
+      if (c != current) return c;
+    return nullptr;  // one name only
+  }
+  const fsi::KeyRange* r = range_for(k, variant);
+  const auto shifted = [&](double x) {
+    if (r && r->min && r->max) {  // inside, away from x
+      const double y = x + 0.37 * (*r->max - *r->min);
+      return r->contains(y) ? y : x - 0.37 * (*r->max - *r->min);
+    }
+    if (r && r->min && x + 0.37 <= *r->min) return *r->min + 0.37;
+    return x + 0.37;
+  };
+  if (k.type == "number") return shifted(current.is_number() ? current.get<double>() : 0.0);
+  if (k.type == "integer") return (current.is_number() ? current.get<int>() : 0) + 1;
+  if (k.type == "boolean") return !current.get<bool>();
+  if (k.type == "string") return current.is_string() ? current.get<std::string>() + "_2" : std::string("other");
+  if (k.type == "quat") return Json::array({0.9, 0.1, 0.2, 0.3});
+  if (k.type == "bool3") return Json::array({!current[0].get<bool>(), current[1], current[2]});
+  if (k.type == "vec3") {
+    Json v = current.is_array() ? current : Json::array({0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) v[c] = v[c].get<double>() + 0.011 * (c + 1);
+    return v;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+// Keys the table reads alone (KeyDoc::generic) and those with code of their own alike, but for
+// two that are not written as given: a mesh file is written as an absolute path, and
+// domain.margin as auto (the domain it made is written).
+TEST_CASE("every key round-trips through to_json and parse_scene", "[scene][schema]") {
+  const Json base = every_variant_scene();
+  const std::vector<Place> all = places(base);
+  const Json base_out = fsi::to_json(fsi::parse_scene(base, kMeshes));
+  // Names that must name other bodies than the entry's own.
+  const std::map<std::string, Json> named = {{"joints[].a", "d"}, {"joints[].b", "e"}};
+  int tested = 0;
+  for (const fsi::ObjectDoc& table : fsi::scene_schema()) {
+    for (const fsi::KeyDoc& k : table.keys) {
+      if (k.type == "object" || k.type == "array" || k.key == table.selector || k.key == "mesh" ||
+          (table.name == "domain" && k.key == "margin"))
+        continue;
+      const Place* p = place_for(all, base, table.name, k);
+      INFO(table.name << "." << k.key);
+      REQUIRE(p);  // the scene has an entry the key applies to
+      const Json::json_pointer ptr(p->pointer + "/" + k.key);
+      const Json current = base.contains(ptr) ? base.at(ptr) : k.default_value;
+      const auto it = named.find(table.name + "." + k.key);
+      const Json v = it != named.end() ? it->second : other_value(k, current, p->variant);
+      INFO(key_path(*p, k.key) << " = " << v.dump());
+      if (v.is_null()) continue;  // solver.integrator: nothing else to choose
+      CHECK(base_out.at(ptr) != v);
+      Json j = base;
+      j[ptr] = v;
+      const Json out = fsi::to_json(fsi::parse_scene(j, kMeshes));
+      CHECK(out.at(ptr) == v);
+      CHECK(fsi::to_json(fsi::parse_scene(fsi::parse_json(out.dump()), kMeshes)) == out);
+      ++tested;
+    }
+  }
+  CHECK(tested >= 105);
+}
+
+TEST_CASE("every range of the table is enforced by the reader and by --set", "[scene][schema]") {
+  const Json base = every_variant_scene();
+  const std::vector<Place> all = places(base);
+  int tested = 0;
+  for (const fsi::ObjectDoc& table : fsi::scene_schema()) {
+    for (const fsi::KeyDoc& k : table.keys) {
+      for (const fsi::KeyRange& r : k.ranges) {
+        const Place* p = nullptr;
+        for (const Place& q : all)
+          if (!p && q.table->name == table.name && admits(k.only, q.variant) && range_for(k, q.variant) == &r) p = &q;
+        INFO(table.name << "." << k.key << " " << r.text());
+        REQUIRE(p);
+        const std::string path = key_path(*p, k.key);
+        const Json::json_pointer ptr(p->pointer + "/" + k.key);
+        const bool integer = k.type == "integer";
+        // Just outside each bound, and on its inside.
+        std::vector<std::pair<double, bool>> cases;  // value, inside
+        const double step = integer ? 1.0 : 0.0;
+        if (r.min) {
+          cases.emplace_back(r.min_open ? *r.min : integer ? *r.min - step : std::nextafter(*r.min, -HUGE_VAL), false);
+          cases.emplace_back(!r.min_open ? *r.min : integer ? *r.min + step : std::nextafter(*r.min, HUGE_VAL), true);
+        }
+        if (r.max) {
+          cases.emplace_back(r.max_open ? *r.max : integer ? *r.max + step : std::nextafter(*r.max, HUGE_VAL), false);
+          cases.emplace_back(!r.max_open ? *r.max : integer ? *r.max - step : std::nextafter(*r.max, -HUGE_VAL), true);
+        }
+        for (const auto& [x, inside] : cases) {
+          Json v = integer ? Json(static_cast<int>(x)) : Json(x);
+          if (k.type == "vec3") v = Json::array({x, 1.0, 1.0});  // one component out
+          INFO(path << " = " << v.dump());
+          Json j = base;
+          j[ptr] = v;
+          const std::string expected = path + " must be " + r.text() + ", got " + v.dump();
+          if (inside) {
+            CHECK_THAT(error_of(j, kMeshes), !Contains(path + " must be " + r.text()));
+            continue;
+          }
+          CHECK(error_of(j, kMeshes) == expected);
+          // --set says so as it sets the value, where the range does not depend on the variant.
+          const std::string set = path + "=" + v.dump();
+          if (r.only.empty()) CHECK(override_error(base, set) == "--set " + set + ": " + expected);
+          ++tested;
+        }
+      }
+    }
+  }
+  CHECK(tested > 40);
+}
+
+TEST_CASE("the table's defaults are in its ranges and among its names", "[scene][schema]") {
+  for (const fsi::ObjectDoc& table : fsi::scene_schema())
+    for (const fsi::KeyDoc& k : table.keys) {
+      INFO(table.name << "." << k.key);
+      if (!k.choices.empty()) {
+        CHECK(k.ranges.empty());
+        if (!k.default_value.is_null())
+          CHECK(std::find(k.choices.begin(), k.choices.end(), k.default_value) != k.choices.end());
+      }
+      for (const fsi::KeyRange& r : k.ranges) {
+        if (!k.default_value.is_number()) continue;
+        CHECK(r.contains(k.default_value.get<double>()));
+      }
+      // The docs show what is allowed.
+      CHECK(k.allowed.empty() == (k.choices.empty() && k.ranges.empty()));
+    }
+}
+
+TEST_CASE("--set of a name not in a key's enum table lists the table's names", "[scene][schema]") {
+  const Json base = every_variant_scene();
+  CHECK(override_error(base, "solver.kernel=cubic") ==
+        "--set solver.kernel=cubic: solver.kernel must be \"cubic_spline\" or \"wendland_c2\", got \"cubic\"");
+  CHECK(override_error(base, "walls[1].normal=up") ==
+        "--set walls[1].normal=up: walls[1].normal must be \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\", got \"up\"");
+  CHECK(override_error(base, "bodies[0].approach=3") ==
+        "--set bodies[0].approach=3: bodies[0].approach must be 1 (projection) or 2 (Adami), got 3");
+  // Every choice key, selectors included: the message lists every name, in the table's order.
+  int tested = 0;
+  for (const Place& p : places(base))
+    for (const fsi::KeyDoc& k : p.table->keys) {
+      if (k.choices.empty() || !admits(k.only, p.variant)) continue;
+      const std::string set = key_path(p, k.key) + "=nope";
+      const std::string e = override_error(base, set);
+      INFO(e);
+      CHECK_THAT(e, StartsWith("--set " + set + ": " + key_path(p, k.key) + " must be ") && Contains(", got \"nope\""));
+      std::size_t at = 0;
+      for (const Json& c : k.choices) {
+        at = e.find(c.dump(), at);
+        CHECK(at != std::string::npos);
+      }
+      ++tested;
+    }
+  CHECK(tested > 40);
+  // The reader gives the same list (the value not set by --set).
+  Json j = base;
+  j["solver"]["no_slip"] = "slip";
+  CHECK(error_of(j, kMeshes) == "solver.no_slip must be \"mirror\" or \"linear\", got \"slip\"");
 }
