@@ -629,7 +629,7 @@ TEST_CASE("the table's defaults are in its ranges and among its names", "[scene]
     }
 }
 
-TEST_CASE("--set of a name not in a key's enum table lists the table's names", "[scene][schema]") {
+TEST_CASE("set: a bad name for an enum key lists the names of its enum table", "[scene][schema]") {
   const Json base = every_variant_scene();
   CHECK(override_error(base, "solver.kernel=cubic") ==
         "--set solver.kernel=cubic: solver.kernel must be \"cubic_spline\" or \"wendland_c2\", got \"cubic\"");

@@ -7,11 +7,13 @@
 // for keys the table reads alone, with a value already validated).
 #pragma once
 
+#include <array>
 #include <functional>
 #include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fsi/scene.hpp"
@@ -171,7 +173,8 @@ struct Key : KeySpec {
     generic = true;
     return *this;
   }
-  // A choice whose value is not one enum field (signed axes, encodings): get and set the value.
+  // A choice that is not one enum field (a signed axis is two fields; a block's shape is whether
+  // it has a mesh): g gives the value to write, s (if any) sets it.
   Key& choice(const Choices& table, std::function<int(const T&)> g, std::function<void(T&, int)> s) {
     choices = &table;
     get = [g, &table](const T& o) { return table.name(g(o)); };

@@ -185,10 +185,13 @@ class Reader {
     check_value(k, v, path(key), variant_);
     return v;
   }
+  // A key's value; for an optional key, only once has() said it is given.
   template <class V>
   V get(const std::string& key) const {
+    const Json* v = checked(key);
+    if (!v) throw std::logic_error("scene reader: " + path(key) + " is optional and not given");
     V x{};
-    from_value(*checked(key), x);
+    from_value(*v, x);
     return x;
   }
   std::string string(const std::string& key) const { return get<std::string>(key); }
