@@ -47,10 +47,18 @@ void as_set(const std::string& where, F&& f) {
   }
 }
 
-// A value for one key is checked now, so that the error names the --set; a variant's own range
-// (a capsule's half_height) waits for the reader, which knows the variant.
-void check_set_value(const std::string& where, const KeySpec& k, const Json& v, const std::string& at) {
-  if (!v.is_null()) as_set(where, [&] { check_value(k, &v, at, ""); });
+// A value for one key is checked now, so that the error names the --set. What depends on the
+// entry's variant waits for the reader, as a later --set may change the variant: a key of
+// another variant (the reader says it does not apply), a variant's own range (a capsule's
+// half_height).
+void check_set_value(const std::string& where, const ObjectSpec& spec, const Json& entry, const KeySpec& k,
+                     const Json& v, const std::string& at) {
+  if (v.is_null()) return;
+  if (!spec.selector.empty()) {
+    const Json* variant = entry.contains(spec.selector) ? &entry[spec.selector] : &spec.find(spec.selector)->default_value;
+    if (variant->is_string() && !k.applies_to(variant->get<std::string>())) return;
+  }
+  as_set(where, [&] { check_value(k, &v, at, ""); });
 }
 
 }  // namespace
@@ -106,7 +114,7 @@ void apply_override(Json& scene, const std::string& assignment) {
       continue;
     }
     if (last) {
-      check_set_value(where, *k, value, at);
+      check_set_value(where, *spec, *node, *k, value, at);
       (*node)[tok.key] = value;
       return;
     }
@@ -123,7 +131,7 @@ void apply_override(Json& scene, const std::string& assignment) {
     if (!v.is_array() || v.size() != size)
       throw InputError(where + ": " + at + " has no value to change a component of (give all of it)");
     v[idx.index] = value;
-    check_set_value(where, *k, v, at);
+    check_set_value(where, *spec, *node, *k, v, at);
     (*node)[tok.key] = v;
     return;
   }
