@@ -62,6 +62,25 @@ if(SPHFSI_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# The Python module sphfsi (python/, docs/PYTHON.md), on by default where pybind11 is found.
+# Debian's python3-numpy and python3-pytest are installed for /usr/bin/python3, and a pyenv or
+# virtualenv python3 earlier on PATH lacks them, so the system interpreter is the default
+# (-DPython_EXECUTABLE=... chooses another). FindPython (PYBIND11_FINDPYTHON) honours that
+# variable; pybind11's older FindPythonInterp mode would not.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the sphfsi module and its tests")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG QUIET)
+option(SPHFSI_PYTHON "Build the Python module sphfsi (needs pybind11)" ${pybind11_FOUND})
+if(SPHFSI_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "SPHFSI_PYTHON needs pybind11 (Debian: pybind11-dev python3-dev; scripts/install-deps.sh)")
+  endif()
+  # The extension is a shared object that links the static sph, rigid and fsi into itself.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
   # The installed fsi-run finds the installed libraries wherever the prefix is moved.
   file(RELATIVE_PATH _sphfsi_bin_to_lib "/p/${CMAKE_INSTALL_BINDIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
@@ -72,6 +91,9 @@ add_subdirectory(sph)
 add_subdirectory(rigid)
 add_subdirectory(fsi)
 add_subdirectory(demos)
+if(SPHFSI_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(cmake/sphfsiInstall.cmake)
 

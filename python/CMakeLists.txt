@@ -1,0 +1,38 @@
+# The Python module sphfsi (docs/PYTHON.md): importable from build/python (PYTHONPATH) and
+# installed by `cmake --install` into SPHFSI_PYTHON_INSTALL_DIR under the prefix.
+pybind11_add_module(sphfsi sphfsi.cpp defs.cpp world.cpp scene.cpp)
+target_link_libraries(sphfsi PRIVATE fsi sphfsi_warnings)
+set_target_properties(sphfsi PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# Debian's interpreter searches <prefix>/lib/python3.X/dist-packages for /usr/local (and
+# /usr/lib/python3/dist-packages for /usr); never the multiarch CMAKE_INSTALL_LIBDIR.
+set(SPHFSI_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where cmake --install puts the sphfsi module, relative to the prefix")
+if(BUILD_SHARED_LIBS)
+  # The installed module finds the installed libsphfsi_*.so wherever the prefix is moved.
+  file(RELATIVE_PATH _sphfsi_py_to_lib "/p/${SPHFSI_PYTHON_INSTALL_DIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+  set_target_properties(sphfsi PROPERTIES INSTALL_RPATH "$ORIGIN/${_sphfsi_py_to_lib}")
+endif()
+install(TARGETS sphfsi LIBRARY DESTINATION ${SPHFSI_PYTHON_INSTALL_DIR})
+
+if(SPHFSI_BUILD_TESTS)
+  # The fast tests compare a Python run with fsi-run's bit for bit and check the API; the
+  # validation ones run a floating box for seconds of simulated time. One thread each, as in
+  # the C++ suite's ctest -j2 (and the bitwise comparison wants the same thread count on both
+  # sides).
+  set(_sphfsi_py_env
+      PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}
+      SPHFSI_FSI_RUN=$<TARGET_FILE:fsi-run>
+      SPHFSI_SCENES_DIR=${PROJECT_SOURCE_DIR}/demos/scenes
+      OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE)
+  add_test(NAME "python: module sphfsi (pytest, fast)"
+           COMMAND ${Python_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
+                   -m "not validation")
+  set_tests_properties("python: module sphfsi (pytest, fast)" PROPERTIES LABELS fast
+                       ENVIRONMENT "${_sphfsi_py_env}")
+  add_test(NAME "python: floating box draft (pytest, validation)"
+           COMMAND ${Python_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
+                   -m validation)
+  set_tests_properties("python: floating box draft (pytest, validation)" PROPERTIES LABELS validation
+                       ENVIRONMENT "${_sphfsi_py_env}")
+endif()
