@@ -189,6 +189,7 @@ void bind_defs(py::module_& m) {
           case rigid::KinematicMotion::Kind::Sinusoidal:
             return f + "(" + v(k.vector()) + ", " + std::to_string(k.frequency()) + ", " + std::to_string(k.phase()) + ")";
           case rigid::KinematicMotion::Kind::Rotation: return f + "(" + v(k.vector()) + ", " + v(k.pivot()) + ")";
+          case rigid::KinematicMotion::Kind::Hold: return f + "()";
           default: return f + "(...)";
         }
       });
