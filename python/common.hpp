@@ -147,8 +147,11 @@ class DefClass {
 // A copy of `def` (or a default T) with the keyword arguments set: `add_body(box, density=600)`.
 template <class T>
 T with_kwargs(const py::object& def, const py::kwargs& kw) {
+  py::type t = py::type::of<T>();
+  if (!def.is_none() && !py::isinstance<T>(def))
+    throw fsi::InputError("expected a " + t.attr("__name__").cast<std::string>() + " (or its fields as keywords), got " +
+                          py::repr(def).cast<std::string>());
   py::object copy = def.is_none() ? py::cast(T{}) : py::cast(T(def.cast<const T&>()));
-  py::type t = py::type::of(copy);
   set_fields(copy, t.attr("_fields").cast<std::vector<std::string>>(),
              t.attr("__name__").cast<std::string>().c_str(), kw);
   return copy.cast<T>();

@@ -79,6 +79,13 @@ fsi::WallId wall_arg(const fsi::World& w, py::handle h) { return id_arg<fsi::Wal
 fsi::ProbeId probe_arg(const fsi::World& w, py::handle h) { return id_arg<fsi::ProbeId>(w, h, "probe", &fsi::World::find_probe); }
 
 template <class IdT>
+std::vector<IdT> all_ids(const fsi::World& w, int (fsi::World::*count)() const, IdT (fsi::World::*at)(int) const) {
+  std::vector<IdT> v;
+  for (int i = 0; i < (w.*count)(); ++i) v.push_back((w.*at)(i));
+  return v;
+}
+
+template <class IdT>
 py::object id_or_none(IdT id) {
   return id.valid() ? py::cast(id) : py::none();
 }
@@ -117,20 +124,22 @@ Particles particles(const py::object& self) {
   return p;
 }
 
-// The fluid particles' values, in the solver's order: fresh arrays.
-template <int Columns, class T, class Get>
-py::array_t<T> fluid_copy(const fsi::World& w, Get get) {
+// The fluid particles' entries of one of the particle arrays, in the solver's order: a fresh
+// array (a Vec3 array as Out = double, three columns).
+template <class Out, class In>
+py::array_t<Out> fluid_copy(const fsi::World& w, const In* fsi::ParticleView::*field) {
+  constexpr std::size_t columns = sizeof(In) / sizeof(Out);
   const fsi::ParticleView v = w.particles();
   std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(w.fluid_count())};
-  if (Columns > 1) shape.push_back(Columns);
-  py::array_t<T> a(shape);
-  T* out = a.mutable_data();
+  if (columns > 1) shape.push_back(columns);
+  py::array_t<Out> a(shape);
+  const Out* in = reinterpret_cast<const Out*>(v.*field);
+  Out* out = a.mutable_data();
   std::size_t k = 0;
   for (std::size_t i = 0; i < v.size; ++i) {
     if (v.kind[i] != sph::Kind::Fluid) continue;
     if (k == w.fluid_count()) throw fsi::StateError("fluid_count() is below the fluid particles in the arrays");
-    get(v, i, out + Columns * k);
-    ++k;
+    std::copy(in + columns * i, in + columns * (i + 1), out + columns * k++);
   }
   return a;
 }
@@ -241,40 +250,16 @@ void bind_world(py::module_& m) {
           "{quantity: value}: pressure (Pa), vx, vy, vz (m/s), elevation (m), front (m); NaN where no fluid")
       .def("particles", [](const py::object& self) { return particles(self); },
            "Read-only views of all particles (Particles); invalid after the next step.")
-      .def(
-          "fluid_positions",
-          [](const World& w) {
-            return fluid_copy<3, double>(w, [](const fsi::ParticleView& v, std::size_t i, double* o) {
-              for (int c = 0; c < 3; ++c) o[c] = v.position[i][c];
-            });
-          },
-          "(n_fluid, 3) copy, m")
-      .def(
-          "fluid_velocities",
-          [](const World& w) {
-            return fluid_copy<3, double>(w, [](const fsi::ParticleView& v, std::size_t i, double* o) {
-              for (int c = 0; c < 3; ++c) o[c] = v.velocity[i][c];
-            });
-          },
-          "(n_fluid, 3) copy, m/s")
-      .def(
-          "fluid_pressures",
-          [](const World& w) {
-            return fluid_copy<1, double>(w, [](const fsi::ParticleView& v, std::size_t i, double* o) { *o = v.pressure[i]; });
-          },
-          "(n_fluid,) copy, Pa")
-      .def(
-          "fluid_densities",
-          [](const World& w) {
-            return fluid_copy<1, double>(w, [](const fsi::ParticleView& v, std::size_t i, double* o) { *o = v.density[i]; });
-          },
-          "(n_fluid,) copy, kg/m^3")
-      .def(
-          "fluid_ids",
-          [](const World& w) {
-            return fluid_copy<1, std::int64_t>(w, [](const fsi::ParticleView& v, std::size_t i, std::int64_t* o) { *o = v.id[i]; });
-          },
-          "(n_fluid,) int64 copy: the particles' stable ids, in the order of the other fluid_*() copies")
+      .def("fluid_positions", [](const World& w) { return fluid_copy<double>(w, &fsi::ParticleView::position); },
+           "(n_fluid, 3) copy, m")
+      .def("fluid_velocities", [](const World& w) { return fluid_copy<double>(w, &fsi::ParticleView::velocity); },
+           "(n_fluid, 3) copy, m/s")
+      .def("fluid_pressures", [](const World& w) { return fluid_copy<double>(w, &fsi::ParticleView::pressure); },
+           "(n_fluid,) copy, Pa")
+      .def("fluid_densities", [](const World& w) { return fluid_copy<double>(w, &fsi::ParticleView::density); },
+           "(n_fluid,) copy, kg/m^3")
+      .def("fluid_ids", [](const World& w) { return fluid_copy<std::int64_t>(w, &fsi::ParticleView::id); },
+           "(n_fluid,) int64 copy: the particles' stable ids, in the order of the other fluid_*() copies")
       .def_property_readonly("fluid_count", &World::fluid_count)
       .def_property_readonly("marker_count", py::overload_cast<>(&World::marker_count, py::const_))
       .def(
@@ -283,26 +268,10 @@ void bind_world(py::module_& m) {
       .def_property_readonly("fluid_removed_by_bodies", &World::fluid_removed_by_bodies)
       .def_property_readonly("fluid_removed_by_outflow", &World::fluid_removed_by_outflow)
       .def_property_readonly("coupling_seconds", &World::coupling_seconds, "wall time in the coupling, s")
-      .def_property_readonly("bodies", [](const World& w) {
-        std::vector<fsi::BodyId> v;
-        for (int i = 0; i < w.body_count(); ++i) v.push_back(w.body(i));
-        return v;
-      }, "BodyIds in the order added")
-      .def_property_readonly("walls", [](const World& w) {
-        std::vector<fsi::WallId> v;
-        for (int i = 0; i < w.wall_count(); ++i) v.push_back(w.wall(i));
-        return v;
-      })
-      .def_property_readonly("probes", [](const World& w) {
-        std::vector<fsi::ProbeId> v;
-        for (int i = 0; i < w.probe_count(); ++i) v.push_back(w.probe(i));
-        return v;
-      })
-      .def_property_readonly("joints", [](const World& w) {
-        std::vector<fsi::JointId> v;
-        for (int i = 0; i < w.joint_count(); ++i) v.push_back(w.joint(i));
-        return v;
-      })
+      .def_property_readonly("bodies", [](const World& w) { return all_ids(w, &World::body_count, &World::body); }, "in the order added")
+      .def_property_readonly("walls", [](const World& w) { return all_ids(w, &World::wall_count, &World::wall); }, "in the order added")
+      .def_property_readonly("probes", [](const World& w) { return all_ids(w, &World::probe_count, &World::probe); }, "in the order added")
+      .def_property_readonly("joints", [](const World& w) { return all_ids(w, &World::joint_count, &World::joint); }, "in the order added")
       .def("find_body", [](const World& w, const std::string& n) { return id_or_none(w.find_body(n)); }, py::arg("name"),
            "BodyId, or None")
       .def("find_wall", [](const World& w, const std::string& n) { return id_or_none(w.find_wall(n)); }, py::arg("name"))

@@ -134,3 +134,16 @@ def test_a_blow_up_is_a_state_error(tank):
     with pytest.raises(sphfsi.StateError, match="step"):
         for _ in range(2000):
             w.step()
+
+
+def test_add_takes_a_definition_keywords_or_both(tank):
+    w = tank()
+    box = sphfsi.BodyDef(half_extents=(0.01, 0.015, 0.01), density=500, position=(0.03, 0.015, 0.09))
+    a = w.add_body(box, name="a")
+    b = w.add_body(box, name="b", position=(0.07, 0.015, 0.09))
+    assert w.name(a) == "a" and w.name(b) == "b" and box.name == "body"  # the definition is not changed
+    assert w.body_state("b").position.tolist() == [0.07, 0.015, 0.09]
+    with pytest.raises(sphfsi.InputError, match="expected a BodyDef"):
+        w.add_body(sphfsi.WallDef())
+    with pytest.raises(sphfsi.InputError, match="WallDef has no field 'lenght'"):
+        w.add_wall(type="plane", lenght=3)
