@@ -137,7 +137,10 @@ void bind_defs(py::module_& m) {
       .field("name", &FluidBlockDef::name, "empty: block0, block1, ...")
       .vec("lo", &FluidBlockDef::lo, "m")
       .vec("hi", &FluidBlockDef::hi, "m")
-      .field("mesh", &FluidBlockDef::mesh, "MeshDef or None")
+      // A copy, not a reference: setting None would destroy what a reference pointed to.
+      .property(
+          "mesh", [](const FluidBlockDef& d) { return d.mesh; },
+          [](FluidBlockDef& d, std::optional<MeshDef> mesh) { d.mesh = std::move(mesh); }, "MeshDef or None (a copy)")
       .vec("velocity", &FluidBlockDef::velocity, "initial velocity, m/s")
       .field("hydrostatic", &FluidBlockDef::hydrostatic, "start at the hydrostatic pressure below `surface`")
       .field("surface", &FluidBlockDef::surface, "free-surface height, m; None: the block's top")

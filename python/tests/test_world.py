@@ -1,6 +1,7 @@
 """A World built through the API: definitions, ids, the particle arrays (views and copies) and
 their units."""
 import gc
+import pathlib
 
 import numpy as np
 import pytest
@@ -147,3 +148,15 @@ def test_add_takes_a_definition_keywords_or_both(tank):
         w.add_body(sphfsi.WallDef())
     with pytest.raises(sphfsi.InputError, match="WallDef has no field 'lenght'"):
         w.add_wall(type="plane", lenght=3)
+
+
+def test_a_mesh_body_is_placed_by_its_file_frame(tank):
+    cube = str(pathlib.Path(__file__).resolve().parents[2] / "meshes" / "cube.obj")
+    w = tank()
+    m = sphfsi.MeshDef(file=cube, scale=0.2, position=(0.05, 0.015, 0.09))  # a 2 cm cube
+    b = w.add_body(shape="convex_hull", density=500, mesh=m, linear_factor=(1, 0, 1))
+    assert w.body_marker_count(b) > 0
+    with pytest.raises(sphfsi.InputError, match="a mesh is for shape 'mesh' or 'convex_hull'"):
+        w.add_body(shape="box", mesh=m)
+    with pytest.raises(sphfsi.InputError, match="missing.obj"):
+        w.add_body(shape="mesh", mesh=sphfsi.MeshDef(file="missing.obj"))
