@@ -2,15 +2,19 @@
 """Floating-box draft against Archimedes over a sweep of box densities (docs/PYTHON.md).
 
 A box of density rho_s floating in water of density rho_w sinks to the draft
-rho_s / rho_w * height. Each case is the scene of demos/scenes/floating_box.json made coarser
-(a 0.2 m wide, 0.1 m deep quasi-2D tank), built from a dict with another box density, released
-10% of its height above its equilibrium and run for --end-time seconds; the draft is the mean
+rho_s / rho_w * height. Each case is the scene of demos/scenes/floating_box.json made
+coarser (a 0.15 m wide, 0.1 m deep quasi-2D tank, dx = 6.25 mm), built from a dict with another
+box density, released 10% of its height above its equilibrium and run for --end-time seconds;
+the draft is the mean
 over the last half of the run of the free surface (an elevation probe away from the box) minus
 the box's bottom. The box may heave and drift but not turn: a square log is unstable upright
 for density ratios between 0.21 and 0.79 and would roll 45 degrees, where "draft" means
 something else.
 
     PYTHONPATH=build/python OMP_NUM_THREADS=1 python3 demos/python/draft_sweep.py [out.png]
+
+Five cases of 2 s each: 3-7.5 minutes a case on a loaded 2-core machine (docs/PYTHON.md has
+the figures).
 """
 import argparse
 import os
