@@ -91,9 +91,6 @@ add_subdirectory(sph)
 add_subdirectory(rigid)
 add_subdirectory(fsi)
 add_subdirectory(demos)
-if(SPHFSI_PYTHON)
-  add_subdirectory(python)
-endif()
 
 include(cmake/sphfsiInstall.cmake)
 
@@ -101,4 +98,9 @@ if(SPHFSI_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(), which its tests need.
+if(SPHFSI_PYTHON)
+  add_subdirectory(python)
 endif()
