@@ -88,21 +88,11 @@ class DefClass {
   }
   template <class C>
   DefClass& vec(const char* name, Vec3 C::*member, const char* doc) {
-    const std::string what = name_ + "." + name;
-    cls_.def_property(
-        name, [member](const T& t) { return vec_out(t.*member); },
-        [member, what](T& t, py::handle v) { t.*member = vec_in(v, what); }, doc);
-    fields_.emplace_back(name);
-    return *this;
+    return converted(name, member, &vec_out, &vec_in, doc);
   }
   template <class C>
   DefClass& quat(const char* name, Quat C::*member, const char* doc) {
-    const std::string what = name_ + "." + name;
-    cls_.def_property(
-        name, [member](const T& t) { return quat_out(t.*member); },
-        [member, what](T& t, py::handle v) { t.*member = quat_in(v, what); }, doc);
-    fields_.emplace_back(name);
-    return *this;
+    return converted(name, member, &quat_out, &quat_in, doc);
   }
   template <class C, class E>
   DefClass& enumeration(const char* name, E C::*member, const EnumNames<E>& names, const char* doc) {
@@ -139,6 +129,19 @@ class DefClass {
   py::class_<T>& cls() { return cls_; }
 
  private:
+  // A field read through `out` (to a read-only array) and set through `in`, which names the
+  // field in its errors.
+  template <class C, class V>
+  DefClass& converted(const char* name, V C::*member, py::array_t<double> (*out)(const V&),
+                      V (*in)(py::handle, const std::string&), const char* doc) {
+    const std::string what = name_ + "." + name;
+    cls_.def_property(
+        name, [member, out](const T& t) { return out(t.*member); },
+        [member, in, what](T& t, py::handle v) { t.*member = in(v, what); }, doc);
+    fields_.emplace_back(name);
+    return *this;
+  }
+
   py::class_<T> cls_;
   std::string name_;
   std::vector<std::string> fields_;
