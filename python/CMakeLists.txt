@@ -25,14 +25,18 @@ if(SPHFSI_BUILD_TESTS)
       SPHFSI_FSI_RUN=$<TARGET_FILE:fsi-run>
       SPHFSI_SCENES_DIR=${PROJECT_SOURCE_DIR}/demos/scenes
       OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE)
-  add_test(NAME "python: module sphfsi (pytest, fast)"
-           COMMAND ${Python_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
-                   -m "not validation")
-  set_tests_properties("python: module sphfsi (pytest, fast)" PROPERTIES LABELS fast
-                       ENVIRONMENT "${_sphfsi_py_env}")
-  add_test(NAME "python: floating box draft (pytest, validation)"
-           COMMAND ${Python_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
-                   -m validation)
-  set_tests_properties("python: floating box draft (pytest, validation)" PROPERTIES LABELS validation
-                       ENVIRONMENT "${_sphfsi_py_env}")
+  set(_pytest ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider)
+  set(_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  # Two fast entries, so that ctest -j2 runs them side by side.
+  add_test(NAME "python: the API of module sphfsi (pytest)"
+           COMMAND ${_pytest} ${_tests} --ignore=${_tests}/test_floating.py)
+  add_test(NAME "python: fsi-run and Python give the same floating box bit for bit (pytest)"
+           COMMAND ${_pytest} ${_tests}/test_floating.py -m "not validation")
+  add_test(NAME "python: floating box draft against Archimedes (pytest)"
+           COMMAND ${_pytest} ${_tests}/test_floating.py -m validation)
+  set_tests_properties("python: the API of module sphfsi (pytest)"
+                       "python: fsi-run and Python give the same floating box bit for bit (pytest)"
+                       PROPERTIES LABELS fast ENVIRONMENT "${_sphfsi_py_env}")
+  set_tests_properties("python: floating box draft against Archimedes (pytest)"
+                       PROPERTIES LABELS validation ENVIRONMENT "${_sphfsi_py_env}")
 endif()

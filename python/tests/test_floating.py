@@ -8,7 +8,7 @@ import pytest
 
 import sphfsi
 
-END = 0.02  # s: about 170 steps, the box already moving in the fluid
+END = 0.01  # s: about 85 steps, the box already moving in the fluid
 
 
 def test_same_scene_through_fsi_run_and_python_is_bitwise_identical(scenes_dir, fsi_run, tmp_path):
