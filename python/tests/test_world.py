@@ -33,10 +33,11 @@ def test_definitions_take_keywords_and_check_them():
 
 
 def test_world_input_errors_are_input_errors():
-    with pytest.raises(sphfsi.InputError, match="WorldDef::fluid.c0 must be > 0"):
+    # The C++ messages, which name the C++ fields.
+    with pytest.raises(sphfsi.InputError, match=r"^WorldDef::fluid\.c0 must be > 0"):
         sphfsi.World(sphfsi.WorldDef())
     wd = sphfsi.WorldDef(fluid=sphfsi.FluidParams(c0=10.0))
-    with pytest.raises(sphfsi.InputError, match=r"WorldDef::solver.dx must be > 0, got 0"):
+    with pytest.raises(sphfsi.InputError, match=r"^WorldDef::solver\.dx must be > 0, got 0$"):
         sphfsi.World(wd)
 
 
