@@ -107,3 +107,41 @@ TEST_CASE("a runaway particle stops the run with out_of_domain = stop", "[input]
                                        (Contains("runs away") || Contains("left the domain") ||
                                         Contains("collapsed")));
 }
+
+TEST_CASE("a group's definition is kept as given; an inconsistent one is refused", "[input]") {
+  sph::FluidSystem sys(water(), settings());
+  sph::GroupDef wall;
+  wall.name = "lid";
+  wall.track_force = true;
+  const int g = sys.add_group(wall);
+  // Kept as given: a fixed wall that tracks its force stays fixed, a body always tracks.
+  CHECK(sys.group(g).def.moves == sph::GroupMotion::Fixed);
+  CHECK(!sys.group(g).moving());
+  CHECK(sys.group(g).track_force());
+  sph::GroupDef body;
+  body.name = "crate";
+  body.moves = sph::GroupMotion::Body;
+  const int b = sys.add_group(body);
+  CHECK(sys.group(b).track_force());
+  CHECK(!sys.group(b).def.track_force);
+  CHECK(sys.group(b).moving());
+
+  sph::GroupDef sliding = wall;
+  sliding.initial.v_WG = sph::Vec3(0.1, 0, 0);
+  REQUIRE_THROWS_WITH(sys.add_group(sliding),
+                      Contains("group 'lid': GroupDef::initial velocities must be zero for a fixed group") &&
+                          Contains("got v_WG (0.1, 0, 0)"));
+  sliding.moves = sph::GroupMotion::Prescribed;
+  CHECK_NOTHROW(sys.add_group(sliding));
+  sph::GroupDef driven = body;
+  driven.motion = [](sph::Real, sph::RigidState&) {};
+  REQUIRE_THROWS_WITH(sys.add_group(driven),
+                      Contains("GroupDef::motion must be empty unless moves is prescribed, got moves body"));
+  sph::GroupDef tilted = wall;
+  tilted.initial.q_WG.coeffs() << 0.0, 0.0, 0.0, 2.0;
+  REQUIRE_THROWS_WITH(sys.add_group(tilted), Contains("GroupDef::initial.q_WG must be a unit quaternion, got norm 2"));
+  // Only a body's frame is set from outside.
+  CHECK_NOTHROW(sys.set_group_state(b, sph::RigidState{}));
+  REQUIRE_THROWS_WITH(sys.set_group_state(g, sph::RigidState{}),
+                      Contains("group 'lid' is moved by the coupling only if it is a body, got moves fixed"));
+}

@@ -114,11 +114,11 @@ std::unique_ptr<Couette> make_couette(const CouetteSpec& s) {
   // The outer cylinder: conforming rings of markers at R2 + (k + 1/2) dx on the lattice
   // heights, one marker per spacing of circumference, staggered between heights and layers;
   // each projects onto the surface r = R2 along its radius.
-  sph::BoundaryGroup g;
+  sph::GroupDef g;
   g.name = "outer cylinder";
   g.approach = s.approach;
   g.track_force = true;
-  g.state.p_WG = cen;
+  g.initial.p_WG = cen;
   c->outer = c->fluid->add_group(g);
   const int layers = sph::layers_for_support(*c->fluid);
   for (int j = 0; j < s.slab; ++j)

@@ -1,6 +1,7 @@
 // fsi::World, the front door: ids per kind with the world's generation, errors that name the C++
 // field and are all fsi::Errors, names from a scene, and the lower layers' state behind it.
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "fsi/scene.hpp"
 #include "fsi/world.hpp"
@@ -106,6 +107,45 @@ TEST_CASE("World: a wall's force needs track_force; walls, probes and joints are
   // Hydrostatic at 9 cm depth, 1000 kg/m^3: 883 Pa within the start's noise.
   CHECK(r[0].value == Approx(1000.0 * 9.81 * 0.09).epsilon(0.15));
   CHECK_THAT(message_of([&] { w.add_body(crate()); }), Contains("must be added before the first step, got it at step 1"));
+}
+
+TEST_CASE("World: a body refused by the coupling leaves nothing behind", "[world][input]") {
+  fsi::World w(small_def());
+  w.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.2}});
+  const std::size_t fluid = w.fluid_count();
+  fsi::BodyDef d = crate();
+  d.remove_overlap = false;  // the crate stands in the fluid: refused
+  CHECK_THAT(message_of([&] { w.add_body(d); }), Contains("body 'crate' overlaps fluid particle"));
+  CHECK(w.body_count() == 0);
+  CHECK(w.rigid_world().body_count() == 0);
+  CHECK(w.fluid_system().group_count() == 0);
+  CHECK(w.fluid_count() == fluid);
+  // The same body, allowed to displace the fluid, is then the first body of both worlds.
+  d.remove_overlap = true;
+  const fsi::BodyId id = w.add_body(d);
+  CHECK(id.index == 0);
+  CHECK(w.rigid_world().body_count() == 1);
+  CHECK(w.fluid_count() < fluid);
+}
+
+TEST_CASE("World: advance_to lands on the time asked for", "[world]") {
+  fsi::WorldDef def = small_def();
+  def.solver.fixed_dt = 2e-4;  // s: the step count below is then exact
+  fsi::World w(def);
+  w.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.1}});
+  w.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.2}});
+  const fsi::BodyId box = w.add_body(crate());
+  w.step();
+  const double dt = 2e-4;
+  // 3.4 steps ahead: three whole ones would leave 0.4 dt, so the last two share 1.4 dt.
+  const double t = w.time() + 3.4 * dt;
+  w.advance_to(t);
+  CHECK(w.time() == Approx(t).epsilon(1e-12));
+  CHECK(w.steps() == 5);
+  CHECK(w.fluid_system().last_dt() == Approx(0.7 * dt).epsilon(1e-9));
+  CHECK(std::isfinite(w.body_state(box).velocity.z()));
+  w.advance_to(t);  // already there: no step
+  CHECK(w.steps() == 5);
 }
 
 TEST_CASE("World: a state gone bad is an fsi::StateError naming the step", "[world][state]") {

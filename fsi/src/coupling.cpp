@@ -1,6 +1,8 @@
 #include "coupling.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace fsi {
@@ -15,8 +17,13 @@ FsiBodyId FsiSystem::add_body(rigid::BodyId id, const rigid::BodyDesc& shape,
 
 FsiBodyId FsiSystem::add_body(btRigidBody* body, const std::string& name, const CouplingOptions& opt) {
   const rigid::BodyId id = rigid_.adopt(body, name);
-  const rigid::RigidWorld::ShapeOf s = rigid_.shape_of(id);
-  return couple(id, s.desc, s.q_BS, opt);
+  try {
+    const rigid::RigidWorld::ShapeOf s = rigid_.shape_of(id);
+    return couple(id, s.desc, s.q_BS, opt);
+  } catch (...) {
+    rigid_.remove_last_body(id);  // refused: the rigid world is as it was
+    throw;
+  }
 }
 
 FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
@@ -66,14 +73,14 @@ FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
   } else {
     removed_ += fluid_.remove_fluid_if(overlaps);
   }
-  sph::BoundaryGroup g;
+  sph::GroupDef g;
   g.name = shape.name;
   g.approach = opt.approach;
-  g.is_body = true;
-  g.state.p_WG = s.position;
-  g.state.q_WG = s.orientation;
-  g.state.v_WG = s.velocity;
-  g.state.w_WG = s.angular_velocity;
+  g.moves = sph::GroupMotion::Body;
+  g.initial.p_WG = s.position;
+  g.initial.q_WG = s.orientation;
+  g.initial.v_WG = s.velocity;
+  g.initial.w_WG = s.angular_velocity;
   Body b;
   b.id = id;
   b.dynamic = rigid_.motion(id) == rigid::Motion::Dynamic;
@@ -131,7 +138,7 @@ int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const s
 
 void FsiSystem::set_group_state(Body& b, double dt) {
   const rigid::BodyState s = rigid_.state(b.id);
-  sph::RigidState& g = fluid_.group(b.group).state;
+  sph::RigidState g = fluid_.group(b.group).state;
   g.p_WG = s.position;
   g.q_WG = s.orientation;
   if (b.dynamic) {
@@ -148,13 +155,14 @@ void FsiSystem::set_group_state(Body& b, double dt) {
     g.a_WG = (s.velocity - b.v) / dt;
     g.alpha_WG = (s.angular_velocity - b.w) / dt;
   }
+  fluid_.set_group_state(b.group, g);
   b.v = s.velocity;
   b.w = s.angular_velocity;
 }
 
-double FsiSystem::step() {
+double FsiSystem::step(double dt_max) {
   if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
-  const double dt = fluid_.next_dt();
+  const double dt = std::min(fluid_.next_dt(), dt_max);
   const auto start = std::chrono::steady_clock::now();
   // Kick of (dt_prev + dt)/2 with the force at the current time (dt/2 on the first step).
   const double scale = 0.5 * (dt_prev_ + dt) / dt;
@@ -172,7 +180,11 @@ double FsiSystem::step() {
 }
 
 void FsiSystem::advance_to(double t_end) {
-  while (fluid_.time() < t_end * (1.0 - 1e-12)) step();
+  if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
+  while (fluid_.time() < t_end - 1e-12 * std::abs(t_end)) {
+    const double left = t_end - fluid_.time(), dt = fluid_.next_dt();
+    step(left <= dt ? left : left < 2.0 * dt ? 0.5 * left : dt);
+  }
 }
 
 rigid::BodyState FsiSystem::body_state(FsiBodyId id) const {

@@ -17,6 +17,8 @@
 // is conserved to round-off whatever the step sizes.
 #pragma once
 
+#include <limits>
+
 #include "fsi/bce_sampling.hpp"
 #include "rigid/rigid_world.hpp"
 #include "sph/fluid_system.hpp"
@@ -55,7 +57,11 @@ class FsiSystem {
   int add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const sph::WallOptions& opt = {},
                double friction = 0.5);
 
-  double step();  // one coupled step; returns dt, s
+  // One coupled step of the fluid's stable dt, or of dt_max if that is shorter; returns dt, s.
+  double step(double dt_max = std::numeric_limits<double>::infinity());
+  // Steps until the time is t_end: the last two steps share what is left, so that none is
+  // a sliver (a tiny step would make the kinematic bodies' accelerations, a difference of
+  // velocities over dt, round-off noise).
   void advance_to(double t_end);
 
   // A body's state at the fluid's time: Bullet's pose, and its velocities synchronised from

@@ -140,8 +140,8 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
   Json walls = Json::array();
   for (int i = 0; i < world_.wall_count(); ++i) {
     const sph::BoundaryGroup& g = f.group(world_.group(world_.wall(i)));
-    if (!g.track_force) continue;
-    walls.push_back({{"name", g.name}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
+    if (!g.track_force()) continue;
+    walls.push_back({{"name", g.name()}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
   }
   j["wall_forces"] = walls;
   if (scene_) j["scene"] = to_json(*scene_);

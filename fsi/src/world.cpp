@@ -359,7 +359,12 @@ BodyId World::add_body(const BodyDef& d) {
     if (d.layers < 0) throw InputError("BodyDef::layers must be >= 0, got " + std::to_string(d.layers));
     b.rid = w.rigid->add_body(d);
     if (d.coupled) {
-      b.fid = w.fsi->add_body(b.rid, d, Impl::coupling(d.approach, d.layers, d.remove_overlap));
+      try {
+        b.fid = w.fsi->add_body(b.rid, d, Impl::coupling(d.approach, d.layers, d.remove_overlap));
+      } catch (...) {
+        w.rigid->remove_last_body(b.rid);  // refused: nothing of the body is left behind
+        throw;
+      }
       b.group = w.fsi->group(b.fid);
     }
     return 0;
@@ -465,14 +470,14 @@ Vec3 World::fluid_torque(BodyId id) const {
 
 Vec3 World::wall_force(WallId id) const {
   const sph::BoundaryGroup& g = impl_->fluid->group(impl_->wall(id).group);
-  if (!g.track_force)
-    throw InputError("wall '" + g.name + "' must have WallDef::track_force set for its force, got false");
+  if (!g.track_force())
+    throw InputError("wall '" + g.name() + "' must have WallDef::track_force set for its force, got false");
   return g.force;
 }
 Vec3 World::wall_torque(WallId id) const {
   const sph::BoundaryGroup& g = impl_->fluid->group(impl_->wall(id).group);
-  if (!g.track_force)
-    throw InputError("wall '" + g.name + "' must have WallDef::track_force set for its torque, got false");
+  if (!g.track_force())
+    throw InputError("wall '" + g.name() + "' must have WallDef::track_force set for its torque, got false");
   return g.torque;
 }
 

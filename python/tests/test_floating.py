@@ -23,8 +23,10 @@ def test_same_scene_through_fsi_run_and_python_is_bitwise_identical(scenes_dir, 
     scene.threads = 1
     scene.end_time = END
     world = sphfsi.build_world(scene)
-    # Whole steps while time < END (1 - 1e-12): the loop of fsi-run (fsi::run) too.
-    world.advance_to(END)
+    # Whole steps while time < END (1 - 1e-12): the loop of fsi-run (fsi::run), which takes each
+    # step whole and ends on the first step past end_time (advance_to would land on END).
+    while world.time < END * (1 - 1e-12):
+        world.step()
     box = world.find_body("box")
     s = world.body_state(box)
     F = world.fluid_force(box)

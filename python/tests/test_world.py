@@ -114,7 +114,7 @@ def test_body_state_and_fluid_force_units(tank):
     F = w.fluid_force(b)
     assert F.shape == (3,) and w.fluid_torque(b).shape == (3,)
     assert F[2] == pytest.approx(RHO * G * 0.02 * 0.03 * 0.01, rel=0.5)
-    assert 0.01 <= w.time < 0.0102 and w.steps > 0  # whole steps: the last one may pass t
+    assert w.time == pytest.approx(0.01, rel=1e-12) and w.steps > 0  # the last steps land on t
     with pytest.raises(sphfsi.InputError, match="advance_to"):
         w.advance_to(float("nan"))
     with pytest.raises(sphfsi.InputError, match="track_force"):

@@ -293,6 +293,23 @@ BodyId RigidWorld::adopt(btRigidBody* body, const std::string& name) {
   return BodyId{static_cast<int>(bodies_.size()) - 1};
 }
 
+void RigidWorld::remove_last_body(BodyId b) {
+  if (b.index != body_count() - 1 || b.index < 0)
+    throw InputError(concat("remove_last_body: the body must be the last one added (", body_count() - 1,
+                            "), got ", b.index));
+  Body& last = bodies_.back();
+  for (const auto& j : joints_)
+    if (&j->getRigidBodyA() == last.body || &j->getRigidBodyB() == last.body)
+      throw InputError(concat("remove_last_body: body '", last.name, "' must have no joint, got joint '",
+                              joint_names_[&j - joints_.data()], "'"));
+  if (last.owned) {
+    world_->removeRigidBody(last.body);
+    delete last.body->getMotionState();
+    delete last.body;
+  }
+  bodies_.pop_back();
+}
+
 RigidWorld::Body& RigidWorld::get(BodyId b) {
   return const_cast<Body&>(static_cast<const RigidWorld&>(*this).get(b));
 }

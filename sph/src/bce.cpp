@@ -47,7 +47,7 @@ void FluidSystem::compute_bce() {
       // No fluid particle within the list radius: the marker is in no fluid pair (its list is
       // the transpose of the fluid's); the reference state, without the projection search (the
       // deep markers of a body, most of a thick one), unless a marker contact below sets it.
-    } else if (grp.approach == BceApproach::Adami) {
+    } else if (grp.approach() == BceApproach::Adami) {
       // TR-2015-09 Eqs. (9)-(11) (Adami et al. 2012 Eqs. (22), (23), (27)), with
       // r_ab = x_marker - x_fluid and the wall acceleration a_w.
       Real sw = 0.0, spw = 0.0;
@@ -140,7 +140,7 @@ void FluidSystem::compute_bce() {
         // Where each marker's pressure stands: Approach 2's at the marker, Approach 1's at its
         // projection point on the surface (the hydrostatic offset is taken between those).
         const auto site = [&](std::uint32_t m) {
-          return groups_[ps_.group[m]].approach == BceApproach::Projection && std::isfinite(ps_.proj[m].x())
+          return groups_[ps_.group[m]].approach() == BceApproach::Projection && std::isfinite(ps_.proj[m].x())
                      ? ps_.proj[m] : ps_.pos[m];
         };
         const Vec3 yi = site(static_cast<std::uint32_t>(i));

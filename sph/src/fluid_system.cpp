@@ -146,6 +146,15 @@ const char* to_string(BceApproach a) {
   return a == BceApproach::Projection ? "approach1" : "approach2";
 }
 
+const char* to_string(GroupMotion m) {
+  switch (m) {
+    case GroupMotion::Fixed: return "fixed";
+    case GroupMotion::Prescribed: return "prescribed";
+    case GroupMotion::Body: return "body";
+  }
+  return "?";
+}
+
 FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& settings)
     : fluid_(validated(fluid)),
       settings_(validated(settings)),
@@ -173,13 +182,39 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
   contact_scale_ = m > 0.0 ? 1.0 / m : 1.0;
 }
 
-int FluidSystem::add_group(const BoundaryGroup& g) {
+int FluidSystem::add_group(const GroupDef& def) {
   if (initialized_) throw InputError("groups must be added before the first step");
-  groups_.push_back(g);
-  groups_.back().markers = 0;
-  if (g.is_body) groups_.back().track_force = groups_.back().moving = true;
-  if (g.motion) groups_.back().moving = true;
+  const RigidState& s = def.initial;
+  const std::string who = def.name.empty() ? std::string("GroupDef") : concat("group '", def.name, "': GroupDef");
+  if (!finite(s.p_WG) || !finite(s.v_WG) || !finite(s.w_WG) || !finite(s.a_WG) || !finite(s.alpha_WG) ||
+      !std::isfinite(s.q_WG.norm()))
+    throw InputError(concat(who, "::initial must be finite, got p_WG ", fmt(s.p_WG), ", v_WG ", fmt(s.v_WG),
+                            ", w_WG ", fmt(s.w_WG)));
+  if (std::abs(s.q_WG.norm() - 1.0) > 1e-6)
+    throw InputError(concat(who, "::initial.q_WG must be a unit quaternion, got norm ", s.q_WG.norm()));
+  if (def.motion && def.moves != GroupMotion::Prescribed)
+    throw InputError(concat(who, "::motion must be empty unless moves is prescribed, got moves ",
+                            to_string(def.moves)));
+  if (def.moves == GroupMotion::Fixed &&
+      (s.v_WG.squaredNorm() > 0.0 || s.w_WG.squaredNorm() > 0.0 || s.a_WG.squaredNorm() > 0.0 ||
+       s.alpha_WG.squaredNorm() > 0.0))
+    throw InputError(concat(who, "::initial velocities must be zero for a fixed group, got v_WG ", fmt(s.v_WG),
+                            ", w_WG ", fmt(s.w_WG), " (moves = prescribed makes the group move)"));
+  BoundaryGroup g;
+  g.def = def;
+  g.state = def.initial;
+  groups_.push_back(std::move(g));
   return static_cast<int>(groups_.size()) - 1;
+}
+
+void FluidSystem::set_group_state(int g, const RigidState& s) {
+  if (g < 0 || g >= group_count())
+    throw InputError(concat("marker group must be in [0, ", group_count(), "), got ", g));
+  if (!groups_[g].is_body())
+    throw InputError(concat("group '", groups_[g].name(), "' is moved by the coupling only if it is a body, got moves ",
+                            to_string(groups_[g].def.moves)));
+  groups_[g].state = s;
+  state_checked_ = false;
 }
 
 void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
@@ -189,7 +224,7 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   const BoundaryGroup& grp = groups_[g];
   const Real m = fluid_.rho0 * std::pow(settings_.dx, 3);
   const Vec3 x_W = grp.state.q_WG * x_G + grp.state.p_WG;
-  const std::size_t i = ps_.add(grp.is_body ? Kind::Body : Kind::Wall, x_W, grp.state.v_WG,
+  const std::size_t i = ps_.add(grp.is_body() ? Kind::Body : Kind::Wall, x_W, grp.state.v_WG,
                                 fluid_.rho0, m, g);
   ps_.pos_body[i] = x_G;
   ps_.proj_body[i] = proj_G;
@@ -260,7 +295,7 @@ void FluidSystem::initialize() {
     ps_.pos[i] = grid_->wrap(ps_.pos[i]);
   }
   for (int g = 0; g < group_count(); ++g)
-    if (groups_[g].moving) update_group_markers(g);
+    if (groups_[g].moving()) update_group_markers(g);
   if (steps_ == 0) n_fluid_initial_ = n_fluid_;
   keep_.reserve(ps_.size());
   evaluate();
@@ -324,7 +359,12 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
 }
 
 void FluidSystem::advance_to(Real t_end) {
-  while (time_ < t_end * (1.0 - 1e-12)) step_limited(t_end - time_);
+  if (!initialized_) initialize();
+  while (time_ < t_end - 1e-12 * std::abs(t_end)) {
+    // The last two steps share what is left: no sliver of a step at the end.
+    const Real left = t_end - time_, dt = next_dt();
+    step_limited(left <= dt ? left : left < 2.0 * dt ? 0.5 * left : dt);
+  }
 }
 
 Real FluidSystem::step_limited(Real dt_max) {
@@ -385,12 +425,12 @@ Real FluidSystem::step_limited(Real dt_max) {
     StageTimer t(times_, kMotion);
     for (int g = 0; g < group_count(); ++g) {
       BoundaryGroup& grp = groups_[g];
-      if (!grp.moving) continue;
+      if (!grp.moving()) continue;
       RigidState& s = grp.state;
-      if (grp.is_body) {
+      if (grp.is_body()) {
         // The coupling has set the body's state at the end of this step (time_).
-      } else if (grp.motion) {
-        grp.motion(time_, s);
+      } else if (grp.def.motion) {
+        grp.def.motion(time_, s);
       } else {
         s.p_WG += dt * s.v_WG + half * dt * s.a_WG;
         s.v_WG += dt * s.a_WG;
@@ -484,7 +524,7 @@ void FluidSystem::build_contact_list() {
   contact_.start.assign(n + 1, 0);
   contact_.index.clear();
   bool bodies = false;
-  for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body;
+  for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body();
   if (!settings_.marker_contact || !bodies) return;
   const std::int64_t ni = static_cast<std::int64_t>(n);
   const auto other = [&](std::size_t i, std::uint32_t j) {
@@ -848,7 +888,7 @@ void FluidSystem::compute_marker_forces() {
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) continue;
-    if (!groups_[ps_.group[i]].track_force) {
+    if (!groups_[ps_.group[i]].track_force()) {
       ps_.acc[i].setZero();
       continue;
     }
@@ -946,7 +986,7 @@ void FluidSystem::reduce_group_forces() {
   for (std::size_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) continue;
     BoundaryGroup& g = groups_[ps_.group[i]];
-    if (!g.track_force) continue;
+    if (!g.track_force()) continue;
     Vec3 F = ps_.mass[i] * ps_.acc[i];
     // A wall marker takes the reaction of the body markers pressing on it (compute_marker_forces).
     if (ps_.kind[i] == Kind::Wall && !contact_.start.empty())

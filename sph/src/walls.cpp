@@ -14,12 +14,12 @@ namespace {
 int group_for(FluidSystem& sys, const WallOptions& opt) {
   if (opt.layers < 0)
     throw InputError(concat("wall '", opt.name, "' layers must be >= 0, got ", opt.layers));
-  BoundaryGroup g;
+  GroupDef g;
   g.name = opt.name;
   g.approach = opt.approach;
   g.track_force = opt.track_force;
-  g.state.v_WG = opt.velocity;
-  g.moving = opt.velocity.squaredNorm() > 0.0;
+  g.initial.v_WG = opt.velocity;
+  g.moves = opt.velocity.squaredNorm() > 0.0 ? GroupMotion::Prescribed : GroupMotion::Fixed;
   return sys.add_group(g);
 }
 

@@ -229,7 +229,7 @@ class World {
   // Validates the world and computes the first forces; step() does it if not done.
   void initialize();
   double step();                // one coupled step; returns dt, s
-  void advance_to(double t);    // steps until time() >= t (the last step is shortened)
+  void advance_to(double t);    // steps until time() is t (the last two share what is left)
   double time() const;          // s
   std::int64_t steps() const;
 

@@ -175,6 +175,10 @@ class RigidWorld {
   BodyId add_body(const BodyDesc& d);
   // Registers a body the caller created (and owns) in the attached world.
   BodyId adopt(btRigidBody* body, const std::string& name);
+  // Takes back the last add_body() or adopt() (b must be the last body, with no joint): what a
+  // caller does when the step after adding it fails. A body of ours leaves the Bullet world and
+  // is freed; an adopted one stays in the caller's world, only forgotten here.
+  void remove_last_body(BodyId b);
 
   // Applies a force (N) at the centre of mass and a torque (N m), world frame, for the next step.
   // With impulse_scale != 1 the impulse of force, torque and gravity over the next step of dt

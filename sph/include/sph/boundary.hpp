@@ -29,21 +29,43 @@ struct RigidState {
   Vec3 alpha_WG = Vec3::Zero();  // angular acceleration, rad/s^2
 };
 
-struct BoundaryGroup {
+// What moves a group's markers.
+enum class GroupMotion {
+  Fixed,       // they never move (and have no velocity)
+  Prescribed,  // `motion` sets the frame after each step; without it the frame keeps its initial
+               // velocity and angular velocity (a wall sliding along a periodic axis, say)
+  Body,        // a rigid body moved from outside (the coupling, through set_group_state())
+};
+const char* to_string(GroupMotion m);
+
+// A group as passed to FluidSystem::add_group(): what it is, fixed from then on.
+struct GroupDef {
   std::string name;
   BceApproach approach = BceApproach::Adami;
-  bool is_body = false;      // markers of a rigid body moved from outside (the coupling)
-  bool moving = false;       // markers follow `state`; false: they never move
-  bool track_force = false;  // sum the fluid force and torque on the group each step
-  RigidState state;
-  // Optional prescribed motion: called with the time after each step's drift, sets `state`.
-  // Without it a moving wall translates at state.v_WG.
+  GroupMotion moves = GroupMotion::Fixed;
+  // Sum the fluid force and torque on the group each step (always done for a Body).
+  bool track_force = false;
+  // The frame G and its motion at the start (a Fixed group: zero velocities).
+  RigidState initial;
+  // Prescribed only: called with the time after each step's drift, sets the state.
   std::function<void(Real t, RigidState& s)> motion;
+};
 
-  // Output of the last evaluation, world frame: fluid force (N) and torque about p_WG (N m).
+// A group's live state, read through FluidSystem::group().
+struct BoundaryGroup {
+  GroupDef def;
+  RigidState state;  // the frame now
+  // Output of the last evaluation, world frame: fluid force (N) and torque about p_WG (N m);
+  // zero unless the group tracks its force.
   Vec3 force = Vec3::Zero();
   Vec3 torque = Vec3::Zero();
   std::size_t markers = 0;
+
+  const std::string& name() const { return def.name; }
+  BceApproach approach() const { return def.approach; }
+  bool is_body() const { return def.moves == GroupMotion::Body; }
+  bool moving() const { return def.moves != GroupMotion::Fixed; }
+  bool track_force() const { return def.track_force || is_body(); }
 };
 
 }  // namespace sph

@@ -148,8 +148,10 @@ class FluidSystem {
   FluidSystem& operator=(const FluidSystem&) = delete;
 
   // --- building the scene (before the first step) ---
-  // A group of markers; returns its index. Markers are added with add_marker().
-  int add_group(const BoundaryGroup& g);
+  // A group of markers as `def` describes it; returns its index. Markers are added with
+  // add_marker(). The def is kept as given (group(g).def); an inconsistent one (a fixed group
+  // with a velocity, a motion on a group that is not prescribed) is refused.
+  int add_group(const GroupDef& def);
   // A marker of group g at x_G in the group's frame, with an optional Approach 1 projection
   // point in the same frame (NaN: use the closest fluid particle).
   void add_marker(int g, const Vec3& x_G, const Vec3& proj_G);
@@ -171,7 +173,7 @@ class FluidSystem {
   // --- running ---
   Real step();                  // one step; returns its dt, s
   Real step(Real dt_max);       // one step of at most dt_max, s (the coupling fixes the step)
-  void advance_to(Real t_end);  // steps until time() >= t_end (the last step is shortened)
+  void advance_to(Real t_end);  // steps until time() is t_end (the last two share what is left)
   // The step the next step() would take, s. Computed with the state check at the end of each
   // step and kept until the state is changed through this class (particles(), the add_ and
   // set_ functions, update_group_markers), so the coupling's call before each step costs
@@ -194,8 +196,10 @@ class FluidSystem {
     return ps_;
   }
   const ParticleSet& particles() const { return ps_; }
-  BoundaryGroup& group(int g) { return groups_.at(g); }
   const BoundaryGroup& group(int g) const { return groups_.at(g); }
+  // Sets the frame of a Body group (the coupling, before each step); update_group_markers()
+  // then moves its markers.
+  void set_group_state(int g, const RigidState& s);
   int group_count() const { return static_cast<int>(groups_.size()); }
   Real time() const { return time_; }
   std::int64_t step_count() const { return steps_; }
