@@ -79,6 +79,15 @@ add_test(NAME "fsi-run: an unknown --set path is an error"
          COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/floating_box.json --set bodies[0].desnity=3)
 set_tests_properties("fsi-run: an unknown --set path is an error" PROPERTIES LABELS fast
   PASS_REGULAR_EXPRESSION "--set bodies\\[0\\]\\.desnity=3: bodies\\[0\\]\\.desnity is not a known key \\(did you mean \"density\"\\?\\)")
+# Inputs that used to abort the process (issue #10): a clear error instead.
+add_test(NAME "fsi-run: a number beyond a double's range is an error, not a crash"
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/floating_box.json --set end_time=1e400)
+set_tests_properties("fsi-run: a number beyond a double's range is an error, not a crash" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "--set end_time=1e400: end_time must be a number of magnitude below 1.8e308 \\(a double\\), got 1e400")
+add_test(NAME "fsi-run: a 20-digit index is an error, not a crash"
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/floating_box.json --set bodies[99999999999999999999].x=1)
+set_tests_properties("fsi-run: a 20-digit index is an error, not a crash" PROPERTIES LABELS fast
+  PASS_REGULAR_EXPRESSION "the index in bodies\\[99999999999999999999\\]\\.x must be below 1000000000")
 add_test(NAME "fsi-run: --print-scene resolves overrides"
          COMMAND fsi-run --print-scene --end-time 0.25 --threads 1 --set bodies[0].density=600)
 set_tests_properties("fsi-run: --print-scene resolves overrides" PROPERTIES LABELS fast

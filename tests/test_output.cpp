@@ -343,3 +343,80 @@ TEST_CASE("removed fluid is counted in run.json, and losing too much stops the r
   CHECK(run["particles"]["fluid"].get<std::size_t>() == 1000 - sim.fluid_system().removed_total());
   fs::remove_all(dir);
 }
+
+namespace {
+
+// One CSV record split by RFC 4180: quoted fields may hold commas, "" is a quote.
+std::vector<std::string> csv_record(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a name with a comma or a quote is quoted in bodies.csv and probes.csv (RFC 4180)", "[output]") {
+  fsi::Scene scene = tank_scene(true);
+  scene.bodies[0].desc.name = "box, \"big\"";
+  fsi::World sim = fsi::build_world(scene);
+  const std::string dir = temp_dir("quoted");
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
+  sim.step();
+  out.write_frame();
+  std::ifstream in(dir + "/bodies.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  CHECK_THAT(row, Contains(",\"box, \"\"big\"\"\","));
+  const auto fields = csv_record(row);
+  REQUIRE(fields.size() == 21);
+  CHECK(fields[1] == "box, \"big\"");
+  CHECK(std::stod(fields[2]) == sim.body_state(sim.body(0)).position.x());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a body that runs away stops the run naming the body and the step", "[output][state]") {
+  fsi::Scene scene = tank_scene(true);
+  scene.bodies[0].desc.velocity = Vec3(0, 0, 60);  // m/s: six times the speed of sound
+  fsi::World sim = fsi::build_world(scene);
+  const std::string dir = temp_dir("runaway");
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
+  const auto r = fsi::run(sim, out, 1.0, nullptr);
+  CHECK(r.status == "failed");
+  CHECK_THAT(r.error, Contains("step 1 (t = 0 s): body 'box' runs away at 59.9") && Contains("x the speed of sound 10 m/s"));
+  CHECK(Json::parse(slurp(dir + "/run.json"))["status"] == "failed");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("an output file that cannot be written fails the run, run.json says why", "[output][io]") {
+  const fsi::Scene scene = tank_scene(false);
+  fsi::World sim = fsi::build_world(scene);
+  const std::string dir = temp_dir("unwritable");
+  fsi::OutputWriter out(sim, scene.output, dir, &scene);
+  // A directory where the second frame's temporary file would go: the write fails, as a full
+  // disk would make it (and whatever the user's permissions, which root ignores).
+  fs::create_directories(dir + "/fluid_000001.vtu.tmp");
+  const auto r = fsi::run(sim, out, 1.0, nullptr);
+  CHECK(r.status == "failed");
+  CHECK_THAT(r.error, Contains("cannot write " + dir + "/fluid_000001.vtu.tmp"));
+  const Json run = Json::parse(slurp(dir + "/run.json"));
+  CHECK(run["status"] == "failed");
+  CHECK(run["error"] == r.error);
+  // What was written before stays: the first frame, its series index.
+  CHECK(fsi::read_vtk(dir + "/fluid_000000.vtu").points.size() == sim.fluid_system().fluid_count());
+  CHECK(sim.time() > 0.0);
+  fs::remove_all(dir);
+}

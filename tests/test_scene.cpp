@@ -62,6 +62,19 @@ std::string override_error(Json j, const std::string& set) {
 
 }  // namespace
 
+TEST_CASE("a number beyond a double's range is an error naming its key, not a crash", "[scene][input]") {
+  CHECK(error_of_text(R"({"end_time": 1e400})") ==
+        "scene.json: end_time must be a number of magnitude below 1.8e308 (a double), got 1e400");
+  CHECK(error_of_text(R"({"gravity": [0, 0, -1e999]})") ==
+        "scene.json: gravity[2] must be a number of magnitude below 1.8e308 (a double), got -1e999");
+  const Json j = Json::parse(R"({"end_time": 1})");
+  CHECK(override_error(j, "end_time=1e400") ==
+        "--set end_time=1e400: end_time must be a number of magnitude below 1.8e308 (a double), got 1e400");
+  CHECK(override_error(j, "bodies[99999999999999999999].x=1") ==
+        "--set bodies[99999999999999999999].x=1: the index in bodies[99999999999999999999].x must be below "
+        "1000000000, got 99999999999999999999");
+}
+
 TEST_CASE("the base scene of these tests is valid", "[scene]") {
   const fsi::Scene s = fsi::parse_scene(base_scene());
   CHECK(s.bodies.size() == 3);

@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
     // Mesh files are relative to the scene file's directory (docs/SCENES.md), not to the cwd.
     scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
     if (!out_dir.empty()) scene.output.directory = out_dir;
-  } catch (const fsi::InputError& e) {
+  } catch (const std::exception& e) {  // fsi::InputError, or anything else the input caused
     std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
     return 2;
   }
@@ -147,6 +147,10 @@ int main(int argc, char** argv) {
       return 1;
     }
     return r.status == "interrupted" ? 130 : 0;
+  } catch (const fsi::InputError& e) {  // the scene, refused while building its world
+    if (tty) std::printf("\n");
+    std::fprintf(stderr, "fsi-run: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     if (tty) std::printf("\n");
     std::fprintf(stderr, "fsi-run: %s\n", e.what());

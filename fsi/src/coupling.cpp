@@ -136,6 +136,33 @@ int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const s
   return g;
 }
 
+void FsiSystem::check_body(const Body& b) const {
+  const rigid::BodyState s = rigid_.state(b.id);
+  const sph::Domain& dom = fluid_.settings().domain;
+  const double v_max = fluid_.settings().max_speed_ratio * fluid_.eos().c0();
+  std::ostringstream what;
+  const auto finite = [](const Vec3& v) { return v.allFinite(); };
+  if (!finite(s.position) || !std::isfinite(s.orientation.norm()))
+    what << "has a non-finite pose: position (" << s.position.transpose() << ")";
+  else if (!finite(s.velocity) || !finite(s.angular_velocity))
+    what << "has a non-finite velocity (" << s.velocity.transpose() << ") m/s, angular ("
+         << s.angular_velocity.transpose() << ") rad/s";
+  else if (!b.dynamic)  // a prescribed motion may take a body's centre anywhere
+    return;
+  else if (!dom.contains(s.position))
+    what << "left the domain (" << dom.lo.transpose() << ") - (" << dom.hi.transpose() << ") at ("
+         << s.position.transpose() << ")";
+  else if (!(s.velocity.norm() <= v_max))
+    what << "runs away at " << s.velocity.norm() << " m/s, above " << fluid_.settings().max_speed_ratio
+         << " x the speed of sound " << fluid_.eos().c0() << " m/s";
+  else
+    return;
+  std::ostringstream os;
+  os << "step " << fluid_.step_count() + 1 << " (t = " << fluid_.time() << " s): body '" << rigid_.name(b.id)
+     << "' " << what.str();
+  throw sph::StateError(os.str());
+}
+
 void FsiSystem::set_group_state(Body& b, double dt) {
   const rigid::BodyState s = rigid_.state(b.id);
   sph::RigidState g = fluid_.group(b.group).state;
@@ -172,6 +199,7 @@ double FsiSystem::step(double dt_max) {
     rigid_.apply(b.id, g.force, g.torque, scale);
   }
   rigid_.step(dt);
+  for (const Body& b : bodies_) check_body(b);
   for (Body& b : bodies_) set_group_state(b, dt);
   coupling_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double taken = fluid_.step(dt);

@@ -90,6 +90,10 @@ class FsiSystem {
   FsiBodyId couple(rigid::BodyId id, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS,
                    const CouplingOptions& opt);
   void set_group_state(Body& b, double dt);
+  // After Bullet's step: a body with a non-finite state, or a dynamic one outside the domain along
+  // a non-periodic axis or faster than the fluid's speed limit, stops the run (sph::StateError
+  // naming it).
+  void check_body(const Body& b) const;
 
   sph::FluidSystem& fluid_;
   rigid::RigidWorld& rigid_;

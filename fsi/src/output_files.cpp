@@ -24,6 +24,16 @@ std::string shortest_text(double x) {
   return std::string(buf, r.ptr);
 }
 
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + '"';
+}
+
 void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -33,7 +43,9 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     out.flush();
     if (!out) throw IoError("writing " + tmp + " failed");
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw IoError("renaming " + tmp + " to " + path + " failed: " + ec.message());
 }
 
 // --- the writer ---
@@ -92,7 +104,7 @@ void OutputWriter::write_frame() {
       const BodyId b = world_.body(i);
       const BodyState s = world_.body_state(b);
       const Vec3 F = world_.fluid_force(b), T = world_.fluid_torque(b);
-      bodies_csv_ << shortest_text(t) << "," << world_.name(b);
+      bodies_csv_ << shortest_text(t) << "," << csv_field(world_.name(b));
       for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(),
                        s.orientation.x(), s.orientation.y(), s.orientation.z(), s.velocity.x(),
                        s.velocity.y(), s.velocity.z(), s.angular_velocity.x(), s.angular_velocity.y(),
@@ -101,14 +113,16 @@ void OutputWriter::write_frame() {
       bodies_csv_ << "\n";
     }
     bodies_csv_.flush();
+    if (!bodies_csv_) throw IoError("writing " + dir_ + "/bodies.csv failed (is the disk full?)");
   }
   if (o.probes_csv) {
     for (int i = 0; i < world_.probe_count(); ++i) {
       const ProbeId p = world_.probe(i);
       for (const ProbeReading& r : world_.read_probe(p))
-        probes_csv_ << shortest_text(t) << "," << world_.name(p) << "," << r.quantity << "," << shortest_text(r.value) << "\n";
+        probes_csv_ << shortest_text(t) << "," << csv_field(world_.name(p)) << "," << r.quantity << "," << shortest_text(r.value) << "\n";
     }
     probes_csv_.flush();
+    if (!probes_csv_) throw IoError("writing " + dir_ + "/probes.csv failed (is the disk full?)");
   }
   ++frames_;
   last_time_ = t;

@@ -1,6 +1,8 @@
 // The run loop: steps to the end time, writing frames at the output interval, stopping cleanly
 // on request or on an error of the state.
 #include <cmath>
+#include <new>
+#include <string>
 
 #include "fsi/output.hpp"
 
@@ -48,15 +50,25 @@ RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<
       }
     }
     if (out.last_frame_time() != sim.time()) out.write_frame();
-  } catch (const StateError& e) {
+  } catch (const Error& e) {  // a state gone bad, an input the run met, a file it could not write
     r.status = "failed";
     r.error = e.what();
-  } catch (const InputError& e) {
+  } catch (const std::bad_alloc&) {
     r.status = "failed";
-    r.error = e.what();
+    r.error = "out of memory at step " + std::to_string(sim.steps() + 1) + " (t = " + std::to_string(sim.time()) +
+              " s): a std::bad_alloc";
+  } catch (const std::exception& e) {
+    r.status = "failed";
+    r.error = std::string("at step ") + std::to_string(sim.steps() + 1) + ": " + e.what();
   }
   r.wall_seconds = wall();
-  out.write_run_info(r.status, r.error, r.wall_seconds);
+  try {
+    out.write_run_info(r.status, r.error, r.wall_seconds);
+  } catch (const std::exception& e) {
+    // The disk that failed the run may fail run.json too: say so, keep the first reason.
+    if (r.status != "failed") r.status = "failed";
+    r.error += (r.error.empty() ? "" : "; ") + std::string("run.json could not be written: ") + e.what();
+  }
   return r;
 }
 

@@ -365,6 +365,9 @@ std::string show(const Json* v);
 std::string or_list(const std::string& alternatives);  // "a|b|c" -> "a, b or c"
 std::string child_path(const std::string& path, const std::string& key);
 std::string item_path(const std::string& key, std::size_t i);
+// A number beyond a double's range at path (nlohmann's out_of_range.406 message in `what`):
+// "path must be a number of magnitude below 1.8e308 (a double), got 1e400".
+std::string number_overflow_message(const std::string& path, const std::string& what);
 // Checks a value of key k (null: not given) at path against its type, choices and the range for
 // the object's variant; the messages of docs/SCENES.md, "Errors".
 void check_value(const KeySpec& k, const Json* v, const std::string& path, const std::string& variant);

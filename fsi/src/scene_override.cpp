@@ -26,6 +26,10 @@ std::vector<Token> tokens_of(const std::string& path, const std::string& where) 
       if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos)
         throw InputError(where + ": the index in " + path + " must be a number in [...], got \"" +
                          path.substr(i) + "\"");
+      // An index is at most 9 digits here: no scene has a billion bodies, and std::stol of 20
+      // digits would throw.
+      if (n.size() > 9)
+        throw InputError(where + ": the index in " + path + " must be below 1000000000, got " + n);
       tokens.push_back({"", std::stol(n)});
       i = close + 1;
       continue;
@@ -72,6 +76,8 @@ void apply_override(Json& scene, const std::string& assignment) {
   Json value;
   try {
     value = Json::parse(text);
+  } catch (const Json::out_of_range& e) {
+    throw InputError(where + ": " + number_overflow_message(assignment.substr(0, eq), e.what()));
   } catch (const Json::parse_error&) {
     value = text;  // not JSON: a string
   }

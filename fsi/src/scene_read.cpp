@@ -513,9 +513,24 @@ std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::si
   return {line, col};
 }
 
-// Tracks the path of the value being parsed, to name duplicate keys.
+// Tracks the path of the value being parsed, to name duplicate keys (and a number too large).
 class DuplicateKeyCheck {
  public:
+  // The path of the value being read: the last key of an object, the index in an array.
+  std::string path() const {
+    std::string p;
+    for (const Level& l : stack_) {
+      if (l.array) {
+        p += '[';
+        p += std::to_string(l.index);
+        p += ']';
+      } else {
+        if (!p.empty()) p += '.';
+        p += l.key;
+      }
+    }
+    return p;
+  }
   bool operator()(int, Json::parse_event_t e, Json& parsed) {
     using E = Json::parse_event_t;
     switch (e) {
@@ -549,28 +564,28 @@ class DuplicateKeyCheck {
   void next() {
     if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
   }
-  std::string path() const {
-    std::string p;
-    for (const Level& l : stack_) {
-      if (l.array) {
-        p += '[';
-        p += std::to_string(l.index);
-        p += ']';
-      } else {
-        if (!p.empty()) p += '.';
-        p += l.key;
-      }
-    }
-    return p;
-  }
   std::vector<Level> stack_;
 };
 
 }  // namespace
 
+std::string scene_detail::number_overflow_message(const std::string& at, const std::string& what) {
+  // nlohmann: "[json.exception.out_of_range.406] number overflow parsing '1e400'"
+  const std::size_t q = what.find('\''), r = what.rfind('\'');
+  const std::string token = q != std::string::npos && r > q ? what.substr(q + 1, r - q - 1) : what;
+  return (at.empty() ? std::string("the value") : at) +
+         " must be a number of magnitude below 1.8e308 (a double), got " + token;
+}
+
 Json parse_json(const std::string& text, const std::string& source) {
+  DuplicateKeyCheck check;
   try {
-    return Json::parse(text, DuplicateKeyCheck(), /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    return Json::parse(
+        text, [&check](int depth, Json::parse_event_t e, Json& parsed) { return check(depth, e, parsed); },
+        /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const Json::out_of_range& e) {
+    // A number beyond a double's range (1e400): named by its key.
+    throw InputError(source + ": " + scene_detail::number_overflow_message(check.path(), e.what()));
   } catch (const Json::parse_error& e) {
     // nlohmann reports the byte count read; the offending character is the last one read.
     const auto [line, col] = line_column(text, e.byte > 0 ? e.byte - 1 : 0);

@@ -59,12 +59,19 @@ Vec3 NeighborGrid::wrap(Vec3 x) const {
 std::array<int, 3> NeighborGrid::cell_of(const Vec3& x) const {
   std::array<int, 3> c;
   for (int k = 0; k < 3; ++k) {
-    int i = static_cast<int>(std::floor((x[k] - domain_.lo[k]) * inv_cell_size_[k]));
-    if (domain_.periodic[k]) {
-      i %= n_[k];
-      if (i < 0) i += n_[k];
-    } else {
-      i = std::clamp(i, 0, n_[k] - 1);
+    // Converted to int only when in range: a NaN or a far-away position (which the state check
+    // then names) must not reach the conversion, whose result would be undefined.
+    const double f = std::floor((x[k] - domain_.lo[k]) * inv_cell_size_[k]);
+    const int n = n_[k];
+    int i = 0;  // NaN and -inf: the first cell
+    if (f >= 0.0 && f < n) {
+      i = static_cast<int>(f);
+    } else if (domain_.periodic[k] && std::isfinite(f)) {
+      double m = std::fmod(f, static_cast<double>(n));
+      if (m < 0.0) m += n;
+      i = std::min(static_cast<int>(m), n - 1);
+    } else if (f >= n) {
+      i = n - 1;
     }
     c[k] = i;
   }
