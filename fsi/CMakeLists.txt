@@ -17,6 +17,7 @@ add_library(fsi
   src/scene_override.cpp
   src/world.cpp
   src/build_world.cpp
+  src/resources.cpp
   src/probes.cpp
   src/vtk.cpp
   src/output_files.cpp

@@ -83,7 +83,7 @@ void bind_scene(py::module_& m) {
       },
       py::arg("text"), py::arg("source") = "scene", py::arg("base_dir") = "",
       "A scene from JSON text; `source` names it in syntax errors.");
-  m.def("build_world", &fsi::build_world, py::arg("scene"), py::call_guard<py::gil_scoped_release>(),
+  m.def("build_world", [](const fsi::Scene& s) { return fsi::build_world(s); }, py::arg("scene"), py::call_guard<py::gil_scoped_release>(),
         "The World a scene describes, initialised; its names find the ids (world.find_body(name)).");
 }
 

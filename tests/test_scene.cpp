@@ -11,6 +11,7 @@
 #include "fsi/world.hpp"
 
 using Catch::Contains;
+using Catch::EndsWith;
 using Catch::StartsWith;
 using fsi::Json;
 
@@ -73,6 +74,36 @@ TEST_CASE("a number beyond a double's range is an error naming its key, not a cr
   CHECK(override_error(j, "bodies[99999999999999999999].x=1") ==
         "--set bodies[99999999999999999999].x=1: the index in bodies[99999999999999999999].x must be below "
         "1000000000, got 99999999999999999999");
+}
+
+TEST_CASE("a scene that would not fit is refused before anything is filled", "[scene][input][resources]") {
+  Json j = Json::parse(R"({
+    "fluid": {"sound_speed": 20}, "solver": {"spacing": 0.02},
+    "fluid_blocks": [{"lo": [0, 0, 0], "hi": [1, 1, 0.5]}],
+    "walls": [{"type": "tank", "lo": [0, 0, 0], "hi": [1, 1, 1]}],
+    "bodies": [{"name": "ball", "shape": "sphere", "radius": 0.1, "density": 500, "position": [0.5, 0.5, 0.7]}]
+  })");
+  // The counts are those the world then creates: the fluid exactly (the ball is above it), the
+  // markers within 20% (the ball's shell is an estimate).
+  const fsi::Scene small = fsi::parse_scene(j);
+  const fsi::ResourceEstimate e = fsi::estimate_resources(small);
+  const fsi::World w = fsi::build_world(small);
+  CHECK(e.fluid == static_cast<double>(w.fluid_count()));
+  CHECK(e.markers == Approx(static_cast<double>(w.marker_count())).epsilon(0.2));
+  // 500 bytes plus 6 per neighbour within the support 2 h per particle (h = 1.2 dx: 58).
+  REQUIRE(small.solver.h_over_dx == 1.2);
+  CHECK(e.bytes == Approx((e.fluid + e.markers) * (500.0 + 6.0 * 4.0 / 3.0 * M_PI * 2.4 * 2.4 * 2.4)).epsilon(1e-9));
+
+  // A spacing with a zero too many: refused with the counts, at once, not filled.
+  j["solver"]["spacing"] = 0.0002;
+  const fsi::Scene big = fsi::parse_scene(j);
+  REQUIRE_THROWS_WITH(fsi::build_world(big, 1e9),
+                      StartsWith("solver.spacing 0.0002 gives 6.25e+10 fluid particles and ") &&
+                          Contains("must be at most 4294967295 (32-bit indices)"));
+  j["solver"]["spacing"] = 0.004;  // 7.8 million fluid particles and 1 million markers: 7.5 GB
+  REQUIRE_THROWS_WITH(fsi::build_world(fsi::parse_scene(j), 1e9),
+                      StartsWith("solver.spacing 0.004 gives 7.81e+06 fluid particles and ") &&
+                          Contains("(about 7.5 GB)") && EndsWith("GB); --max-memory is 1.0 GB"));
 }
 
 TEST_CASE("the base scene of these tests is valid", "[scene]") {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -32,8 +33,27 @@ const char* kUsage =
     "  --end-time T    simulated time to run to, s\n"
     "  --set k=v       override a scene key by its dotted path, e.g. --set bodies[0].density=600\n"
     "                  or --set solver.spacing=0.01 (the value is JSON, else a string)\n"
+    "  --max-memory M  refuse a scene whose particles would need more than M bytes (suffix K, M,\n"
+    "                  G or T; default: the machine's physical memory)\n"
     "  --print-scene   print the resolved scene (every key) and exit\n"
     "  --keys          print the table of scene keys (Markdown) and exit\n";
+
+// "8G" -> 8e9 bytes; InputError naming the option otherwise.
+double parse_bytes(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const std::string unit = text.substr(used);
+  const double scale = unit.empty() ? 1.0 : unit == "K" ? 1e3 : unit == "M" ? 1e6 : unit == "G" ? 1e9 : unit == "T" ? 1e12 : 0.0;
+  if (used == 0 || scale == 0.0 || !(v > 0.0) || !std::isfinite(v))
+    throw fsi::InputError("--max-memory must be a positive number of bytes with an optional K, M, G or T, got \"" +
+                          text + "\"");
+  return v * scale;
+}
 
 std::string format_duration(double s) {
   char buf[32];
@@ -49,6 +69,7 @@ int main(int argc, char** argv) {
   std::string scene_path, out_dir;
   std::vector<std::string> sets;
   bool print_scene = false;
+  double max_memory = 0.0;  // 0: physical memory
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -64,6 +85,8 @@ int main(int argc, char** argv) {
         return 0;
       } else if (a == "--print-scene") {
         print_scene = true;
+      } else if (a == "--max-memory") {
+        max_memory = parse_bytes(value());
       } else if (a == "--out") {
         out_dir = value();
       } else if (a == "--threads") {
@@ -111,7 +134,7 @@ int main(int argc, char** argv) {
     std::printf("fsi-run %s: %s\n", fsi::engine_version(),
                 scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path.c_str());
     std::fflush(stdout);
-    fsi::World sim = fsi::build_world(scene);
+    fsi::World sim = fsi::build_world(scene, max_memory);
     fsi::OutputWriter out(sim, scene.output, scene.output.directory, &scene);
     std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads; output in %s every %g s\n",
                 sim.fluid_count(), sim.marker_count(), sim.body_count(),

@@ -20,7 +20,8 @@ std::string item(const char* key, std::size_t i) { return std::string(key) + "["
 
 }  // namespace
 
-World build_world(const Scene& s) {
+World build_world(const Scene& s, double max_memory_bytes) {
+  check_resources(s, max_memory_bytes);
   WorldDef def;
   def.fluid = s.fluid;
   def.solver = s.solver;

@@ -58,6 +58,10 @@ ParticleSet::ParticleSet() { register_all(); }
 std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
                              std::int32_t grp) {
   const std::size_t i = size();
+  // The neighbour lists and the cell sort index particles with 32 bits.
+  if (i >= std::numeric_limits<std::uint32_t>::max())
+    throw InputError(internal::concat("the particles and markers must be fewer than ", std::numeric_limits<std::uint32_t>::max(),
+                            " (32-bit indices), got one more at ", i));
   for (const Field& f : fields_) f.resize(i + 1);
   const Real nan = std::numeric_limits<Real>::quiet_NaN();
   pos[i] = x;

@@ -78,7 +78,22 @@ struct Scene {
 // The world a scene describes, initialised (pressures and forces at t = 0). Errors are
 // InputErrors naming the scene entry ("bodies[1]: ..."). The scene's names find the ids:
 // world.find_body("crate"); its bodies, walls, probes and joints are the world's in order.
-World build_world(const Scene& scene);
+// Refuses a scene that would not fit (check_resources) before it allocates anything.
+World build_world(const Scene& scene, double max_memory_bytes = 0.0);
+
+// What a scene will create, counted from its definitions before anything is filled: fluid
+// particles of its box blocks, markers of its walls and primitive bodies (mesh blocks and mesh
+// bodies are not counted), and the memory they need (bytes, from the measured cost per particle).
+struct ResourceEstimate {
+  double fluid = 0.0;
+  double markers = 0.0;
+  double bytes = 0.0;
+};
+ResourceEstimate estimate_resources(const Scene& scene);
+// InputError if the estimate passes max_bytes (0: the machine's physical memory), naming the
+// counts and bytes, or if the particles would overflow the 32-bit particle indices.
+void check_resources(const Scene& scene, double max_bytes = 0.0);
+double physical_memory_bytes();
 
 // --- reading and writing ---
 
