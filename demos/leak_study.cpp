@@ -60,8 +60,18 @@ int main(int argc, char** argv) {
   long long watch_id = -1;
   double watch_from = 0.0;
   std::string diffusion = "fourtakas";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a line at a time into a log file too
+  for (int i = 1; i < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help" || i + 1 >= argc) {
+      std::fprintf(a == "-h" || a == "--help" ? stdout : stderr, "%s%s",
+                   a == "-h" || a == "--help" ? "" : ("option " + a + " needs a value\n").c_str(),
+                   "usage: leak_study [--n 20] [--h-over-dx 1.3] [--alpha 0.02] [--diffusion fourtakas] [--closed 1]\n"
+                   "  [--obstacle 0] [--approach 2] [--c0 25] [--end-time 2] [--threads 1] [--report-every 0.1]\n"
+                   "  [--trace 0] [--watch ID --watch-from T]\n");
+      return a == "-h" || a == "--help" ? 0 : 2;
+    }
+    const std::string v = argv[i + 1];
     if (a == "--n") spec.n = std::stoi(v);
     else if (a == "--h-over-dx") spec.h_over_dx = std::stod(v);
     else if (a == "--alpha") spec.alpha = std::stod(v);
