@@ -54,6 +54,10 @@ sphfsi_add_bullet_f64(bullet_f64)
 find_package(fcl REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tinyobjloader REQUIRED CONFIG)
+# Checkpoints (fsi/src/checkpoint.cpp): HDF5's C library (Debian libhdf5-dev).
+# FindHDF5 compiles a C test program.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # Warnings for our own code only.
 add_library(sphfsi_warnings INTERFACE)

@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake libbullet-dev libeigen3-dev libfcl-dev catch2 libomp-dev
       libtinyobjloader-dev nlohmann-json3-dev pkgconf python3 python3-matplotlib python3-numpy
-      python3-dev pybind11-dev python3-pybind11 python3-pytest)
+      python3-dev pybind11-dev python3-pybind11 python3-pytest libhdf5-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -23,6 +23,12 @@ target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_
 # wait would fight the other test's threads, so they sleep instead.
 catch_discover_tests(unit_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
+# Checkpoint and exact restart (fsi/checkpoint.hpp): small coupled scenes, seconds each.
+add_executable(checkpoint_tests test_checkpoint.cpp)
+target_link_libraries(checkpoint_tests PRIVATE test_main fsi HDF5::HDF5 sphfsi_warnings Catch2::Catch2)
+target_compile_definitions(checkpoint_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
+catch_discover_tests(checkpoint_tests PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
+
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.
 add_executable(validation_tests
   test_channel_flows.cpp
@@ -96,6 +102,14 @@ add_test(NAME "fsi-run: SIGINT stops cleanly with exit code 130"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fsi_run_sigint.sh $<TARGET_FILE:fsi-run>
                  ${PROJECT_SOURCE_DIR}/demos/scenes/hydrostatic_tank.json ${CMAKE_CURRENT_BINARY_DIR}/sigint_out)
 set_tests_properties("fsi-run: SIGINT stops cleanly with exit code 130" PROPERTIES LABELS fast)
+# Checkpoints: a run stopped at T/2 and restarted continues bit for bit (bodies.csv, probes.csv,
+# the last fluid frame); the last two checkpoints kept; SIGTERM / SIGHUP checkpoint and stop.
+add_test(NAME "fsi-run: a dam break with a floating box restarted from a checkpoint continues bitwise"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fsi_run_restart.sh $<TARGET_FILE:fsi-run>
+                 ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json ${CMAKE_CURRENT_BINARY_DIR}/restart_out 0.06
+                 --set solver.spacing=0.025 --set output.interval=0.01)
+set_tests_properties("fsi-run: a dam break with a floating box restarted from a checkpoint continues bitwise"
+                     PROPERTIES LABELS fast)
 # Mesh files in a scene are relative to the scene file's directory, whatever the working
 # directory (demos/scenes/bucket.json names ../../meshes/bucket.obj; run from the build tree).
 add_test(NAME "fsi-run: mesh files are relative to the scene file"

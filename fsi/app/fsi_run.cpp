@@ -1,10 +1,13 @@
 // fsi-run: runs a scene file (docs/SCENES.md), or the embedded default scene without one.
 //
 //   fsi-run [SCENE.json] [--out DIR] [--threads N] [--end-time T] [--set key.path=value ...]
-//           [--print-scene] [--keys]
+//           [--checkpoint-every T] [--print-scene] [--keys]
+//   fsi-run --restart DIR/checkpoint_NNNNNN.h5 [--end-time T] [--threads N]
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
+#include <memory>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -13,18 +16,26 @@
 #include <string>
 #include <vector>
 
+#include "fsi/checkpoint.hpp"
 #include "fsi/output.hpp"
 #include "fsi/scene.hpp"
 
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};  // the signal that stopped the run
 
-extern "C" void on_sigint(int) { g_stop.store(true); }
+// SIGINT (Ctrl-C), SIGTERM (a scheduler's preemption) and SIGHUP stop the run at the end of the
+// step; SIGTERM and SIGHUP (and SIGINT with --checkpoint-every) then write a checkpoint.
+extern "C" void on_signal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
 
 const char* kUsage =
     "usage: fsi-run [SCENE.json] [--out DIR] [--threads N] [--end-time T] [--set key.path=value ...]\n"
-    "               [--print-scene] [--keys]\n"
+    "               [--checkpoint-every T] [--print-scene] [--keys]\n"
+    "       fsi-run --restart DIR/checkpoint_NNNNNN.h5 [--end-time T] [--threads N]\n"
     "  SCENE.json      the scene (docs/SCENES.md); without one, the embedded default scene:\n"
     "                  a 3D dam break hitting a floating box (demos/scenes/dam_break_box.json)\n"
     "  --out DIR       output directory (default: the scene's output.directory)\n"
@@ -32,6 +43,10 @@ const char* kUsage =
     "  --end-time T    simulated time to run to, s\n"
     "  --set k=v       override a scene key by its dotted path, e.g. --set bodies[0].density=600\n"
     "                  or --set solver.spacing=0.01 (the value is JSON, else a string)\n"
+    "  --checkpoint-every T  write DIR/checkpoint_NNNNNN.h5 every T simulated seconds, keeping\n"
+    "                  the last two (also output.checkpoint_interval); SIGTERM and SIGHUP write\n"
+    "                  one and stop (exit 143, 129), as Ctrl-C stops (exit 130)\n"
+    "  --restart F     continue the run of checkpoint F in its directory, bit for bit\n"
     "  --print-scene   print the resolved scene (every key) and exit\n"
     "  --keys          print the table of scene keys (Markdown) and exit\n";
 
@@ -46,7 +61,7 @@ std::string format_duration(double s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scene_path, out_dir;
+  std::string scene_path, out_dir, restart;
   std::vector<std::string> sets;
   bool print_scene = false;
   try {
@@ -70,6 +85,10 @@ int main(int argc, char** argv) {
         sets.push_back("threads=" + value());
       } else if (a == "--end-time") {
         sets.push_back("end_time=" + value());
+      } else if (a == "--checkpoint-every") {
+        sets.push_back("output.checkpoint_interval=" + value());
+      } else if (a == "--restart") {
+        restart = value();
       } else if (a == "--set") {
         sets.push_back(value());
       } else if (a.rfind("--", 0) == 0) {
@@ -87,18 +106,38 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  fsi::Scene scene;
-  try {
-    const std::string source = scene_path.empty() ? "default scene" : scene_path;
-    fsi::Json raw = fsi::parse_json(
-        scene_path.empty() ? fsi::default_scene_text() : fsi::read_text_file(scene_path), source);
-    for (const std::string& s : sets) fsi::apply_override(raw, s);
-    // Mesh files are relative to the scene file's directory (docs/SCENES.md), not to the cwd.
-    scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
-    if (!out_dir.empty()) scene.output.directory = out_dir;
-  } catch (const std::exception& e) {  // fsi::InputError, or anything else the input caused
-    std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
+  if (!restart.empty() && !scene_path.empty()) {
+    std::cerr << "fsi-run: --restart takes the scene from the checkpoint, got a scene file too (" << scene_path << ")\n";
     return 2;
+  }
+  fsi::Scene scene;
+  fsi::CheckpointInfo checkpoint;
+  if (!restart.empty()) {
+    try {
+      checkpoint = fsi::read_checkpoint_info(restart);
+      fsi::Json raw = fsi::parse_json(checkpoint.scene, restart + " (its scene)");
+      for (const std::string& s : sets) fsi::apply_override(raw, s);
+      scene = fsi::parse_scene(raw, "");
+      // The same directory as the run it continues: the checkpoint's (or --out).
+      const std::filesystem::path dir = std::filesystem::path(restart).parent_path();
+      scene.output.directory = !out_dir.empty() ? out_dir : dir.empty() ? std::string(".") : dir.string();
+    } catch (const std::exception& e) {
+      std::cerr << "fsi-run: " << e.what() << "\n";
+      return 2;
+    }
+  } else {
+    try {
+      const std::string source = scene_path.empty() ? "default scene" : scene_path;
+      fsi::Json raw = fsi::parse_json(
+          scene_path.empty() ? fsi::default_scene_text() : fsi::read_text_file(scene_path), source);
+      for (const std::string& s : sets) fsi::apply_override(raw, s);
+      // Mesh files are relative to the scene file's directory (docs/SCENES.md), not to the cwd.
+      scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
+      if (!out_dir.empty()) scene.output.directory = out_dir;
+    } catch (const std::exception& e) {  // fsi::InputError, or anything else the input caused
+      std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
+      return 2;
+    }
   }
   if (print_scene) {
     std::cout << fsi::to_json(scene).dump(2) << "\n";
@@ -106,13 +145,29 @@ int main(int argc, char** argv) {
   }
 
   const bool tty = isatty(STDOUT_FILENO);
-  std::signal(SIGINT, on_sigint);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
   try {
     std::printf("fsi-run %s: %s\n", fsi::engine_version(),
                 scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path.c_str());
     std::fflush(stdout);
     fsi::World sim = fsi::build_world(scene);
-    fsi::OutputWriter out(sim, scene.output, scene.output.directory, &scene);
+    std::unique_ptr<fsi::OutputWriter> writer;
+    if (!restart.empty()) {
+      try {
+        fsi::read_checkpoint(sim, restart, fsi::to_json(scene).dump());
+        writer = std::make_unique<fsi::OutputWriter>(sim, scene.output, scene.output.directory, &scene,
+                                                     fsi::parse_json(checkpoint.output, restart), restart);
+      } catch (const fsi::IoError& e) {  // a damaged checkpoint is the input's fault here
+        throw fsi::InputError(e.what());
+      }
+      std::printf("restarted from %s at t = %.9g s, step %lld\n", restart.c_str(), sim.time(),
+                  static_cast<long long>(sim.steps()));
+    } else {
+      writer = std::make_unique<fsi::OutputWriter>(sim, scene.output, scene.output.directory, &scene);
+    }
+    fsi::OutputWriter& out = *writer;
     std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads; output in %s every %g s\n",
                 sim.fluid_count(), sim.marker_count(), sim.body_count(),
                 sim.fluid_system().threads(), scene.output.directory.c_str(), scene.output.interval);
@@ -137,7 +192,37 @@ int main(int argc, char** argv) {
       else std::printf("%s\n", line);
       std::fflush(stdout);
     };
-    const fsi::RunResult r = fsi::run(sim, out, scene.end_time, &g_stop, progress);
+    // Checkpoints at each multiple of the interval (the first step that reaches it).
+    const double every = scene.output.checkpoint_interval;
+    double next_checkpoint = every > 0.0 ? std::floor(sim.time() / every * (1.0 + 1e-12)) + 1.0 : 0.0;
+    double last_checkpoint_time = restart.empty() ? -1.0 : sim.time();
+    const auto checkpoint_now = [&] {
+      const std::string path = out.write_checkpoint();
+      last_checkpoint_time = sim.time();
+      if (tty) std::printf("\n");
+      std::printf("checkpoint %s (t = %.9g s, step %lld)\n", path.c_str(), sim.time(),
+                  static_cast<long long>(sim.steps()));
+      std::fflush(stdout);
+    };
+    const auto after_step = [&] {
+      if (every > 0.0 && sim.time() >= next_checkpoint * every * (1.0 - 1e-12)) {
+        checkpoint_now();
+        next_checkpoint = std::floor(sim.time() / every * (1.0 + 1e-12)) + 1.0;
+      }
+    };
+    fsi::RunResult r = fsi::run(sim, out, scene.end_time, &g_stop, progress, after_step);
+    const int sig = g_signal.load();
+    if (r.status == "interrupted" && (sig == SIGTERM || sig == SIGHUP || every > 0.0) &&
+        last_checkpoint_time != sim.time()) {
+      try {
+        checkpoint_now();
+      } catch (const std::exception& e) {
+        r.status = "failed";
+        r.error = std::string("the checkpoint at the stop could not be written: ") + e.what();
+      }
+    } else if (r.status == "completed" && every > 0.0 && last_checkpoint_time != sim.time()) {
+      checkpoint_now();  // a later run can go on from the end (--restart ... --end-time)
+    }
     if (tty) std::printf("\n");
     std::printf("%s: t = %.6g s, %lld steps, %.1f s wall, %d frames in %s\n", r.status.c_str(),
                 sim.time(), static_cast<long long>(sim.steps()), r.wall_seconds, out.frames(),
@@ -146,7 +231,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "fsi-run: %s\n", r.error.c_str());
       return 1;
     }
-    return r.status == "interrupted" ? 130 : 0;
+    if (r.status != "interrupted") return 0;
+    return sig == SIGTERM ? 143 : sig == SIGHUP ? 129 : 130;
   } catch (const fsi::InputError& e) {  // the scene, refused while building its world
     if (tty) std::printf("\n");
     std::fprintf(stderr, "fsi-run: %s\n", e.what());

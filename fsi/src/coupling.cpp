@@ -227,6 +227,29 @@ rigid::BodyState FsiSystem::body_state(FsiBodyId id) const {
   return s;
 }
 
+CouplingState FsiSystem::state() const {
+  CouplingState s;
+  s.dt_prev = dt_prev_;
+  s.removed = removed_;
+  for (const Body& b : bodies_) {
+    s.v.push_back(b.v);
+    s.w.push_back(b.w);
+  }
+  return s;
+}
+
+void FsiSystem::set_state(const CouplingState& s) {
+  if (s.v.size() != bodies_.size() || s.w.size() != bodies_.size())
+    throw rigid::InputError("the coupling state must hold " + std::to_string(bodies_.size()) + " bodies, got " +
+                     std::to_string(s.v.size()));
+  dt_prev_ = s.dt_prev;
+  removed_ = s.removed;
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    bodies_[i].v = s.v[i];
+    bodies_[i].w = s.w[i];
+  }
+}
+
 Vec3 FsiSystem::fluid_force(FsiBodyId b) const { return fluid_.group(bodies_.at(b.index).group).force; }
 Vec3 FsiSystem::fluid_torque(FsiBodyId b) const { return fluid_.group(bodies_.at(b.index).group).torque; }
 std::size_t FsiSystem::marker_count(FsiBodyId b) const {

@@ -18,8 +18,10 @@
 #pragma once
 
 #include <limits>
+#include <string>
 
 #include "fsi/bce_sampling.hpp"
+#include "fsi/world.hpp"
 #include "rigid/rigid_world.hpp"
 #include "sph/fluid_system.hpp"
 #include "sph/walls.hpp"
@@ -78,6 +80,10 @@ class FsiSystem {
   std::size_t marker_count(FsiBodyId b) const;
   std::size_t removed_fluid() const { return removed_; }
   int group(FsiBodyId b) const { return bodies_.at(b.index).group; }
+
+  // The coupling's own state, for a checkpoint (CouplingState in fsi/world.hpp).
+  CouplingState state() const;
+  void set_state(const CouplingState& s);
 
  private:
   struct Body {

@@ -2,8 +2,11 @@
 // (OutputWriter), and the atomic write every output file goes through.
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
+#include "fsi/checkpoint.hpp"
 #include "fsi/output.hpp"
 #include "output_internal.hpp"
 
@@ -74,6 +77,118 @@ OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std
   }
   if ((o.bodies_csv && !bodies_csv_) || (o.probes_csv && !probes_csv_))
     throw IoError("the CSV files in " + dir_ + " must be writable, got an error opening them");
+}
+
+namespace {
+
+// Keeps the header and the rows of a CSV file whose time (the first field) is at most t.
+void drop_rows_after(const std::string& path, double t) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (!header) {
+      char* end = nullptr;
+      const double row_t = std::strtod(line.c_str(), &end);
+      if (end == line.c_str() || !(row_t <= t)) continue;
+    }
+    header = false;
+    kept += line + "\n";
+  }
+  in.close();
+  write_file_atomically(path, kept);
+}
+
+std::vector<std::pair<double, std::string>> pvd_entries(const Json& j, double t) {
+  std::vector<std::pair<double, std::string>> e;
+  for (const Json& x : j)
+    if (x.at(0).get<double>() <= t) e.emplace_back(x.at(0).get<double>(), x.at(1).get<std::string>());
+  return e;
+}
+
+Json pvd_json(const PvdSeries& p) {
+  Json j = Json::array();
+  for (const auto& [t, f] : p.entries()) j.push_back(Json::array({t, f}));
+  return j;
+}
+
+}  // namespace
+
+OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
+                           const Scene* scene, const Json& resume, const std::string& checkpoint_path)
+    : world_(world),
+      spec_(spec),
+      scene_(scene),
+      dir_(directory),
+      encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
+      fluid_pvd_(directory + "/fluid.pvd"),
+      markers_pvd_(directory + "/markers.pvd"),
+      bodies_pvd_(directory + "/bodies.pvd"),
+      resumed_(true) {
+  if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " of the restarted run must exist, got none");
+  const double t = world_.time();
+  try {
+    frames_ = resume.at("frames").get<int>();
+    last_time_ = resume.at("last_frame_time").get<double>();
+    checkpoints_ = resume.at("checkpoints").get<int>();
+    checkpoint_files_ = resume.at("checkpoint_files").get<std::vector<std::string>>();
+    restarts_ = resume.at("restarts");
+    fluid_pvd_.restore(pvd_entries(resume.at("pvd").at("fluid"), t));
+    markers_pvd_.restore(pvd_entries(resume.at("pvd").at("markers"), t));
+    bodies_pvd_.restore(pvd_entries(resume.at("pvd").at("bodies"), t));
+  } catch (const Json::exception& e) {
+    throw IoError("the checkpoint " + checkpoint_path + ": its output state must hold the writer's, got an error: " +
+                  e.what());
+  }
+  restarts_.push_back({{"checkpoint", checkpoint_path}, {"time", t}, {"steps", world_.steps()}});
+  const OutputSpec& o = spec_;
+  if (o.bodies_csv) {
+    const std::string f = dir_ + "/bodies.csv";
+    if (fs::exists(f)) drop_rows_after(f, t);
+    else std::ofstream(f) << kBodiesHeader << "\n";
+    bodies_csv_.open(f, std::ios::app);
+  }
+  if (o.probes_csv) {
+    const std::string f = dir_ + "/probes.csv";
+    if (fs::exists(f)) drop_rows_after(f, t);
+    else std::ofstream(f) << kProbesHeader << "\n";
+    probes_csv_.open(f, std::ios::app);
+  }
+  if ((o.bodies_csv && !bodies_csv_) || (o.probes_csv && !probes_csv_))
+    throw IoError("the CSV files in " + dir_ + " must be writable, got an error opening them");
+}
+
+Json OutputWriter::state() const {
+  Json j;
+  j["frames"] = frames_;
+  j["last_frame_time"] = last_time_;
+  j["checkpoints"] = checkpoints_;
+  j["checkpoint_files"] = checkpoint_files_;
+  j["restarts"] = restarts_;
+  j["pvd"] = {{"fluid", pvd_json(fluid_pvd_)}, {"markers", pvd_json(markers_pvd_)}, {"bodies", pvd_json(bodies_pvd_)}};
+  return j;
+}
+
+std::string OutputWriter::write_checkpoint() {
+  if (!scene_) throw InputError("a checkpoint needs the run's scene, got a writer without one");
+  char name[40];
+  std::snprintf(name, sizeof name, "checkpoint_%06d.h5", checkpoints_);
+  const std::string path = dir_ + "/" + name;
+  ++checkpoints_;
+  checkpoint_files_.push_back(name);
+  std::vector<std::string> old;
+  while (checkpoint_files_.size() > 2) {
+    old.push_back(checkpoint_files_.front());
+    checkpoint_files_.erase(checkpoint_files_.begin());
+  }
+  // The new one complete on disk before the oldest goes.
+  fsi::write_checkpoint(world_, path, to_json(*scene_).dump(), state().dump());
+  for (const std::string& f : old) {
+    std::error_code ec;
+    fs::remove(dir_ + "/" + f, ec);
+  }
+  return path;
 }
 
 void OutputWriter::write_frame() {
@@ -158,6 +273,10 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
     walls.push_back({{"name", g.name()}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
   }
   j["wall_forces"] = walls;
+  if (!restarts_.empty()) {
+    j["restart"] = restarts_.back();  // this run continues from it
+    j["restarts"] = restarts_;
+  }
   if (scene_) j["scene"] = to_json(*scene_);
   write_file_atomically(dir_ + "/run.json", j.dump(2) + "\n");
 }

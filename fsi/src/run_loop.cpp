@@ -9,7 +9,7 @@
 namespace fsi {
 
 RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
-              const std::function<void(const Progress&)>& progress) {
+              const std::function<void(const Progress&)>& progress, const std::function<void()>& after_step) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -20,7 +20,7 @@ RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<
   const std::int64_t s0 = sim.steps();
   double next_frame = std::floor(t0 / interval * (1.0 + 1e-12)) + 1.0;  // in intervals
   try {
-    out.write_frame();
+    if (!out.resumed()) out.write_frame();  // a restart: the run before wrote this time's frame
     out.write_run_info("running", "", wall());
     while (sim.time() < end_time * (1.0 - 1e-12)) {
       if (stop && stop->load()) {
@@ -48,6 +48,7 @@ RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<
         // The next multiple of the interval after now (steps longer than the interval skip some).
         next_frame = std::floor(sim.time() / interval * (1.0 + 1e-12)) + 1.0;
       }
+      if (after_step) after_step();
     }
     if (out.last_frame_time() != sim.time()) out.write_frame();
   } catch (const Error& e) {  // a state gone bad, an input the run met, a file it could not write

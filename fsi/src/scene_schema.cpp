@@ -528,6 +528,8 @@ const Table<OutputSpec>& output_table() {
     t.key("bodies_csv", Boolean, "-", "bodies.csv").field(&O::bodies_csv);
     t.key("probes_csv", Boolean, "-", "probes.csv").field(&O::probes_csv);
     t.key("encoding", String, "-", "VTK data").field(&O::base64, encodings());
+    t.key("checkpoint_interval", Number, "s", "simulated time between checkpoints (checkpoint_NNNNNN.h5, the last two kept); 0: none")
+        .field(&O::checkpoint_interval).range(ge(0));
   });
   return table;
 }

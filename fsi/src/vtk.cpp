@@ -399,6 +399,15 @@ VtkData bodies_vtk(const World& world) {
 
 void PvdSeries::add(double time, const std::string& file) {
   entries_.emplace_back(time, file);
+  write();
+}
+
+void PvdSeries::restore(std::vector<std::pair<double, std::string>> entries) {
+  entries_ = std::move(entries);
+  if (!entries_.empty()) write();
+}
+
+void PvdSeries::write() const {
   std::ostringstream os;
   os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n";
   for (const auto& [t, f] : entries_)

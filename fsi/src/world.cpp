@@ -450,6 +450,14 @@ void World::advance_to(double t) {
   });
 }
 
+CouplingState World::coupling_state() const { return impl_->fsi->state(); }
+void World::set_coupling_state(const CouplingState& s) {
+  translated("", [&] {
+    impl_->fsi->set_state(s);
+    return 0;
+  });
+}
+
 double World::time() const { return impl_->fluid->time(); }
 std::int64_t World::steps() const { return impl_->fluid->step_count(); }
 

@@ -527,3 +527,65 @@ const std::string& RigidWorld::name(BodyId b) const { return get(b).name; }
 btRigidBody* RigidWorld::bullet_body(BodyId b) const { return get(b).body; }
 
 }  // namespace rigid
+
+namespace rigid {
+
+namespace {
+
+std::array<double, 12> to_array(const btTransform& T) {
+  std::array<double, 12> a{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a[3 * r + c] = T.getBasis()[r][c];
+  for (int k = 0; k < 3; ++k) a[9 + k] = T.getOrigin()[k];
+  return a;
+}
+
+btTransform from_array(const std::array<double, 12>& a) {
+  btMatrix3x3 B(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8]);
+  return btTransform(B, btVector3(a[9], a[10], a[11]));
+}
+
+}  // namespace
+
+RigidWorld::BodySnapshot RigidWorld::snapshot(BodyId id) const {
+  const Body& b = get(id);
+  const btRigidBody* r = b.body;
+  BodySnapshot s;
+  s.transform = to_array(r->getWorldTransform());
+  s.interpolation_transform = to_array(r->getInterpolationWorldTransform());
+  s.linear_velocity = eig(r->getLinearVelocity());
+  s.angular_velocity = eig(r->getAngularVelocity());
+  s.interpolation_linear_velocity = eig(r->getInterpolationLinearVelocity());
+  s.interpolation_angular_velocity = eig(r->getInterpolationAngularVelocity());
+  s.linear_damping = r->getLinearDamping();
+  s.angular_damping = r->getAngularDamping();
+  s.activation_state = r->getActivationState();
+  s.deactivation_time = r->getDeactivationTime();
+  s.prescribed = b.prescribed;
+  s.s0 = b.s0;
+  s.t0 = b.t0;
+  return s;
+}
+
+void RigidWorld::restore(BodyId id, const BodySnapshot& s) {
+  Body& b = get(id);
+  btRigidBody* r = b.body;
+  const btTransform T = from_array(s.transform);
+  r->setWorldTransform(T);
+  r->setInterpolationWorldTransform(from_array(s.interpolation_transform));
+  if (r->getMotionState()) r->getMotionState()->setWorldTransform(T);
+  r->setLinearVelocity(bt(s.linear_velocity));
+  r->setAngularVelocity(bt(s.angular_velocity));
+  r->setInterpolationLinearVelocity(bt(s.interpolation_linear_velocity));
+  r->setInterpolationAngularVelocity(bt(s.interpolation_angular_velocity));
+  r->setDamping(s.linear_damping, s.angular_damping);
+  r->forceActivationState(s.activation_state);
+  r->setDeactivationTime(s.deactivation_time);
+  r->updateInertiaTensor();
+  r->clearForces();
+  b.prescribed = s.prescribed;
+  b.s0 = s.s0;
+  b.t0 = s.t0;
+}
+
+}  // namespace rigid

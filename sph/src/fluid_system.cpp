@@ -1154,3 +1154,50 @@ Real FluidSystem::max_fluid_speed() const {
 }
 
 }  // namespace sph
+
+namespace sph {
+
+
+void FluidSystem::restored() {
+  const std::size_t n = ps_.size();
+  const auto same = [&](const char* name, std::size_t size, std::size_t want) {
+    if (size != want) throw InputError(concat("restored ", name, " must have ", want, " entries, got ", size));
+  };
+  for (const auto& [name, size] :
+       {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
+        {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
+        {"drho", ps_.drho.size()}, {"xsph", ps_.xsph.size()}, {"vel_half", ps_.vel_half.size()},
+        {"vvis", ps_.vvis.size()}, {"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
+        {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}, {"volume", volume_.size()}})
+    same(name, size, n);
+  std::size_t fluid = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] == Kind::Fluid) {
+      ++fluid;
+    } else if (ps_.group[i] < 0 || ps_.group[i] >= group_count()) {
+      throw InputError(concat("restored marker ", i, " must belong to one of the ", group_count(),
+                              " groups, got group ", ps_.group[i]));
+    }
+  }
+  same("fluid particles (integrator/n_fluid)", n_fluid_, fluid);
+  if (list_age_ >= 0) {
+    same("neighbors/start", list_.start.size(), n + 1);
+    same("neighbors/pos_at_build", pos_at_build_.size(), n);
+    if (list_.index.size() < list_.start[n])
+      throw InputError(concat("restored neighbors/index must have at least ", list_.start[n], " entries, got ",
+                              list_.index.size()));
+    for (std::uint64_t k = 0; k < list_.start[n]; ++k)
+      if (list_.index[k] >= n)
+        throw InputError(concat("restored neighbors/index entries must be < ", n, ", got ", list_.index[k]));
+    if (!contact_.index.empty()) {
+      same("contacts/start", contact_.start.size(), n + 1);
+      for (std::uint64_t k = 0; k < contact_.start[n]; ++k)
+        if (contact_.index[k] >= n)
+          throw InputError(concat("restored contacts/index entries must be < ", n, ", got ", contact_.index[k]));
+    }
+  }
+  keep_.reserve(n);
+  initialized_ = true;
+}
+
+}  // namespace sph

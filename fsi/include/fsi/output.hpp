@@ -75,7 +75,12 @@ class PvdSeries {
  public:
   explicit PvdSeries(std::string path) : path_(std::move(path)) {}
   void add(double time, const std::string& file);  // file relative to the .pvd's directory
+  // The entries so far (a checkpoint keeps them), and setting them again on a restart (the file
+  // is rewritten with them).
+  const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
+  void restore(std::vector<std::pair<double, std::string>> entries);
  private:
+  void write() const;
   std::string path_;
   std::vector<std::pair<double, std::string>> entries_;
 };
@@ -92,6 +97,21 @@ class OutputWriter {
   // and scene.
   OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
                const Scene* scene = nullptr);
+  // A restart (fsi-run --restart): continues the output of the run whose writer state() a
+  // checkpoint kept, in the same directory. Rows of bodies.csv and probes.csv after the
+  // checkpoint's time are dropped, the frame numbers and .pvd indices continue, and run.json
+  // records the restart (`restart`: the checkpoint, its time and step).
+  OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory, const Scene* scene,
+               const Json& resume, const std::string& checkpoint_path);
+
+  // The writer's state for a checkpoint: frames, the .pvd entries, the checkpoints written.
+  Json state() const;
+  // Whether this writer continues a run (its first frame was written before the restart).
+  bool resumed() const { return resumed_; }
+
+  // Writes checkpoint_NNNNNN.h5 (NNNNNN counts the run's checkpoints) of the world in the
+  // directory and removes all but the last two. Returns its path.
+  std::string write_checkpoint();
 
   // Writes one frame at the simulation's current time.
   void write_frame();
@@ -117,6 +137,10 @@ class OutputWriter {
   std::ofstream bodies_csv_, probes_csv_;
   int frames_ = 0;
   double last_time_ = -1.0;
+  bool resumed_ = false;
+  int checkpoints_ = 0;                  // written by the run, restarts included
+  std::vector<std::string> checkpoint_files_;  // the ones kept
+  Json restarts_ = Json::array();        // the restarts so far, for run.json
 };
 
 // --- the run loop ---
@@ -140,8 +164,11 @@ struct RunResult {
 // step that reaches it) and at the end. Stops at the end of the step during which *stop became
 // true ("interrupted", the last state written as a frame), or at a StateError / InputError
 // ("failed": the output so far stays readable). run.json is rewritten at every frame and at the
-// end. progress is called after every step.
+// end. progress is called after every step, after_step after it and its frame (where fsi-run
+// writes its checkpoints). A writer that resumes a run (resumed()) writes no frame at the start:
+// the run before the restart wrote that time's frame, if it had one.
 RunResult run(World& world, OutputWriter& out, double end_time, const std::atomic<bool>* stop,
-              const std::function<void(const Progress&)>& progress = {});
+              const std::function<void(const Progress&)>& progress = {},
+              const std::function<void()>& after_step = {});
 
 }  // namespace fsi

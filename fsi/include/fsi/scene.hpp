@@ -54,6 +54,7 @@ struct OutputSpec {
   bool bodies_csv = true;
   bool probes_csv = true;
   bool base64 = false;          // inline base64 instead of appended raw binary
+  double checkpoint_interval = 0.0;  // s between checkpoints (checkpoint_NNNNNN.h5); 0: none
 };
 
 struct Scene {

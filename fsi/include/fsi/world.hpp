@@ -200,6 +200,15 @@ struct ParticleView {
   const std::int64_t* id = nullptr;     // stable across reordering
 };
 
+// The two-way coupling's state between steps, for checkpoints: the last coupled step (the next
+// kick of a body is (dt_prev + dt)/2 of force), the fluid the bodies displaced, and each coupled
+// body's velocities after the last step (a kinematic body's acceleration is their change).
+struct CouplingState {
+  double dt_prev = 0.0;  // s
+  std::size_t removed = 0;
+  std::vector<Vec3> v, w;  // m/s, rad/s, per coupled body in the order coupled
+};
+
 class World {
  public:
   explicit World(const WorldDef& def);
@@ -287,6 +296,9 @@ class World {
   const rigid::RigidWorld& rigid_world() const;
   rigid::BodyId rigid_id(BodyId b) const;
   btRigidBody* bullet_body(BodyId b) const;
+  // The coupling's state (checkpoints, fsi/checkpoint.hpp).
+  CouplingState coupling_state() const;
+  void set_coupling_state(const CouplingState& s);
 
  private:
   struct Impl;

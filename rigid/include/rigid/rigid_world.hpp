@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -221,6 +222,26 @@ class RigidWorld {
   int body_count() const { return static_cast<int>(bodies_.size()); }
   btRigidBody* bullet_body(BodyId b) const;
   btDiscreteDynamicsWorld* bullet_world() const { return world_; }
+  // --- checkpoint and restart ---
+  // A body's complete Bullet state between steps, bit for bit: its centre-of-mass transform
+  // and the interpolation transform Bullet derives a kinematic body's velocity from (basis
+  // row-major, then origin), velocities (in a coupled run Bullet's are the half-step ones),
+  // damping, activation, and a prescribed body's motion clock.
+  struct BodySnapshot {
+    std::array<double, 12> transform{}, interpolation_transform{};
+    Vec3 linear_velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+    Vec3 interpolation_linear_velocity = Vec3::Zero(), interpolation_angular_velocity = Vec3::Zero();
+    double linear_damping = 0.0, angular_damping = 0.0;
+    int activation_state = 0;
+    double deactivation_time = 0.0;
+    bool prescribed = false;
+    BodyState s0;   // the prescribed motion's start state
+    double t0 = 0.0;  // and its start time, s
+  };
+  BodySnapshot snapshot(BodyId b) const;
+  void restore(BodyId b, const BodySnapshot& s);
+  void set_time(double t) { time_ = t; }
+
   double time() const { return time_; }
 
  private:

@@ -222,6 +222,18 @@ class FluidSystem {
   // changed group(g).state); positions, velocities, accelerations and projection points.
   void update_group_markers(int g);
 
+  // --- checkpoint and restart ---
+  // Calls v.array(name, std::vector<T>&, unit) and v.value(name, T&, unit) for every part of
+  // the state that a later step reads: the particle arrays (in their current order), the
+  // integrator's and the neighbour lists' state, the groups' frames and forces, the counters.
+  // A writer reads them; a reader resizes and fills them and then calls restored(). Scratch
+  // that every step recomputes before reading it is left out.
+  template <class V>
+  void visit_state(V& v);
+  // After visit_state filled the state: the system is initialised at it, so that the next
+  // step() continues exactly where the saved run stood.
+  void restored();
+
   // Total linear momentum of the fluid, kg m/s, and the fluid's mass, kg.
   Vec3 fluid_momentum() const;
   Real fluid_mass() const;
@@ -317,5 +329,73 @@ class FluidSystem {
   bool state_checked_ = false;
   Real checked_dt_ = 0.0;
 };
+
+
+template <class V>
+void FluidSystem::visit_state(V& v) {
+  ParticleSet& p = ps_;
+  v.array("particles/pos", p.pos, "m");
+  v.array("particles/vel", p.vel, "m/s");
+  v.array("particles/rho", p.rho, "kg/m^3");
+  v.array("particles/p", p.p, "Pa");
+  v.array("particles/mass", p.mass, "kg");
+  v.array("particles/kind", p.kind, "0 fluid, 1 wall marker, 2 body marker");
+  v.array("particles/group", p.group, "marker group index, -1 for fluid");
+  v.array("particles/id", p.id, "stable particle id");
+  v.array("particles/acc", p.acc, "m/s^2");
+  v.array("particles/drho", p.drho, "kg/m^3/s");
+  v.array("particles/xsph", p.xsph, "m/s");
+  v.array("particles/vel_half", p.vel_half, "m/s");
+  v.array("particles/vvis", p.vvis, "m/s");
+  v.array("particles/acc_wall", p.acc_wall, "m/s^2");
+  v.array("particles/pos_body", p.pos_body, "m");
+  v.array("particles/proj_body", p.proj_body, "m");
+  v.array("particles/proj", p.proj, "m");
+  std::int64_t next_id = p.next_id();
+  v.value("particles/next_id", next_id, "1");
+  p.set_next_id(next_id);
+  // The integrator's per-particle state beyond the arrays: m / rho of the last evaluation (the
+  // next continuity step reads it; a Shepard filter changes it after the evaluation).
+  v.array("integrator/volume", volume_, "m^3");
+  v.array("integrator/p_over_rho2", p_over_rho2_, "m^5/(kg s^2)");
+  v.value("integrator/time", time_, "s");
+  v.value("integrator/steps", steps_, "1");
+  v.value("integrator/last_dt", last_dt_, "s");
+  v.value("integrator/first_dt", first_dt_, "s");
+  v.value("integrator/state_checked", state_checked_, "bool");
+  v.value("integrator/checked_dt", checked_dt_, "s: the next step's free dt");
+  v.value("integrator/n_fluid", n_fluid_, "1");
+  v.value("integrator/n_fluid_initial", n_fluid_initial_, "1");
+  v.value("integrator/removed_last", removed_last_, "1");
+  v.value("integrator/removed_total", removed_total_, "1");
+  v.value("integrator/removed_out_of_domain", removed_by_reason_[0], "1");
+  v.value("integrator/removed_too_fast", removed_by_reason_[1], "1");
+  v.value("integrator/removed_density_out_of_band", removed_by_reason_[2], "1");
+  // The neighbour lists (reused across steps until a rebuild) and what decides the rebuild.
+  v.array("neighbors/start", list_.start, "index into neighbors/index");
+  v.array("neighbors/index", list_.index, "particle index");
+  v.array("neighbors/pos_at_build", pos_at_build_, "m");
+  v.value("neighbors/age", list_age_, "steps since the build; -1: none");
+  v.value("neighbors/builds", list_builds_, "1");
+  v.array("contacts/start", contact_.start, "index into contacts/index");
+  v.array("contacts/index", contact_.index, "particle index");
+  v.array("contacts/wet", wet_, "1");
+  v.array("contacts/wet_prev", wet_prev_, "1");
+  v.array("contacts/p_prev", p_prev_, "Pa");
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    BoundaryGroup& grp = groups_[g];
+    const std::string at = "groups/" + std::to_string(g) + "/";
+    v.label(at, grp.def.name);
+    v.value(at + "p_WG", grp.state.p_WG, "m");
+    v.value(at + "q_WG", grp.state.q_WG, "quaternion (x, y, z, w)");
+    v.value(at + "v_WG", grp.state.v_WG, "m/s");
+    v.value(at + "w_WG", grp.state.w_WG, "rad/s");
+    v.value(at + "a_WG", grp.state.a_WG, "m/s^2");
+    v.value(at + "alpha_WG", grp.state.alpha_WG, "rad/s^2");
+    v.value(at + "force", grp.force, "N");
+    v.value(at + "torque", grp.torque, "N m");
+    v.value(at + "markers", grp.markers, "1");
+  }
+}
 
 }  // namespace sph

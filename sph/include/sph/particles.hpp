@@ -58,6 +58,10 @@ class ParticleSet {
   // Appends one particle; marker fields get neutral values.
   std::size_t add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m, std::int32_t grp = -1);
 
+  // The id the next added particle gets (a checkpoint saves and restores it).
+  std::int64_t next_id() const { return next_id_; }
+  void set_next_id(std::int64_t n) { next_id_ = n; }
+
   // Reorders every registered field so that new[i] = old[order[i]].
   void permute(const std::vector<std::uint32_t>& order, int threads);
 

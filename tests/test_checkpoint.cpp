@@ -1,0 +1,239 @@
+// Checkpoint and exact restart (fsi/checkpoint.hpp): a run of 2K steps, and the same run
+// checkpointed after K steps and continued from the file by a freshly built world, give bitwise
+// identical fluid arrays and body rows; damaged files and other versions or scenes are refused.
+#include <hdf5.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "fsi/checkpoint.hpp"
+#include "fsi/output.hpp"
+#include "fsi/scene.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sphfsi_ckpt_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d.string();
+}
+
+fsi::Json scene_json(const std::string& file, const std::vector<std::string>& sets) {
+  fsi::Json j = fsi::parse_json(fsi::read_text_file(std::string(SPHFSI_SCENES_DIR) + "/" + file), file);
+  for (const std::string& s : sets) fsi::apply_override(j, s);
+  j["threads"] = 1;
+  return j;
+}
+
+// Every particle array the output and the next step read, as bytes.
+std::vector<unsigned char> fluid_bytes(const fsi::World& w) {
+  const sph::ParticleSet& p = w.fluid_system().particles();
+  std::vector<unsigned char> b;
+  const auto put = [&b](const auto& v) {
+    const auto* c = reinterpret_cast<const unsigned char*>(v.data());
+    b.insert(b.end(), c, c + v.size() * sizeof(v[0]));
+  };
+  put(p.pos), put(p.vel), put(p.rho), put(p.p), put(p.mass), put(p.id), put(p.acc), put(p.drho), put(p.vel_half);
+  return b;
+}
+
+// The bodies.csv row of each body: pose, synchronised velocities, fluid force and torque.
+std::vector<double> body_rows(const fsi::World& w) {
+  std::vector<double> r{w.time()};
+  for (int i = 0; i < w.body_count(); ++i) {
+    const fsi::BodyId b = w.body(i);
+    const fsi::BodyState s = w.body_state(b);
+    const fsi::Vec3 F = w.fluid_force(b), T = w.fluid_torque(b);
+    for (double x : {s.position.x(), s.position.y(), s.position.z(), s.orientation.w(), s.orientation.x(),
+                     s.orientation.y(), s.orientation.z(), s.velocity.x(), s.velocity.y(), s.velocity.z(),
+                     s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z(), F.x(), F.y(),
+                     F.z(), T.x(), T.y(), T.z()})
+      r.push_back(x);
+  }
+  return r;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+struct Restart {
+  int rows = 0, rows_identical = 0;
+  bool fluid_identical = false;
+  double max_position_difference = 0.0;  // m, over bodies, at the end
+};
+
+// Runs 2K steps straight, and K steps + checkpoint + K steps in a world built anew.
+Restart restart_case(const std::string& name, const fsi::Json& j, int K) {
+  const std::string dir = temp_dir(name);
+  const std::string path = dir + "/checkpoint_000001.h5";
+  const fsi::Scene scene = fsi::parse_scene(j);
+  const std::string text = fsi::to_json(scene).dump();
+
+  fsi::World a = fsi::build_world(scene);
+  std::vector<std::vector<double>> rows_a;
+  for (int k = 0; k < 2 * K; ++k) {
+    a.step();
+    if (k >= K) rows_a.push_back(body_rows(a));
+  }
+
+  {
+    fsi::World b = fsi::build_world(scene);
+    for (int k = 0; k < K; ++k) b.step();
+    fsi::write_checkpoint(b, path, text, "");
+  }
+  fsi::World c = fsi::build_world(scene);
+  fsi::read_checkpoint(c, path, text);
+  Restart r;
+  for (int k = K; k < 2 * K; ++k) {
+    c.step();
+    const std::vector<double> row = body_rows(c);
+    ++r.rows;
+    r.rows_identical += same_bits(row, rows_a[k - K]);
+  }
+  r.fluid_identical = fluid_bytes(a) == fluid_bytes(c) && a.time() == c.time() && a.steps() == c.steps();
+  for (int i = 0; i < a.body_count(); ++i)
+    r.max_position_difference = std::max(
+        r.max_position_difference, (a.body_state(a.body(i)).position - c.body_state(c.body(i)).position).norm());
+  fs::remove_all(dir);
+  return r;
+}
+
+fsi::Json small_dam_break() {
+  return scene_json("dam_break_box.json", {"solver.spacing=0.025"});
+}
+
+}  // namespace
+
+TEST_CASE("checkpoint: a dam break with a floating box continues bitwise after a restart", "[checkpoint]") {
+  const Restart r = restart_case("dam", small_dam_break(), 120);
+  INFO("rows " << r.rows << ", identical " << r.rows_identical << ", body position difference "
+               << r.max_position_difference << " m");
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: a periodic channel continues bitwise after a restart", "[checkpoint]") {
+  // The Poiseuille channel, coarser and wider along y (two supports must fit the period).
+  const fsi::Json j = scene_json("poiseuille_channel.json",
+                                 {"solver.spacing=1e-4", "fluid_blocks[0].hi=[1e-3, 8e-4, 1e-3]"});
+  const Restart r = restart_case("channel", j, 120);
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: a damaged or truncated file is refused, naming it", "[checkpoint]") {
+  const std::string dir = temp_dir("damaged");
+  const std::string path = dir + "/checkpoint_000000.h5";
+  const fsi::Scene scene = fsi::parse_scene(small_dam_break());
+  const std::string text = fsi::to_json(scene).dump();
+  {
+    fsi::World w = fsi::build_world(scene);
+    for (int k = 0; k < 5; ++k) w.step();
+    fsi::write_checkpoint(w, path, text);
+  }
+  REQUIRE(fs::exists(path));
+  REQUIRE_FALSE(fs::exists(path + ".tmp"));
+  const auto size = fs::file_size(path);
+  std::vector<char> bytes(size);
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(bytes.data(), static_cast<std::streamsize>(size));
+  }
+  const auto refused = [&](const std::string& file) {
+    fsi::World w = fsi::build_world(scene);
+    try {
+      fsi::read_checkpoint(w, file, text);
+    } catch (const fsi::IoError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(file) != std::string::npos);
+      return true;
+    }
+    return false;
+  };
+  SECTION("truncated to half") {
+    const std::string t = dir + "/truncated.h5";
+    std::ofstream(t, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(size / 2));
+    CHECK(refused(t));
+  }
+  SECTION("truncated by its last bytes") {
+    const std::string t = dir + "/short.h5";
+    std::ofstream(t, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(size - 100));
+    CHECK(refused(t));
+  }
+  SECTION("bytes changed anywhere") {
+    // Flip one byte at each of several places through the file: each damaged copy is refused.
+    int refusals = 0, tries = 0;
+    for (double at : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+      std::vector<char> d = bytes;
+      d[static_cast<std::size_t>(at * static_cast<double>(size))] ^= 0x5a;
+      const std::string t = dir + "/flipped.h5";
+      std::ofstream(t, std::ios::binary).write(d.data(), static_cast<std::streamsize>(size));
+      ++tries;
+      refusals += refused(t);
+    }
+    CHECK(refusals == tries);
+  }
+  SECTION("not an HDF5 file") {
+    const std::string t = dir + "/text.h5";
+    std::ofstream(t) << "not a checkpoint\n";
+    CHECK(refused(t));
+  }
+  SECTION("missing") { CHECK(refused(dir + "/none.h5")); }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("checkpoint: another engine version or another scene is refused", "[checkpoint]") {
+  const std::string dir = temp_dir("version");
+  const std::string path = dir + "/checkpoint_000000.h5";
+  const fsi::Scene scene = fsi::parse_scene(small_dam_break());
+  const std::string text = fsi::to_json(scene).dump();
+  {
+    fsi::World w = fsi::build_world(scene);
+    w.step();
+    fsi::write_checkpoint(w, path, text);
+  }
+  SECTION("another engine version") {
+    // Rewrite the attribute as a later engine would have written it.
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    H5Adelete(f, "engine_version");
+    const std::string v = "99.0.0";
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, v.size());
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, "engine_version", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, type, v.data());
+    H5Aclose(a), H5Sclose(space), H5Tclose(type), H5Fclose(f);
+    fsi::World w = fsi::build_world(scene);
+    CHECK_THROWS_WITH(fsi::read_checkpoint(w, path, text),
+                      Catch::Contains(path) && Catch::Contains("engine version") && Catch::Contains("99.0.0"));
+    CHECK_THROWS_AS(fsi::read_checkpoint_info(path), fsi::InputError);
+  }
+  SECTION("another scene") {
+    fsi::Json other = small_dam_break();
+    other["bodies"][0]["density"] = 500;
+    const fsi::Scene s2 = fsi::parse_scene(other);
+    fsi::World w = fsi::build_world(s2);
+    CHECK_THROWS_WITH(fsi::read_checkpoint(w, path, fsi::to_json(s2).dump()),
+                      Catch::Contains(path) && Catch::Contains("same scene") && Catch::Contains("bodies"));
+  }
+  SECTION("the same scene to another end time and thread count") {
+    fsi::Json same = small_dam_break();
+    same["end_time"] = 7.0;
+    same["threads"] = 2;
+    same["output"]["interval"] = 0.5;
+    const fsi::Scene s2 = fsi::parse_scene(same);
+    fsi::World w = fsi::build_world(s2);
+    CHECK_NOTHROW(fsi::read_checkpoint(w, path, fsi::to_json(s2).dump()));
+    CHECK(w.steps() == 1);
+  }
+  fs::remove_all(dir);
+}
