@@ -74,6 +74,9 @@ for sig in TERM HUP; do
   [ "$rc" -eq "$want" ] || { cat "$d.log"; fail "SIG$sig: exit code $rc, expected $want"; }
   ls "$d"/checkpoint_*.h5 > /dev/null 2>&1 || fail "SIG$sig: no checkpoint"
   grep -q '"status": "interrupted"' "$d/run.json" || fail "SIG$sig: run.json status"
-  echo "OK: SIG$sig: exit $rc, $(ls "$d"/checkpoint_*.h5)"
+  c=$(ls "$d"/checkpoint_*.h5 | tail -1)
+  "$exe" --restart "$c" --end-time "$T" > "$d.restart.log" 2>&1 || { cat "$d.restart.log"; fail "SIG$sig: restart from $c"; }
+  grep -q '"status": "completed"' "$d/run.json" || fail "SIG$sig: run.json status after the restart"
+  echo "OK: SIG$sig: exit $rc, $c, restarted from it"
 done
 echo "OK: restart"

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -68,10 +69,12 @@ struct Restart {
   int rows = 0, rows_identical = 0;
   bool fluid_identical = false;
   double max_position_difference = 0.0;  // m, over bodies, at the end
+  std::int64_t list_builds_after = 0;    // neighbour-list rebuilds after the restart
 };
 
 // Runs 2K steps straight, and K steps + checkpoint + K steps in a world built anew.
-Restart restart_case(const std::string& name, const fsi::Json& j, int K) {
+Restart restart_case(const std::string& name, const fsi::Json& j, int K,
+                     const std::function<void(fsi::World&)>& after_read = {}) {
   const std::string dir = temp_dir(name);
   const std::string path = dir + "/checkpoint_000001.h5";
   const fsi::Scene scene = fsi::parse_scene(j);
@@ -84,13 +87,16 @@ Restart restart_case(const std::string& name, const fsi::Json& j, int K) {
     if (k >= K) rows_a.push_back(body_rows(a));
   }
 
+  std::int64_t builds_at_checkpoint = 0;
   {
     fsi::World b = fsi::build_world(scene);
     for (int k = 0; k < K; ++k) b.step();
     fsi::write_checkpoint(b, path, text, "");
+    builds_at_checkpoint = b.fluid_system().list_builds();
   }
   fsi::World c = fsi::build_world(scene);
   fsi::read_checkpoint(c, path, text);
+  if (after_read) after_read(c);
   Restart r;
   for (int k = K; k < 2 * K; ++k) {
     c.step();
@@ -99,6 +105,7 @@ Restart restart_case(const std::string& name, const fsi::Json& j, int K) {
     r.rows_identical += same_bits(row, rows_a[k - K]);
   }
   r.fluid_identical = fluid_bytes(a) == fluid_bytes(c) && a.time() == c.time() && a.steps() == c.steps();
+  r.list_builds_after = c.fluid_system().list_builds() - builds_at_checkpoint;
   for (int i = 0; i < a.body_count(); ++i)
     r.max_position_difference = std::max(
         r.max_position_difference, (a.body_state(a.body(i)).position - c.body_state(c.body(i)).position).norm());
@@ -115,7 +122,8 @@ fsi::Json small_dam_break() {
 TEST_CASE("checkpoint: a dam break with a floating box continues bitwise after a restart", "[checkpoint]") {
   const Restart r = restart_case("dam", small_dam_break(), 120);
   INFO("rows " << r.rows << ", identical " << r.rows_identical << ", body position difference "
-               << r.max_position_difference << " m");
+               << r.max_position_difference << " m, list builds after the restart " << r.list_builds_after);
+  CHECK(r.list_builds_after > 0);
   CHECK(r.fluid_identical);
   CHECK(r.rows_identical == r.rows);
 }
@@ -127,6 +135,55 @@ TEST_CASE("checkpoint: a periodic channel continues bitwise after a restart", "[
   const Restart r = restart_case("channel", j, 120);
   CHECK(r.fluid_identical);
   CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: a flap gate on a hinge continues bitwise after a restart", "[checkpoint]") {
+  // demos/scenes/flap_gate.json, coarser, and wider along y for the period.
+  const fsi::Json j = scene_json("flap_gate.json",
+                                 {"solver.spacing=0.01", "fluid_blocks[0].hi=[0.2, 0.05, 0.2]",
+                                  "walls[0].hi=[0.6, 0.05, 0.3]", "bodies[0].half_extents=[0.01, 0.025, 0.11]",
+                                  "bodies[0].position=[0.21, 0.025, 0.115]", "joints[0].pivot=[0.21, 0.025, 0.225]"});
+  const Restart r = restart_case("flap", j, 120);
+  INFO("rows " << r.rows << ", identical " << r.rows_identical << ", list builds after the restart "
+               << r.list_builds_after);
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: a wave tank with a kinematic piston continues bitwise after a restart", "[checkpoint]") {
+  const fsi::Json j = scene_json("wave_tank.json",
+                                 {"solver.spacing=0.02", "fluid_blocks[0].hi=[1.2, 0.1, 0.12]",
+                                  "walls[0].hi=[1.2, 0.1, 0.25]", "bodies[0].half_extents=[0.02, 0.05, 0.11]",
+                                  "bodies[0].position=[0.05, 0.05, 0.11]", "bodies[1].half_extents=[0.04, 0.05, 0.02]",
+                                  "bodies[1].position=[0.85, 0.05, 0.12]"});
+  const Restart r = restart_case("wave", j, 120);
+  INFO("rows " << r.rows << ", identical " << r.rows_identical);
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: the bitwise comparison sees a piece of state left out", "[checkpoint]") {
+  // The control of the cases above: the coupling's last step not restored (dt_prev = 0 makes the
+  // bodies' next kick dt/2 instead of (dt_prev + dt)/2): the rows then differ.
+  const Restart r = restart_case("control", small_dam_break(), 20, [](fsi::World& w) {
+    fsi::CouplingState c = w.coupling_state();
+    c.dt_prev = 0.0;
+    w.set_coupling_state(c);
+  });
+  CHECK(r.rows_identical < r.rows);
+  CHECK_FALSE(r.fluid_identical);
+}
+
+TEST_CASE("checkpoint: a box resting on the tank floor (Bullet contact) after a restart", "[checkpoint]") {
+  // Bullet's contact manifolds (warm-started impulses) are not in the checkpoint: measured, not
+  // required bitwise (docs/SCENES.md, Checkpoints and restart).
+  const fsi::Json j = scene_json("dam_break_box.json", {"solver.spacing=0.025", "bodies[0].density=2500",
+                                                         "bodies[0].position=[0.7, 0.15, 0.04]"});
+  const Restart r = restart_case("contact", j, 120);
+  WARN("box resting on the floor: " << r.rows_identical << " of " << r.rows << " rows bitwise after the restart, "
+       << "fluid " << (r.fluid_identical ? "bitwise" : "not bitwise") << ", body position differs by "
+       << r.max_position_difference << " m after " << r.rows << " steps");
+  CHECK(r.max_position_difference < 1e-4);
 }
 
 TEST_CASE("checkpoint: a damaged or truncated file is refused, naming it", "[checkpoint]") {
