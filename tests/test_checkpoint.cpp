@@ -174,16 +174,33 @@ TEST_CASE("checkpoint: the bitwise comparison sees a piece of state left out", "
   CHECK_FALSE(r.fluid_identical);
 }
 
-TEST_CASE("checkpoint: a box resting on the tank floor (Bullet contact) after a restart", "[checkpoint]") {
-  // Bullet's contact manifolds (warm-started impulses) are not in the checkpoint: measured, not
-  // required bitwise (docs/SCENES.md, Checkpoints and restart).
-  const fsi::Json j = scene_json("dam_break_box.json", {"solver.spacing=0.025", "bodies[0].density=2500",
-                                                         "bodies[0].position=[0.7, 0.15, 0.04]"});
+TEST_CASE("checkpoint: boxes resting in Bullet contact continue bitwise after a restart", "[checkpoint]") {
+  // Bullet's contact manifolds (their points and warm-starting impulses) are in the checkpoint:
+  // a box on the tank floor, and a second box stacked on it, continue bit for bit.
+  fsi::Json j = scene_json("dam_break_box.json", {"solver.spacing=0.025", "bodies[0].density=2500",
+                                                   "bodies[0].position=[0.7, 0.15, 0.04]"});
+  SECTION("one box on the floor") {}
+  SECTION("two boxes stacked on the floor") {
+    fsi::Json top = j["bodies"][0];
+    top["name"] = "top";
+    top["position"] = {0.7, 0.15, 0.1201};
+    top["density"] = 1500;
+    j["bodies"].push_back(top);
+  }
+  // The contacts at the checkpoint's step: a manifold with points for each resting pair.
+  {
+    fsi::World w = fsi::build_world(fsi::parse_scene(j));
+    for (int k = 0; k < 120; ++k) w.step();
+    int touching = 0;
+    for (const auto& c : w.rigid_world().contacts()) touching += !c.points.empty();
+    CHECK(touching == static_cast<int>(j["bodies"].size()));
+  }
   const Restart r = restart_case("contact", j, 120);
-  WARN("box resting on the floor: " << r.rows_identical << " of " << r.rows << " rows bitwise after the restart, "
-       << "fluid " << (r.fluid_identical ? "bitwise" : "not bitwise") << ", body position differs by "
-       << r.max_position_difference << " m after " << r.rows << " steps");
-  CHECK(r.max_position_difference < 1e-4);
+  INFO("resting in contact: " << r.rows_identical << " of " << r.rows << " rows bitwise after the restart, fluid "
+       << (r.fluid_identical ? "bitwise" : "not bitwise") << ", body positions differ by "
+       << r.max_position_difference << " m");
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
 }
 
 TEST_CASE("checkpoint: a damaged or truncated file is refused, naming it", "[checkpoint]") {

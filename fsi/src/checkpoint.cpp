@@ -334,6 +334,22 @@ void visit_rigid(V& v, rigid::RigidWorld& rw, std::vector<rigid::RigidWorld::Bod
   }
 }
 
+// Bullet's contact manifolds (RigidWorld::contacts): the pair and its points' bytes.
+template <class V>
+void visit_contacts(V& v, std::vector<rigid::RigidWorld::ContactSnapshot>& c) {
+  std::int64_t n = static_cast<std::int64_t>(c.size());
+  v.value("rigid/contact_count", n, "Bullet contact manifolds between the world's bodies");
+  if (n < 0 || n > 1000000) throw IoError("the checkpoint's rigid/contact_count must be in [0, 1e6], got " + std::to_string(n));
+  c.resize(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::string at = "rigid/contacts/" + std::to_string(k) + "/";
+    v.value(at + "body0", c[k].body0, "index of rigid/bodies");
+    v.value(at + "body1", c[k].body1, "index of rigid/bodies");
+    std::vector<std::uint8_t>& p = c[k].points;
+    v.array(at + "points", p, "Bullet btManifoldPoint bytes, one per cached contact point");
+  }
+}
+
 template <class V>
 void visit_coupling(V& v, CouplingState& c) {
   v.value("coupling/dt_prev", c.dt_prev, "s");
@@ -373,6 +389,8 @@ void write_checkpoint(const World& world, const std::string& path, const std::st
     for (int i = 0; i < rw.body_count(); ++i) snaps.push_back(rw.snapshot(rigid::BodyId{i}));
     double rtime = rw.time();
     visit_rigid(wr, rw, snaps, rtime);
+    std::vector<rigid::RigidWorld::ContactSnapshot> contacts = rw.contacts();
+    visit_contacts(wr, contacts);
     CouplingState c = w.coupling_state();
     visit_coupling(wr, c);
     write_string_attribute(file, "format", kCheckpointFormat, tmp);
@@ -487,6 +505,8 @@ void read_checkpoint(World& world, const std::string& path, const std::string& s
   std::vector<rigid::RigidWorld::BodySnapshot> snaps(rw.body_count());
   double rtime = 0.0;
   visit_rigid(rd, rw, snaps, rtime);
+  std::vector<rigid::RigidWorld::ContactSnapshot> contacts;
+  visit_contacts(rd, contacts);
   CouplingState c;
   visit_coupling(rd, c);
   const std::uint64_t sum = read_scalar_attribute<std::uint64_t>(file, "checksum_fnv1a64", path);
@@ -499,6 +519,7 @@ void read_checkpoint(World& world, const std::string& path, const std::string& s
   }
   for (int i = 0; i < rw.body_count(); ++i) rw.restore(rigid::BodyId{i}, snaps[i]);
   rw.set_time(rtime);
+  rw.restore_contacts(contacts);
   world.set_coupling_state(c);
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <sstream>
 
@@ -586,6 +587,58 @@ void RigidWorld::restore(BodyId id, const BodySnapshot& s) {
   b.prescribed = s.prescribed;
   b.s0 = s.s0;
   b.t0 = s.t0;
+}
+
+}  // namespace rigid
+
+namespace rigid {
+
+std::vector<RigidWorld::ContactSnapshot> RigidWorld::contacts() const {
+  std::vector<ContactSnapshot> out;
+  const auto index_of = [&](const btCollisionObject* o) {
+    for (std::size_t i = 0; i < bodies_.size(); ++i)
+      if (bodies_[i].body == o) return static_cast<int>(i);
+    return -1;
+  };
+  btDispatcher* d = world_->getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    ContactSnapshot c;
+    c.body0 = index_of(pm->getBody0());
+    c.body1 = index_of(pm->getBody1());
+    if (c.body0 < 0 || c.body1 < 0) continue;
+    for (int k = 0; k < pm->getNumContacts(); ++k) {
+      const auto* b = reinterpret_cast<const unsigned char*>(&pm->getContactPoint(k));
+      c.points.insert(c.points.end(), b, b + sizeof(btManifoldPoint));
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+int RigidWorld::restore_contacts(const std::vector<ContactSnapshot>& saved) {
+  // The pairs and their manifolds at the restored poses, as the step that followed the saved
+  // state found them (their points are then replaced by the saved ones).
+  world_->performDiscreteCollisionDetection();
+  btDispatcher* d = world_->getDispatcher();
+  int found = 0;
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    pm->clearManifold();
+    for (const ContactSnapshot& c : saved) {
+      if (c.body0 < 0 || c.body1 < 0 || c.body0 >= body_count() || c.body1 >= body_count()) continue;
+      if (pm->getBody0() != bodies_[c.body0].body || pm->getBody1() != bodies_[c.body1].body) continue;
+      for (std::size_t at = 0; at + sizeof(btManifoldPoint) <= c.points.size(); at += sizeof(btManifoldPoint)) {
+        btManifoldPoint p;
+        std::memcpy(static_cast<void*>(&p), c.points.data() + at, sizeof(btManifoldPoint));
+        p.m_userPersistentData = nullptr;
+        pm->addManifoldPoint(p);
+      }
+      ++found;
+      break;
+    }
+  }
+  return found;
 }
 
 }  // namespace rigid

@@ -240,6 +240,18 @@ class RigidWorld {
   };
   BodySnapshot snapshot(BodyId b) const;
   void restore(BodyId b, const BodySnapshot& s);
+  // Bullet's contact manifolds between this world's bodies: the pair (indices of body0 and
+  // body1) and the cached contact points with their warm-starting impulses, as Bullet's
+  // btManifoldPoint bytes (engine- and Bullet-version specific, as the checkpoint is).
+  struct ContactSnapshot {
+    int body0 = -1, body1 = -1;
+    std::vector<unsigned char> points;  // count x sizeof(btManifoldPoint)
+  };
+  std::vector<ContactSnapshot> contacts() const;
+  // After restore() of every body: runs Bullet's collision detection at the restored poses (to
+  // create the pairs' algorithms and manifolds) and sets each manifold's points to the saved
+  // ones. Returns how many saved manifolds found their pair.
+  int restore_contacts(const std::vector<ContactSnapshot>& c);
   void set_time(double t) { time_ = t; }
 
   double time() const { return time_; }
