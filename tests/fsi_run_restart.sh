@@ -53,6 +53,16 @@ if not filecmp.cmp(f"{out}/a/{fa[-1][1]}", f"{out}/b/{fb[-1][1]}", shallow=False
 print(f"OK: the last fluid frames (t = {fa[-1][0]}) are identical; {len(fb)} frames listed")
 PY
 
+# Refused: a truncated checkpoint, and one continued with a key that changes the simulation.
+head -c 5000 "$ckpt" > "$out/truncated.h5"
+"$exe" --restart "$out/truncated.h5" > "$out/t.log" 2>&1
+rc=$?
+[ "$rc" -eq 2 ] && grep -q "$out/truncated.h5" "$out/t.log" || { cat "$out/t.log"; fail "truncated checkpoint: exit $rc"; }
+"$exe" --restart "$ckpt" --set solver.cfl=0.2 > "$out/s.log" 2>&1
+rc=$?
+[ "$rc" -eq 2 ] && grep -q "same scene" "$out/s.log" || { cat "$out/s.log"; fail "another scene: exit $rc"; }
+echo "OK: refused: $(cat "$out/t.log"); $(cat "$out/s.log")"
+
 # The last two checkpoints kept.
 "$exe" "$scene" "${sets[@]}" --threads 1 --out "$out/c" --end-time "$half" --checkpoint-every "$(python3 -c "print($T / 10)")" \
   > "$out/c.log" 2>&1 || { cat "$out/c.log"; fail "run c"; }
