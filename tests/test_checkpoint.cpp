@@ -74,7 +74,7 @@ struct Restart {
 
 // Runs 2K steps straight, and K steps + checkpoint + K steps in a world built anew.
 Restart restart_case(const std::string& name, const fsi::Json& j, int K,
-                     const std::function<void(fsi::World&)>& after_read = {}) {
+                     const std::function<void(fsi::World&)>& after_read = {}, int restart_threads = 1) {
   const std::string dir = temp_dir(name);
   const std::string path = dir + "/checkpoint_000001.h5";
   const fsi::Scene scene = fsi::parse_scene(j);
@@ -94,8 +94,11 @@ Restart restart_case(const std::string& name, const fsi::Json& j, int K,
     fsi::write_checkpoint(b, path, text, "");
     builds_at_checkpoint = b.fluid_system().list_builds();
   }
-  fsi::World c = fsi::build_world(scene);
-  fsi::read_checkpoint(c, path, text);
+  fsi::Json jc = j;
+  jc["threads"] = restart_threads;  // not a key of the simulation: results do not depend on it
+  const fsi::Scene scene_c = fsi::parse_scene(jc);
+  fsi::World c = fsi::build_world(scene_c);
+  fsi::read_checkpoint(c, path, fsi::to_json(scene_c).dump());
   if (after_read) after_read(c);
   Restart r;
   for (int k = K; k < 2 * K; ++k) {
@@ -124,6 +127,12 @@ TEST_CASE("checkpoint: a dam break with a floating box continues bitwise after a
   INFO("rows " << r.rows << ", identical " << r.rows_identical << ", body position difference "
                << r.max_position_difference << " m, list builds after the restart " << r.list_builds_after);
   CHECK(r.list_builds_after > 0);
+  CHECK(r.fluid_identical);
+  CHECK(r.rows_identical == r.rows);
+}
+
+TEST_CASE("checkpoint: a run on one thread restarted on two continues bitwise", "[checkpoint]") {
+  const Restart r = restart_case("threads", small_dam_break(), 60, {}, 2);
   CHECK(r.fluid_identical);
   CHECK(r.rows_identical == r.rows);
 }
