@@ -149,8 +149,9 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);
   try {
-    std::printf("fsi-run %s: %s\n", fsi::engine_version(),
-                scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path.c_str());
+    const std::string what = !restart.empty() ? "the run of " + restart
+                             : scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path;
+    std::printf("fsi-run %s: %s\n", fsi::engine_version(), what.c_str());
     std::fflush(stdout);
     fsi::World sim = fsi::build_world(scene);
     std::unique_ptr<fsi::OutputWriter> writer;
@@ -212,16 +213,20 @@ int main(int argc, char** argv) {
     };
     fsi::RunResult r = fsi::run(sim, out, scene.end_time, &g_stop, progress, after_step);
     const int sig = g_signal.load();
-    if (r.status == "interrupted" && (sig == SIGTERM || sig == SIGHUP || every > 0.0) &&
-        last_checkpoint_time != sim.time()) {
+    const bool at_stop = r.status == "interrupted" && (sig == SIGTERM || sig == SIGHUP || every > 0.0);
+    // At the end too: a later run can go on from there (--restart ... --end-time).
+    const bool at_end = r.status == "completed" && every > 0.0;
+    if ((at_stop || at_end) && last_checkpoint_time != sim.time()) {
       try {
         checkpoint_now();
       } catch (const std::exception& e) {
         r.status = "failed";
-        r.error = std::string("the checkpoint at the stop could not be written: ") + e.what();
+        r.error = std::string("the checkpoint at the ") + (at_stop ? "stop" : "end") + " could not be written: " + e.what();
+        try {
+          out.write_run_info(r.status, r.error, r.wall_seconds);
+        } catch (const std::exception&) {  // the same disk: the message below says why
+        }
       }
-    } else if (r.status == "completed" && every > 0.0 && last_checkpoint_time != sim.time()) {
-      checkpoint_now();  // a later run can go on from the end (--restart ... --end-time)
     }
     if (tty) std::printf("\n");
     std::printf("%s: t = %.6g s, %lld steps, %.1f s wall, %d frames in %s\n", r.status.c_str(),
