@@ -379,6 +379,9 @@ void write_checkpoint(const World& world, const std::string& path, const std::st
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     // The newest format: it checksums the metadata (the superblock, object headers).
     H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    // No file locks: the file is written under a temporary name and renamed, and cluster file
+    // systems (where preempted jobs run) often refuse them.
+    H5Pset_file_locking(fapl, false, true);
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     if (!file.ok()) throw IoError("cannot create the checkpoint " + tmp + " (is the directory writable?)");
     Writer wr(file, tmp);
@@ -436,7 +439,9 @@ Handle open_checkpoint(const std::string& path) {
   if (!fs::is_regular_file(path, ec)) throw IoError("the checkpoint " + path + " must be a file, got none");
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw IoError("the checkpoint " + path + " must be an HDF5 file, got something else (damaged or truncated?)");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_file_locking(fapl, false, true);
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl), H5Fclose);
   if (!file.ok()) throw IoError("the checkpoint " + path + " cannot be opened (damaged or truncated?)");
   return Handle(std::exchange(file.id, -1), H5Fclose);
 }
