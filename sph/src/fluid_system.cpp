@@ -1153,10 +1153,7 @@ Real FluidSystem::max_fluid_speed() const {
   return std::sqrt(v2);
 }
 
-}  // namespace sph
-
-namespace sph {
-
+// --- checkpoint and restart ---
 
 void FluidSystem::restored() {
   const std::size_t n = ps_.size();
@@ -1179,9 +1176,18 @@ void FluidSystem::restored() {
                               " groups, got group ", ps_.group[i]));
     }
   }
-  same("fluid particles (integrator/n_fluid)", n_fluid_, fluid);
+  if (n_fluid_ != fluid)
+    throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
+                            n_fluid_));
+  const auto monotonic = [&](const char* name, const std::vector<std::uint64_t>& start) {
+    for (std::size_t i = 0; i + 1 < start.size(); ++i)
+      if (start[i] > start[i + 1])
+        throw InputError(concat("restored ", name, " must not decrease, got ", start[i], " then ", start[i + 1],
+                                " at ", i));
+  };
   if (list_age_ >= 0) {
     same("neighbors/start", list_.start.size(), n + 1);
+    monotonic("neighbors/start", list_.start);
     same("neighbors/pos_at_build", pos_at_build_.size(), n);
     if (list_.index.size() < list_.start[n])
       throw InputError(concat("restored neighbors/index must have at least ", list_.start[n], " entries, got ",
@@ -1191,6 +1197,10 @@ void FluidSystem::restored() {
         throw InputError(concat("restored neighbors/index entries must be < ", n, ", got ", list_.index[k]));
     if (!contact_.index.empty()) {
       same("contacts/start", contact_.start.size(), n + 1);
+      monotonic("contacts/start", contact_.start);
+      if (contact_.index.size() < contact_.start[n])
+        throw InputError(concat("restored contacts/index must have at least ", contact_.start[n], " entries, got ",
+                                contact_.index.size()));
       for (std::uint64_t k = 0; k < contact_.start[n]; ++k)
         if (contact_.index[k] >= n)
           throw InputError(concat("restored contacts/index entries must be < ", n, ", got ", contact_.index[k]));
