@@ -508,6 +508,7 @@ void FluidSystem::sort_and_search() {
     StageTimer t(times_, kSort);
     grid_->sort(ps_.pos, order_, threads_);
     ps_.permute(order_, threads_);
+    carry_marker_state(order_);
     pos_at_build_ = ps_.pos;
   }
   StageTimer t(times_, kNeighbours);
@@ -517,6 +518,16 @@ void FluidSystem::sort_and_search() {
   build_contact_list();
   list_age_ = 0;
   ++list_builds_;
+}
+
+void FluidSystem::carry_marker_state(const std::vector<std::uint32_t>& order) {
+  // wet_ is per particle, as ParticleSet's fields are, but kept here: it follows the particles
+  // through the same reorder (before, a rebuild left each marker with the wetness of whichever
+  // particle had its index before the sort, for the next evaluation's contact pressures).
+  if (wet_.empty()) return;
+  wet_scratch_.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) wet_scratch_[i] = order[i] < wet_.size() ? wet_[order[i]] : 0.0;
+  std::swap(wet_, wet_scratch_);
 }
 
 void FluidSystem::build_contact_list() {
@@ -620,6 +631,7 @@ namespace {
 // lane loop (gathers on AVX2/AVX-512); the summation order is fixed by the list alone, so the
 // result does not depend on alignment, vector width or thread count.
 constexpr int kLanes = 8;
+constexpr int kStagedFields = 9;  // the momentum loop's staged neighbour fields
 
 // (dW/dr)/r for the kernel KT, q = r/h; norm_inv_h2 = kernel normalisation / h^2.
 template <KernelType KT>
@@ -673,12 +685,25 @@ void FluidSystem::fluid_rates_impl() {
   const std::uint32_t* nbr = list_.index.data();
   const bool tension = settings_.wall_tension;
 
+  // Every thread's staging sized for the longest list, before the loop: which thread meets the
+  // longest list depends on the dynamic schedule, so growing inside the loop allocated now and
+  // then, by timing (two 5.8 kB allocations in a loaded run of the alloc test).
+  if (staged_for_build_ != list_builds_) {
+    std::size_t longest = 0;
+    for (std::size_t i = 0; i + 1 < list_.start.size(); ++i)
+      longest = std::max<std::size_t>(longest, list_.start[i + 1] - list_.start[i]);
+    const std::size_t need = (longest + kLanes - 1) / kLanes * kLanes * kStagedFields;
+    for (std::vector<Real>& b : staging_)
+      if (b.size() < need) b.resize(need + need / 8);
+    staged_for_build_ = list_builds_;
+  }
 #pragma omp parallel num_threads(threads_)
   {
     // Per-thread staging: the neighbours' data gathered into contiguous arrays, padded to a
     // whole block of lanes with entries that contribute exactly zero (mass 0, separation 0).
     std::vector<Real>& buf = staging_[omp_get_thread_num()];
     enum { DX, DY, DZ, VX, VY, VZ, RHO, PR, M, kFields };
+    static_assert(kFields == kStagedFields);
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
       if (kind[i] != Kind::Fluid) continue;
@@ -1071,6 +1096,7 @@ void FluidSystem::remove_outflow() {
   const Vec3 first_pos = ps_.pos[first];
   const Real first_speed = ps_.vel[first].norm(), first_rho = ps_.rho[first];
   ps_.permute(keep_, threads_);
+  carry_marker_state(keep_);
   removed_last_ = static_cast<std::size_t>(out);
   removed_total_ += removed_last_;
   n_fluid_ -= removed_last_;
@@ -1151,6 +1177,63 @@ Real FluidSystem::max_fluid_speed() const {
   for (std::size_t i = 0; i < ps_.size(); ++i)
     if (ps_.kind[i] == Kind::Fluid) v2 = std::max(v2, ps_.vel[i].squaredNorm());
   return std::sqrt(v2);
+}
+
+// --- checkpoint and restart ---
+
+void FluidSystem::restored() {
+  const std::size_t n = ps_.size();
+  const auto same = [&](const char* name, std::size_t size, std::size_t want) {
+    if (size != want) throw InputError(concat("restored ", name, " must have ", want, " entries, got ", size));
+  };
+  for (const auto& [name, size] :
+       {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
+        {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
+        {"drho", ps_.drho.size()}, {"xsph", ps_.xsph.size()}, {"vel_half", ps_.vel_half.size()},
+        {"vvis", ps_.vvis.size()}, {"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
+        {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}, {"volume", volume_.size()}})
+    same(name, size, n);
+  std::size_t fluid = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] == Kind::Fluid) {
+      ++fluid;
+    } else if (ps_.group[i] < 0 || ps_.group[i] >= group_count()) {
+      throw InputError(concat("restored marker ", i, " must belong to one of the ", group_count(),
+                              " groups, got group ", ps_.group[i]));
+    }
+  }
+  if (n_fluid_ != fluid)
+    throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
+                            n_fluid_));
+  const auto monotonic = [&](const char* name, const std::vector<std::uint64_t>& start) {
+    for (std::size_t i = 0; i + 1 < start.size(); ++i)
+      if (start[i] > start[i + 1])
+        throw InputError(concat("restored ", name, " must not decrease, got ", start[i], " then ", start[i + 1],
+                                " at ", i));
+  };
+  if (list_age_ >= 0) {
+    same("neighbors/start", list_.start.size(), n + 1);
+    monotonic("neighbors/start", list_.start);
+    same("neighbors/pos_at_build", pos_at_build_.size(), n);
+    if (list_.index.size() < list_.start[n])
+      throw InputError(concat("restored neighbors/index must have at least ", list_.start[n], " entries, got ",
+                              list_.index.size()));
+    for (std::uint64_t k = 0; k < list_.start[n]; ++k)
+      if (list_.index[k] >= n)
+        throw InputError(concat("restored neighbors/index entries must be < ", n, ", got ", list_.index[k]));
+    if (!contact_.index.empty()) {
+      same("contacts/start", contact_.start.size(), n + 1);
+      monotonic("contacts/start", contact_.start);
+      if (contact_.index.size() < contact_.start[n])
+        throw InputError(concat("restored contacts/index must have at least ", contact_.start[n], " entries, got ",
+                                contact_.index.size()));
+      for (std::uint64_t k = 0; k < contact_.start[n]; ++k)
+        if (contact_.index[k] >= n)
+          throw InputError(concat("restored contacts/index entries must be < ", n, ", got ", contact_.index[k]));
+    }
+  }
+  keep_.reserve(n);
+  initialized_ = true;
 }
 
 }  // namespace sph

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -221,6 +222,38 @@ class RigidWorld {
   int body_count() const { return static_cast<int>(bodies_.size()); }
   btRigidBody* bullet_body(BodyId b) const;
   btDiscreteDynamicsWorld* bullet_world() const { return world_; }
+  // --- checkpoint and restart ---
+  // A body's complete Bullet state between steps, bit for bit: its centre-of-mass transform
+  // and the interpolation transform Bullet derives a kinematic body's velocity from (basis
+  // row-major, then origin), velocities (in a coupled run Bullet's are the half-step ones),
+  // damping, activation, and a prescribed body's motion clock.
+  struct BodySnapshot {
+    std::array<double, 12> transform{}, interpolation_transform{};
+    Vec3 linear_velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
+    Vec3 interpolation_linear_velocity = Vec3::Zero(), interpolation_angular_velocity = Vec3::Zero();
+    double linear_damping = 0.0, angular_damping = 0.0;
+    int activation_state = 0;
+    double deactivation_time = 0.0;
+    bool prescribed = false;
+    BodyState s0;   // the prescribed motion's start state
+    double t0 = 0.0;  // and its start time, s
+  };
+  BodySnapshot snapshot(BodyId b) const;
+  void restore(BodyId b, const BodySnapshot& s);
+  // Bullet's contact manifolds between this world's bodies: the pair (indices of body0 and
+  // body1) and the cached contact points with their warm-starting impulses, as Bullet's
+  // btManifoldPoint bytes (engine- and Bullet-version specific, as the checkpoint is).
+  struct ContactSnapshot {
+    int body0 = -1, body1 = -1;
+    std::vector<unsigned char> points;  // count x sizeof(btManifoldPoint)
+  };
+  std::vector<ContactSnapshot> contacts() const;
+  // After restore() of every body: runs Bullet's collision detection at the restored poses (to
+  // create the pairs' algorithms and manifolds) and sets each manifold's points to the saved
+  // ones. Returns how many saved manifolds found their pair.
+  int restore_contacts(const std::vector<ContactSnapshot>& c);
+  void set_time(double t) { time_ = t; }
+
   double time() const { return time_; }
 
  private:
