@@ -66,6 +66,14 @@ if(SPHFSI_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizers (the sanitizer stage of .ci/run, scripts/sanitize.sh): -DSPHFSI_SANITIZE=address,undefined
+# builds every target with them; any report stops the program (no recovery), so a test fails.
+set(SPHFSI_SANITIZE "" CACHE STRING "sanitizers to build with, as for -fsanitize= (e.g. address,undefined)")
+if(SPHFSI_SANITIZE)
+  add_compile_options(-fsanitize=${SPHFSI_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SPHFSI_SANITIZE})
+endif()
+
 # The Python module sphfsi (python/, docs/PYTHON.md), on by default where pybind11 is found.
 # Debian's python3-numpy and python3-pytest are installed for /usr/bin/python3, and a pyenv or
 # virtualenv python3 earlier on PATH lacks them, so the system interpreter is the default

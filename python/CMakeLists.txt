@@ -37,6 +37,9 @@ if(SPHFSI_BUILD_TESTS)
   set_tests_properties("python: the API of module sphfsi (pytest)"
                        "python: fsi-run and Python give the same floating box bit for bit (pytest)"
                        PROPERTIES LABELS fast ENVIRONMENT "${_sphfsi_py_env}")
+  # Label long (scripts/dev.sh long), outside the suite's 20 minutes: 5.6 minutes on one core,
+  # the same draft as the C++ validation case "floating box settles at half its height", which
+  # the fast bitwise test shows Python computes with the same engine, step for step.
   set_tests_properties("python: floating box draft against Archimedes (pytest)"
-                       PROPERTIES LABELS validation ENVIRONMENT "${_sphfsi_py_env}")
+                       PROPERTIES LABELS long ENVIRONMENT "${_sphfsi_py_env}")
 endif()

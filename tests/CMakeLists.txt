@@ -1,4 +1,6 @@
 include(Catch)
+# Every discovered test runs with --warn NoTests: a test whose name matches no test case (a name
+# that ctest splits at a ';', say) fails instead of passing with nothing run.
 
 add_library(test_main OBJECT test_main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2)
@@ -21,13 +23,13 @@ target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings 
 target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
 # Fast tests run two at a time (ctest -j2) on two cores: OpenMP threads that spin while they
 # wait would fight the other test's threads, so they sleep instead.
-catch_discover_tests(unit_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+catch_discover_tests(unit_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 # Checkpoint and exact restart (fsi/checkpoint.hpp): small coupled scenes, seconds each.
 add_executable(checkpoint_tests test_checkpoint.cpp)
 target_link_libraries(checkpoint_tests PRIVATE test_main fsi HDF5::HDF5 sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(checkpoint_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
-catch_discover_tests(checkpoint_tests PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
+catch_discover_tests(checkpoint_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
 
 # Validation against exact solutions: a minute or more each. `ctest -L validation`.
 add_executable(validation_tests
@@ -54,9 +56,9 @@ target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_S
 # Cases tagged [long] (several minutes each: the Lobovsky impact, Approach 1 on curved walls)
 # carry the label `long` instead: `bash scripts/dev.sh long` runs them, outside the suite's
 # 20-minute budget.
-catch_discover_tests(validation_tests TEST_SPEC "~[long]~[.]" PROPERTIES LABELS validation
+catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "~[long]~[.]" PROPERTIES LABELS validation
                      FAIL_REGULAR_EXPRESSION "HARD BOUND VIOLATED")
-catch_discover_tests(validation_tests TEST_SPEC "[long]" PROPERTIES LABELS long
+catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "[long]" PROPERTIES LABELS long
                      FAIL_REGULAR_EXPRESSION "HARD BOUND VIOLATED")
 
 # The embedding demo (a user's own Bullet world with fluid added) runs and its crate floats at
@@ -78,7 +80,7 @@ target_compile_definitions(scene_tests PRIVATE
   SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
   SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   SPHFSI_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
-catch_discover_tests(scene_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+catch_discover_tests(scene_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 # The fsi-run command: option and scene errors, --print-scene, Ctrl-C.
 add_test(NAME "fsi-run: an unknown --set path is an error"
@@ -141,4 +143,4 @@ set_tests_properties("install: a consumer project builds and runs against the in
 add_executable(alloc_tests test_alloc.cpp)
 target_link_libraries(alloc_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(alloc_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
-catch_discover_tests(alloc_tests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+catch_discover_tests(alloc_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

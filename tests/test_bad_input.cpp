@@ -108,7 +108,7 @@ TEST_CASE("a runaway particle stops the run with out_of_domain = stop", "[input]
                                         Contains("collapsed")));
 }
 
-TEST_CASE("a group's definition is kept as given; an inconsistent one is refused", "[input]") {
+TEST_CASE("a group's definition is kept as given, and an inconsistent one is refused", "[input]") {
   sph::FluidSystem sys(water(), settings());
   sph::GroupDef wall;
   wall.name = "lid";

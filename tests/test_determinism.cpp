@@ -1,6 +1,9 @@
-// One and two threads give bitwise identical states after 100 steps.
+// One and two threads (and, coupled, three and four) give bitwise identical states after 100
+// steps.
 #include <catch2/catch.hpp>
 
+#include "fsi/scene.hpp"
+#include "fsi/world.hpp"
 #include "scenes.hpp"
 
 namespace {
@@ -68,5 +71,48 @@ TEST_CASE("1 and 2 threads give bitwise identical states", "[determinism]") {
     CHECK(a->removed_total() >= 3);
     CHECK(a->removed_total() == b->removed_total());
     require_identical(*a, *b);
+  }
+}
+
+TEST_CASE("a coupled scene gives bitwise identical states on 1, 2, 3 and 4 threads", "[determinism][fsi]") {
+  // A floating box, a flap on a hinge and a kinematic paddle in a quasi-2D tank: Bullet, the
+  // joint, the prescribed motion and the force reductions, all in one step.
+  const fsi::Json j = fsi::Json::parse(R"({
+    "fluid": {"sound_speed": 15}, "solver": {"spacing": 0.01, "artificial_viscosity": 0.1},
+    "domain": {"periodic": [false, true, false]},
+    "fluid_blocks": [{"lo": [0, 0, 0], "hi": [0.4, 0.06, 0.12]}],
+    "walls": [{"type": "tank", "lo": [0, 0, 0], "hi": [0.4, 0.06, 0.25]}],
+    "bodies": [
+      {"name": "paddle", "shape": "box", "half_extents": [0.015, 0.03, 0.08], "motion": "kinematic",
+       "position": [0.04, 0.03, 0.1], "kinematic": {"type": "sinusoidal", "amplitude": [0.01, 0, 0], "frequency": 2}},
+      {"name": "box", "shape": "box", "half_extents": [0.03, 0.03, 0.02], "density": 500,
+       "position": [0.2, 0.03, 0.13], "linear_factor": [1, 0, 1], "angular_factor": [0, 1, 0]},
+      {"name": "flap", "shape": "box", "half_extents": [0.01, 0.03, 0.05], "density": 1200,
+       "position": [0.33, 0.03, 0.07], "linear_factor": [1, 0, 1], "angular_factor": [0, 1, 0]}],
+    "joints": [{"type": "hinge", "name": "hinge", "a": "flap", "pivot": [0.33, 0.03, 0.12], "axis": [0, 1, 0]}]
+  })");
+  fsi::Scene scene = fsi::parse_scene(j);
+  std::vector<std::unique_ptr<fsi::World>> worlds;
+  for (int threads : {1, 2, 3, 4}) {
+    scene.threads = threads;
+    worlds.push_back(std::make_unique<fsi::World>(fsi::build_world(scene)));
+    for (int s = 0; s < 100; ++s) worlds.back()->step();
+  }
+  const fsi::World& ref = *worlds[0];
+  // The run has done something: the paddle moved, the box and the flap felt the water.
+  CHECK(ref.body_state(ref.find_body("paddle")).velocity.norm() > 0.01);
+  CHECK(ref.body_state(ref.find_body("flap")).angular_velocity.norm() > 0.0);
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    INFO("threads " << k + 1);
+    const fsi::World& w = *worlds[k];
+    require_identical(ref.fluid_system(), w.fluid_system());
+    for (int b = 0; b < ref.body_count(); ++b) {
+      const fsi::BodyState sa = ref.body_state(ref.body(b)), sb = w.body_state(w.body(b));
+      CHECK(sa.position == sb.position);
+      CHECK(sa.orientation.coeffs() == sb.orientation.coeffs());
+      CHECK(sa.velocity == sb.velocity);
+      CHECK(sa.angular_velocity == sb.angular_velocity);
+      CHECK(ref.fluid_force(ref.body(b)) == w.fluid_force(w.body(b)));
+    }
   }
 }

@@ -254,7 +254,7 @@ TEST_CASE("probes.csv: a point probe in a tank at rest reads rho g (H - z)", "[o
   fs::remove_all(dir);
 }
 
-TEST_CASE("a run writes a valid .pvd series and run.json; a stopped run stays readable", "[output]") {
+TEST_CASE("a run writes a valid .pvd series and run.json, and a stopped run stays readable", "[output]") {
   fsi::Scene scene = tank_scene(true);
   scene.output.interval = 0.002;
   fsi::World sim = fsi::build_world(scene);

@@ -86,7 +86,7 @@ TEST_CASE("World: ids carry the world's generation, so a stale or foreign id is 
   CHECK(!moved.find_body("no such body").valid());
 }
 
-TEST_CASE("World: a wall's force needs track_force; walls, probes and joints are found by name", "[world]") {
+TEST_CASE("World: a wall's force needs track_force, and walls, probes and joints are found by name", "[world]") {
   fsi::World w(small_def());
   w.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.1}});
   const fsi::WallId tank = w.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.2}});
