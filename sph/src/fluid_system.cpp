@@ -864,7 +864,7 @@ void FluidSystem::continuity_impl(Real dt) {
     if (kind[i] != Kind::Fluid) continue;
     const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
     const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
-    const Real rhoi = rho[i], slopei = slope[i];
+    const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
     Real acc[kLanes] = {};
     Real dif[kLanes] = {};
     const std::uint64_t b = start[i], e = start[i + 1];
