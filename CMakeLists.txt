@@ -74,6 +74,17 @@ if(SPHFSI_SANITIZE)
   add_link_options(-fsanitize=${SPHFSI_SANITIZE})
 endif()
 
+# libFuzzer targets (tests/fuzz/): -DSPHFSI_FUZZ=ON, with clang. Every target is compiled with
+# libFuzzer's coverage instrumentation (fuzzer-no-link); the fuzz executables link its driver.
+option(SPHFSI_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(SPHFSI_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPHFSI_FUZZ needs clang (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # The Python module sphfsi (python/, docs/PYTHON.md), on by default where pybind11 is found.
 # Debian's python3-numpy and python3-pytest are installed for /usr/bin/python3, and a pyenv or
 # virtualenv python3 earlier on PATH lacks them, so the system interpreter is the default

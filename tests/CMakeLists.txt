@@ -46,6 +46,7 @@ add_executable(validation_tests
   test_resolution.cpp
   test_stokes_drag.cpp
   test_leaks.cpp
+  test_soak.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsicases fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes"
@@ -56,9 +57,13 @@ target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_S
 # Cases tagged [long] (several minutes each: the Lobovsky impact, Approach 1 on curved walls)
 # carry the label `long` instead: `bash scripts/dev.sh long` runs them, outside the suite's
 # 20-minute budget.
-catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "~[long]~[.]" PROPERTIES LABELS validation
+catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "~[long]~[soak]~[.]" PROPERTIES LABELS validation
                      FAIL_REGULAR_EXPRESSION "HARD BOUND VIOLATED")
 catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "[long]" PROPERTIES LABELS long
+                     FAIL_REGULAR_EXPRESSION "HARD BOUND VIOLATED")
+# Soak runs (tests/test_soak.cpp): the validation cases carried far past their end, tens of
+# minutes in all, outside CI. `ctest -L soak` (docs/VALIDATION.md, "Soak").
+catch_discover_tests(validation_tests EXTRA_ARGS --warn NoTests TEST_SPEC "[soak]" PROPERTIES LABELS soak
                      FAIL_REGULAR_EXPRESSION "HARD BOUND VIOLATED")
 
 # The embedding demo (a user's own Bullet world with fluid added) runs and its crate floats at
@@ -144,3 +149,7 @@ add_executable(alloc_tests test_alloc.cpp)
 target_link_libraries(alloc_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
 target_compile_definitions(alloc_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
 catch_discover_tests(alloc_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+
+if(SPHFSI_FUZZ)
+  add_subdirectory(fuzz)
+endif()

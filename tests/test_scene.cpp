@@ -76,6 +76,18 @@ TEST_CASE("a number beyond a double's range is an error naming its key, not a cr
         "1000000000, got 99999999999999999999");
 }
 
+TEST_CASE("an override that is not UTF-8 is an error naming the byte (found by fuzz_set)", "[scene][input]") {
+  const Json j = Json::parse(R"({"end_time": 1})");
+  // A value that is not JSON is taken as a string; its bytes used to reach the JSON writer of
+  // the error message, which threw nlohmann's type_error instead.
+  CHECK(override_error(j, "end_time=re\xB6" "00") == "--set end_time=re...: must be UTF-8 text, got the byte 0xB6 at offset 11");
+  CHECK(override_error(j, "description=caf\xC3") == "--set description=caf...: must be UTF-8 text, got the byte 0xC3 at offset 15");
+  CHECK(override_error(j, "description=\xED\xA0\x80") == "--set description=...: must be UTF-8 text, got the byte 0xED at offset 12");
+  Json k = j;
+  fsi::apply_override(k, "description=caf\xC3\xA9 \xF0\x9F\x8C\x8A");  // two and four bytes: fine
+  CHECK(k["description"] == "caf\xC3\xA9 \xF0\x9F\x8C\x8A");
+}
+
 TEST_CASE("a scene that would not fit is refused before anything is filled", "[scene][input][resources]") {
   Json j = Json::parse(R"({
     "fluid": {"sound_speed": 20}, "solver": {"spacing": 0.02},

@@ -1,6 +1,8 @@
 // --set overrides: one key of raw scene JSON, named by its path through the table.
 #include "scene_internal.hpp"
 
+#include <cstdio>
+
 namespace fsi {
 
 using namespace scene_detail;
@@ -65,9 +67,44 @@ void check_set_value(const std::string& where, const ObjectSpec& spec, const Jso
   as_set(where, [&] { check_value(k, &v, at, ""); });
 }
 
+// The offset of the first byte that is not part of well-formed UTF-8 (RFC 3629: no overlong
+// forms, no surrogates, nothing above U+10FFFF), or npos. A scene file's text is checked by
+// the JSON parser; a --set value that is not JSON is taken as it comes, so it is checked here.
+std::size_t first_invalid_utf8(const std::string& s) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = byte(i);
+    std::size_t n = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the range of the second byte
+    if (c < 0x80) n = 0;
+    else if (c >= 0xC2 && c <= 0xDF) n = 1;
+    else if (c == 0xE0) n = 2, lo = 0xA0;
+    else if (c >= 0xE1 && c <= 0xEC) n = 2;
+    else if (c == 0xED) n = 2, hi = 0x9F;
+    else if (c >= 0xEE && c <= 0xEF) n = 2;
+    else if (c == 0xF0) n = 3, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3) n = 3;
+    else if (c == 0xF4) n = 3, hi = 0x8F;
+    else return i;
+    if (n > 0 && i + n >= s.size()) return i;  // cut short
+    for (std::size_t k = 1; k <= n; ++k) {
+      const unsigned char b = byte(i + k);
+      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 void apply_override(Json& scene, const std::string& assignment) {
+  if (const std::size_t bad = first_invalid_utf8(assignment); bad != std::string::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(assignment[bad]));
+    throw InputError("--set " + assignment.substr(0, bad) + "...: must be UTF-8 text, got the byte " + hex +
+                     " at offset " + std::to_string(bad));
+  }
   const std::string where = "--set " + assignment;
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)

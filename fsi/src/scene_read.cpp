@@ -14,7 +14,10 @@ namespace scene_detail {
 
 // --- errors ---
 
-std::string show(const Json* v) { return v ? v->dump() : std::string("nothing"); }
+// Invalid UTF-8 (a string from the C++ or Python API) is shown with U+FFFD, not thrown on.
+std::string show(const Json* v) {
+  return v ? v->dump(-1, ' ', false, Json::error_handler_t::replace) : std::string("nothing");
+}
 
 void fail(const std::string& path, const std::string& expected, const Json* got) {
   throw InputError(path + " must be " + expected + ", got " + show(got));

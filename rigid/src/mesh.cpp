@@ -181,15 +181,21 @@ std::string lower(std::string s) {
   return s;
 }
 
-}  // namespace
-
-TriangleMesh load_mesh(const std::string& path, double scale) {
+// The format from the name's extension (".obj" or ".stl"); InputError for another or a bad scale.
+std::string check_format(const std::string& path, double scale) {
   if (!(scale > 0.0) || !std::isfinite(scale))
     throw InputError(concat("mesh '", path, "': scale must be > 0 and finite, got ", scale));
   const std::string ext = lower(std::filesystem::path(path).extension().string());
   if (ext != ".obj" && ext != ".stl")
     throw InputError(concat("mesh '", path, "': unknown extension '", ext,
                             "' (expected .obj or .stl)"));
+  return ext;
+}
+
+}  // namespace
+
+TriangleMesh load_mesh(const std::string& path, double scale) {
+  check_format(path, scale);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
     throw InputError(concat("mesh '", path, "': no such file"));
@@ -199,6 +205,11 @@ TriangleMesh load_mesh(const std::string& path, double scale) {
   if (!in) throw InputError(concat("mesh '", path, "' cannot be opened for reading"));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(concat("mesh '", path, "' could not be read"));
+  return parse_mesh(bytes, path, scale);
+}
+
+TriangleMesh parse_mesh(const std::string& bytes, const std::string& path, double scale) {
+  const std::string ext = check_format(path, scale);
   if (bytes.empty())
     throw InputError(concat("mesh '", path, "': the file is empty (expected a triangle mesh)"));
 

@@ -39,6 +39,9 @@ struct TriangleMesh {
 // Throws InputError naming the file for a missing or unreadable file, an unknown extension, a
 // malformed file, no triangles, an index out of range or a triangle repeating a vertex.
 TriangleMesh load_mesh(const std::string& path, double scale = 1.0);
+// The same from the file's bytes, already read: `name` gives the format (its extension) and
+// names the mesh in errors. What load_mesh parses with, and what the fuzz target feeds.
+TriangleMesh parse_mesh(const std::string& bytes, const std::string& name, double scale = 1.0);
 
 // Throws InputError unless the mesh bounds a solid: every undirected edge used by exactly two
 // triangles, in opposite directions (closed, consistently oriented), and the enclosed signed
