@@ -74,15 +74,18 @@ if(SPHFSI_SANITIZE)
   add_link_options(-fsanitize=${SPHFSI_SANITIZE})
 endif()
 
-# libFuzzer targets (tests/fuzz/): -DSPHFSI_FUZZ=ON, with clang. Every target is compiled with
-# libFuzzer's coverage instrumentation (fuzzer-no-link); the fuzz executables link its driver.
+# libFuzzer targets (tests/fuzz/): -DSPHFSI_FUZZ=ON, with clang. The readers the targets feed
+# (rigid: meshes; fsi: scenes, overrides, building a world) are compiled with libFuzzer's
+# coverage instrumentation (fuzzer-no-link, SPHFSI_FUZZ_FLAGS); sph's solver loops and the tests
+# are not, so that the sanitizer stage's tests run at the sanitizers' own speed (its comparison
+# hooks made the pair loops some twice as slow again).
 option(SPHFSI_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 if(SPHFSI_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SPHFSI_FUZZ needs clang (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}: "
                         "configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(SPHFSI_FUZZ_FLAGS -fsanitize=fuzzer-no-link)
 endif()
 
 # The Python module sphfsi (python/, docs/PYTHON.md), on by default where pybind11 is found.

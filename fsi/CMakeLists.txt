@@ -34,3 +34,5 @@ set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-c
 add_executable(fsi-run app/fsi_run.cpp)
 target_link_libraries(fsi-run PRIVATE fsi sphfsi_warnings)
 install(TARGETS fsi-run)
+
+target_compile_options(fsi PRIVATE ${SPHFSI_FUZZ_FLAGS})  # -DSPHFSI_FUZZ=ON: libFuzzer coverage

@@ -5,3 +5,5 @@ target_include_directories(rigid PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE
 target_link_libraries(rigid PUBLIC Eigen3::Eigen $<BUILD_INTERFACE:bullet_f64> $<INSTALL_INTERFACE:sphfsi::bullet_f64>
                       PRIVATE tinyobjloader::tinyobjloader_double $<BUILD_INTERFACE:sphfsi_warnings>)
 target_compile_definitions(rigid PUBLIC ${SPHFSI_EIGEN_ABI_DEFINITIONS})  # why: CMakeLists.txt
+
+target_compile_options(rigid PRIVATE ${SPHFSI_FUZZ_FLAGS})  # -DSPHFSI_FUZZ=ON: libFuzzer coverage

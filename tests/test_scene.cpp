@@ -88,6 +88,19 @@ TEST_CASE("an override that is not UTF-8 is an error naming the byte (found by f
   CHECK(k["description"] == "caf\xC3\xA9 \xF0\x9F\x8C\x8A");
 }
 
+TEST_CASE("an array entry set to a non-object is an error, and a refused override changes nothing (found by fuzz_set)",
+          "[scene][input]") {
+  const Json j = Json::parse(R"({"bodies": [{"name": "b", "shape": "sphere", "radius": 0.1, "density": 500}]})");
+  CHECK(override_error(j, "bodies[0]=sphond") == "--set bodies[0]=sphond: bodies[0] must be an object, got \"sphond\"");
+  Json k = j;
+  k["bodies"][0] = "sphond";  // as a scene file could have it
+  CHECK(override_error(k, "bodies[0].radius=0.13") == "--set bodies[0].radius=0.13: bodies[0] must be an object, got \"sphond\"");
+  Json m = j;
+  CHECK(override_error(m, "probes[0].type=point") != "no error");
+  CHECK(override_error(m, "gravity[7]=1") != "no error");
+  CHECK(m == j);  // no key left behind by the refusals
+}
+
 TEST_CASE("a scene that would not fit is refused before anything is filled", "[scene][input][resources]") {
   Json j = Json::parse(R"({
     "fluid": {"sound_speed": 20}, "solver": {"spacing": 0.02},

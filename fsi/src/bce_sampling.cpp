@@ -142,7 +142,7 @@ class ConformingSampler {
   void sphere(int layers) {
     for (int k = 0; k < layers; ++k) {
       const double r = s_.radius - (k + 0.5) * dx_;
-      if (r <= 0.5 * dx_) {  // the core: one marker at the centre
+      if (thin(r)) {  // the core: one marker at the centre
         add(Vec3::Zero());
         return;
       }
@@ -154,9 +154,9 @@ class ConformingSampler {
     const double a = s_.radius, b = s_.half_height;
     for (int k = 0; k < layers; ++k) {
       const double d = (k + 0.5) * dx_, rho = a - d, zeta = b - d;
-      if (rho <= 0.5 * dx_ || zeta <= 0.5 * dx_) {  // the rest is thinner than two spacings
+      if (thin(rho) || thin(zeta)) {  // the rest is at most two spacings thick
         const double rc = a - k * dx_, zc = b - k * dx_;
-        if (rho <= 0.5 * dx_) {  // a rod
+        if (thin(rho)) {  // a rod
           core(-zc, zc, rc);
         } else {  // a disc: planes of concentric rings
           const long n = std::max(1L, std::lround(2.0 * zc / dx_));
@@ -175,7 +175,7 @@ class ConformingSampler {
     const double a = s_.radius, h = s_.half_height;
     for (int k = 0; k < layers; ++k) {
       const double r = a - (k + 0.5) * dx_;
-      if (r <= 0.5 * dx_) {  // the core, its round ends as half a radius of full section
+      if (thin(r)) {  // the core, its round ends as half a radius of full section
         const double rc = a - k * dx_;
         core(-h - 0.5 * rc, h + 0.5 * rc, rc);
         return;
@@ -204,6 +204,12 @@ class ConformingSampler {
   }
 
  private:
+  // A layer at depth (k + 1/2) dx whose radius or half-height v is at most half a spacing: what
+  // is left is a core at most two spacings across, filled by core() or disc(). Sizes that are
+  // whole spacings make v exactly dx/2, a tie that rounding (or an FMA contracting a - (k + 1/2)
+  // dx) would break either way; taken the other way, the next layer put a disc or a slice half
+  // a spacing from this one. Hence the margin.
+  bool thin(double v) const { return v <= (0.5 + 1e-9) * dx_; }
   void add(const Vec3& x) {
     out_.pos.push_back(x);
     out_.proj.push_back(analytic_nearest_surface_point(s_, x));

@@ -142,14 +142,19 @@ void apply_override(Json& scene, const std::string& assignment) {
     if (k->type == Type::Array && !last) {
       const Token& idx = tokens[++t];
       if (idx.index < 0) throw InputError(where + ": " + at + " is an array: give an index, " + at + "[i]");
-      Json& arr = (*node)[tok.key];
-      const std::size_t n = arr.is_array() ? arr.size() : 0;
+      const auto arr = node->find(tok.key);  // (not operator[]: a refused path adds no key)
+      const std::size_t n = arr != node->end() && arr->is_array() ? arr->size() : 0;
       if (static_cast<std::size_t>(idx.index) >= n)
         throw InputError(where + ": " + at + " has " + std::to_string(n) + " entries, got index " +
                          std::to_string(idx.index));
       at.append("[").append(std::to_string(idx.index)).append("]");  // (GCC 12 -Wrestrict false positive on "[" + s)
-      node = &arr[idx.index];
+      node = &(*arr)[idx.index];
       spec = &object_spec(k->object);
+      // An entry is an object (its keys are read with the rest of the scene); found by fuzz_set:
+      // a string put there, then one of its keys set, made nlohmann throw type_error.
+      const Json& entry = t + 1 == tokens.size() ? value : *node;
+      if (!entry.is_object())
+        throw InputError(where + ": " + at + " must be an object, got " + show(&entry));
       if (t + 1 == tokens.size()) {
         *node = value;  // the whole entry, read with the rest of the scene
         return;
@@ -169,7 +174,8 @@ void apply_override(Json& scene, const std::string& assignment) {
     if (static_cast<std::size_t>(idx.index) >= size)
       throw InputError(where + ": " + at + " has " + std::to_string(size) + " components, got index " +
                        std::to_string(idx.index));
-    Json v = (*node)[tok.key];
+    const auto current = node->find(tok.key);
+    Json v = current != node->end() ? *current : Json();
     if (v.is_null()) v = k->default_value;
     if (!v.is_array() || v.size() != size)
       throw InputError(where + ": " + at + " has no value to change a component of (give all of it)");

@@ -10,6 +10,7 @@ set(SPHFSI_FUZZ_SECONDS 30 CACHE STRING "seconds each fuzz target runs under cte
 function(sphfsi_fuzz_target name corpus source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
   set(found ${CMAKE_CURRENT_BINARY_DIR}/found/${corpus})
