@@ -39,7 +39,7 @@ int run(int argc, char** argv) {
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   spec.lx = full ? 1e-3 : 0.2e-3;
-  const double times[] = {0.05, 0.1, 0.2, 0.5, 1.0};
+  const double times[] = {0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0};  // to --end (soak: 5 s)
   std::ofstream csv(out);
   csv << "approach,t,z,u_sph,u_exact\n";
   const char* title = spec.top_velocity != 0.0 ? "Couette" : "Poiseuille";

@@ -16,11 +16,12 @@ cmake --build "$build" -j"$(nproc)"
 case "$mode" in
   # The default scene (a dam break hitting a floating box) through fsi-run, and its figure.
   demo) BUILD_DIR="$build" bash scripts/demo.sh dam_break_box ;;
-  # Unit tests two at a time; validation tests one at a time, each on all cores (two OpenMP
-  # teams on two cores would spin against each other).
+  # Unit tests two at a time. Validation tests one per core, each on one thread: two OpenMP
+  # teams on two cores would spin against each other, and one test on both cores gains only
+  # 1.5x from the second (docs/PERFORMANCE.md); the results do not depend on the thread count.
   test)
     ctest --test-dir "$build" --output-on-failure -j2 -L fast
-    ctest --test-dir "$build" --output-on-failure -L validation ;;
+    OMP_NUM_THREADS=1 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L validation ;;
   fast) ctest --test-dir "$build" --output-on-failure -j2 -L fast ;;
   # The long validation cases (minutes each), outside the test suite's time budget.
   long) ctest --test-dir "$build" --output-on-failure -L long ;;

@@ -40,7 +40,7 @@ Leak bucket_drop(sph::BceApproach approach) {
   st.dx = dx;
   st.artificial_viscosity = 0.02;
   st.body_force = Vec3(0, 0, -g);
-  st.threads = 2;
+  st.threads = 0;  // OpenMP's default (dev.sh runs the validation tests one per core)
   st.domain.lo = Vec3(-0.1, -0.1, -0.1);
   st.domain.hi = Vec3(0.3, 0.3, 0.3);
   fsi::WorldDef wd;

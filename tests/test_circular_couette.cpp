@@ -38,7 +38,7 @@ struct CouetteSpec {
   // by 0.08 s, 3e-4 by 0.12 s (the profile and torques at 0.15 and 0.3 s agreed to 0.1%).
   double t_end = 0.12;      // s
   double t_average = 0.08;  // torque averaged over [t_average, t_end], s
-  int threads = 2;
+  int threads = 0;  // OpenMP's default
 
   double A() const { return -omega * R1 * R1 / (R2 * R2 - R1 * R1); }
   double B() const { return omega * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1); }
