@@ -29,6 +29,7 @@ std::unique_ptr<sph::FluidSystem> make_channel(const ChannelSpec& s) {
   st.dx = s.L / s.nz;
   st.h_over_dx = s.h_over_dx;
   st.kernel = s.kernel;
+  st.density_diffusion = s.diffusion;
   st.body_force = sph::Vec3(s.force, 0.0, 0.0);
   st.threads = s.threads;
   const double margin = 4.0 * st.dx * s.h_over_dx;

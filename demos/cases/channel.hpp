@@ -22,6 +22,7 @@ struct ChannelSpec {
   double h_over_dx = 1.5;  // cubic spline: the lattice Laplacian is within 0.1% (2.7% low at 1.2)
   sph::KernelType kernel = sph::KernelType::CubicSpline;
   sph::BceApproach approach = sph::BceApproach::Adami;
+  sph::DensityDiffusion diffusion = sph::SolverSettings{}.density_diffusion;
   int threads = 0;
 
   double u_max() const;  // steady maximum speed, m/s
