@@ -28,10 +28,10 @@ double fluid_mass(const fsi::World& world) {
 // The validation case's channel (test_channel_flows.cpp) to 5 s: its RMS error at each second
 // within 2% of u_max and within 0.2% of u_max of its 1 s figure. hard: the hard bounds of a
 // case that misses that (RMS, cross-flow), 0: none.
-void poiseuille_to_5s(sph::DensityDiffusion diffusion, double hard_rms, double hard_cross) {
+void poiseuille_to_5s(double c_factor, double hard_rms, double hard_cross) {
   cases::ChannelSpec spec;
   spec.approach = sph::BceApproach::Adami;
-  spec.diffusion = diffusion;
+  spec.c_factor = c_factor;
   spec.lx = 0.2e-3;
   spec.ly = 0.2e-3;
   spec.nz = 30;
@@ -42,8 +42,8 @@ void poiseuille_to_5s(sph::DensityDiffusion diffusion, double hard_rms, double h
     sys->advance_to(t);
     const auto e = cases::profile_error(*sys, spec);
     const double rms = e.rms / spec.u_max();
-    std::printf("soak Poiseuille (diffusion %s) t = %.1f s: RMS error %.3f%% of u_max, max %.3f%%, cross-flow %.3f%%, "
-                "steps %lld\n", sph::to_string(diffusion), sys->time(), 100 * rms, 100 * e.max / spec.u_max(),
+    std::printf("soak Poiseuille (c0 = %g u_max) t = %.1f s: RMS error %.3f%% of u_max, max %.3f%%, cross-flow %.3f%%, "
+                "steps %lld\n", c_factor, sys->time(), 100 * rms, 100 * e.max / spec.u_max(),
                 100 * e.cross / spec.u_max(), (long long)sys->step_count());
     if (t == 1.0) at_1s = rms;
     INFO("t = " << t << " s: RMS error " << 100 * rms << "% of u_max, at 1 s " << 100 * at_1s << "%");
@@ -89,16 +89,13 @@ void hydrostatic_to_20s(sph::DensityDiffusion diffusion, double hard_layer) {
 
 }  // namespace
 
-// Misses its target: the error is 0.19% of u_max at 1 and 2 s, then the flow turns noisy (RMS
-// 1.3% at 3 s, 2.3% at 4 s, 2.0% at 5 s, cross-flow about 1%), bounded but not at the 1 s
-// figure; docs/VALIDATION.md ("Soak") says what is known. Hard bounds at the figures reached
-// plus a margin.
+// Misses its target with the validation case's sound speed, c0 = 10 u_max: the error is 0.19%
+// of u_max at 1 and 2 s, then the flow turns noisy (RMS 1.3% at 3 s, 2.3% at 4 s, 2.0% at 5 s,
+// cross-flow about 1%), bounded but not at the 1 s figure. Neither the kernel nor density
+// diffusion changes that; twice the sound speed delays it by a second (docs/VALIDATION.md,
+// "Soak"). Hard bounds at the figures reached plus a margin.
 TEST_CASE("soak: Poiseuille flow Approach 2 to 5 s keeps its 1 s error", "[soak][poiseuille][!mayfail]") {
-  poiseuille_to_5s(sph::DensityDiffusion::None, 0.03, 0.02);
-}
-
-TEST_CASE("soak: Poiseuille flow Approach 2 with Fourtakas density diffusion to 5 s", "[soak][poiseuille][!mayfail]") {
-  poiseuille_to_5s(sph::DensityDiffusion::Fourtakas, 0.03, 0.02);
+  poiseuille_to_5s(10.0, 0.03, 0.02);
 }
 
 // Misses its target: the largest layer error drifts from 0.76% of rho g H at 3 s to 1.0% at
