@@ -16,12 +16,12 @@ cmake --build "$build" -j"$(nproc)"
 case "$mode" in
   # The default scene (a dam break hitting a floating box) through fsi-run, and its figure.
   demo) BUILD_DIR="$build" bash scripts/demo.sh dam_break_box ;;
-  # Unit tests two at a time. Validation tests one per core, each on one thread: two OpenMP
-  # teams on two cores would spin against each other, and one test on both cores gains only
-  # 1.5x from the second (docs/PERFORMANCE.md); the results do not depend on the thread count.
+  # Unit tests two at a time; validation tests one at a time, each on all cores (two OpenMP
+  # teams on two cores would spin against each other; one test per core on one thread each
+  # took as long, 778 s against 795 s, each test 1.8-2.3x its two-thread time).
   test)
     ctest --test-dir "$build" --output-on-failure -j2 -L fast
-    OMP_NUM_THREADS=1 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L validation ;;
+    ctest --test-dir "$build" --output-on-failure -L validation ;;
   fast) ctest --test-dir "$build" --output-on-failure -j2 -L fast ;;
   # The long validation cases (minutes each), outside the test suite's time budget.
   long) ctest --test-dir "$build" --output-on-failure -L long ;;

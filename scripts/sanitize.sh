@@ -13,28 +13,34 @@ cd "$here"
 build="${SANITIZE_BUILD_DIR:-build-sanitize}"
 fuzz_seconds="${SANITIZE_FUZZ_SECONDS:-30}"
 start=$(date +%s)
-# -O2 -g: the reports keep file and line, and the tests run in CI's time (at -O1 the pair loops
-# were some twice as slow); Python and the install test are left out (the extension module
-# would need the sanitizer runtime preloaded into the interpreter).
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -g" \
+# -O2 with line tables only: the reports keep file and line, the build and the tests fit CI's
+# time. Python and the install test are left out (the extension module would need the
+# sanitizer runtime preloaded into the interpreter).
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -gline-tables-only" \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
       -DSPHFSI_SANITIZE=address,undefined -DSPHFSI_FUZZ=ON -DSPHFSI_FUZZ_SECONDS="$fuzz_seconds" \
       -DSPHFSI_PYTHON=OFF >/dev/null
-cmake --build "$build" -j"$(nproc)" --target fsi-run unit_tests scene_tests checkpoint_tests \
+# SANITIZE_ALL=1: also the checkpoint tests and the long ones left out below.
+all="${SANITIZE_ALL:-0}"
+extra=""
+[ "$all" = 1 ] && extra="checkpoint_tests"
+cmake --build "$build" -j"$(nproc)" --target fsi-run unit_tests scene_tests $extra \
       fuzz_scene fuzz_set fuzz_obj fuzz_stl
 echo "sanitize: built in $(( $(date +%s) - start )) s"
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export OMP_WAIT_POLICY=PASSIVE
-# The fast tests of the sanitized executables, but: alloc_tests (it replaces operator new
-# itself), the install and Python tests (they build or load other programs), and the two that
-# step the same small scenes hundreds of times over (1 and 2 threads bitwise: 90 s here; the
-# momentum over 1000 steps: 85 s). Their code is what the others run: the coupled scene on 1-4
-# threads, the checkpoint restarts and the unit tests go through the same loops, threaded.
-skip="^(install|python|embedding)|allocat|^1 and 2 threads give bitwise|total momentum over 1000 steps"
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L fast -E "$skip"
 # One short coupled scene: a dam break hitting a floating box, through the whole run loop.
 "$build"/fsi/fsi-run demos/scenes/dam_break_box.json --end-time 0.02 --set solver.spacing=0.02 \
       --out "$build"/sanitize_run
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L fuzz
+# The fast tests of the sanitized executables and the fuzzing, in one ctest so that both cores
+# stay busy. Always left out: alloc_tests (it replaces operator new itself), the install and
+# Python tests (they build or load other programs). Left out of CI's stage, for its time, and
+# run with SANITIZE_ALL=1 (all passed on 2026-12-17): the checkpoint tests (checkpoint_tests,
+# and the fsi-run restart, 52 s here) and the two that step small scenes hundreds of times over
+# (1 and 2 threads bitwise, 90 s; the momentum over 1000 steps, 85 s), whose loops the other
+# tests run too, threaded.
+skip="^(install|python|embedding)|allocat"
+[ "$all" = 1 ] || skip="$skip|^1 and 2 threads give bitwise|total momentum over 1000 steps|restarted from a checkpoint"
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L "^(fast|fuzz)$" -E "$skip"
 echo "sanitize: no reports ($(( $(date +%s) - start )) s)"

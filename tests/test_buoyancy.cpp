@@ -85,7 +85,8 @@ TEST_CASE("buoyancy of a fixed submerged box Approach 2", "[validation][buoyancy
   check(submerged_box(sph::BceApproach::Adami));
 }
 
-TEST_CASE("buoyancy of a fixed submerged box Approach 1", "[validation][buoyancy]") {
+// Label long (70 s): the suite's Approach 1 buoyancy is the box one spacing above the floor.
+TEST_CASE("buoyancy of a fixed submerged box Approach 1", "[long][buoyancy]") {
   check(submerged_box(sph::BceApproach::Projection));
 }
 
@@ -100,7 +101,7 @@ TEST_CASE("buoyancy of a fixed box one spacing above the floor", "[validation][b
   }
 }
 
-TEST_CASE("buoyancy of a fixed box resting on the floor", "[validation][buoyancy][near_wall][!mayfail]") {
+TEST_CASE("buoyancy of a fixed box resting on the floor", "[long][buoyancy][near_wall][!mayfail]") {
   // No fluid under the box: its bottom markers and the floor's press on each other with the
   // pressure carried in from the wetted rim. Target 5%; measured -5.8% (Approach 2), so the
   // hard bound is 8% below (docs/VALIDATION.md).

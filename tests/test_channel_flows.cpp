@@ -58,7 +58,7 @@ TEST_CASE("Poiseuille flow Approach 2 within 2% of u_max", "[validation][poiseui
 // gradient inside the wall, the near-wall fluid is under-braked and the no-slip plane sits
 // about half a spacing inside the wall, so the flow is some 8% too fast at 30 particles across.
 // The bound is kept; docs/VALIDATION.md gives the figures.
-TEST_CASE("Poiseuille flow Approach 1 within 2% of u_max", "[validation][poiseuille][!mayfail]") {
+TEST_CASE("Poiseuille flow Approach 1 within 2% of u_max", "[long][poiseuille][!mayfail]") {
   cases::ChannelSpec spec;
   spec.approach = sph::BceApproach::Projection;
   require_within(run(spec), 0.02, 0.10);  // measured up to 8.12%
@@ -72,7 +72,7 @@ TEST_CASE("Couette flow Approach 2 within 2% of the plate speed", "[validation][
   require_within(run(spec), 0.02);
 }
 
-TEST_CASE("Couette flow Approach 1 within 2% of the plate speed", "[validation][couette][!mayfail]") {
+TEST_CASE("Couette flow Approach 1 within 2% of the plate speed", "[long][couette][!mayfail]") {
   cases::ChannelSpec spec;
   spec.force = 0.0;
   spec.top_velocity = 0.0125;

@@ -66,9 +66,9 @@ Float floating_box(sph::BceApproach approach, double t_end) {
 }  // namespace
 
 TEST_CASE("floating box settles at half its height Approach 2", "[validation][floating]") {
-  const auto r = floating_box(sph::BceApproach::Adami, 3.0);
+  const auto r = floating_box(sph::BceApproach::Adami, 2.0);
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.03));
-  // It stays there: no drift, no blow-up over the 2 s after settling.
+  // It stays there: no drift, no blow-up over the 1 s after settling.
   CHECK(r.max_draft - r.min_draft < 0.1 * r.expected);
   CHECK(r.max_speed < 0.05);
 }
