@@ -54,7 +54,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 // --- the writer ---
 
 OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
-                           const Scene* scene)
+                           const Scene* scene, bool resumed)
     : world_(world),
       spec_(spec),
       scene_(scene),
@@ -62,7 +62,12 @@ OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std
       encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
       fluid_pvd_(directory + "/fluid.pvd"),
       markers_pvd_(directory + "/markers.pvd"),
-      bodies_pvd_(directory + "/bodies.pvd") {
+      bodies_pvd_(directory + "/bodies.pvd"),
+      resumed_(resumed) {}
+
+OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
+                           const Scene* scene)
+    : OutputWriter(world, spec, directory, scene, false) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " must be creatable, got an error: " + ec.message());
@@ -117,15 +122,7 @@ Json pvd_json(const PvdSeries& p) {
 
 OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
                            const Scene* scene, const Json& resume, const std::string& checkpoint_path)
-    : world_(world),
-      spec_(spec),
-      scene_(scene),
-      dir_(directory),
-      encoding_(spec.base64 ? VtkEncoding::Base64 : VtkEncoding::Raw),
-      fluid_pvd_(directory + "/fluid.pvd"),
-      markers_pvd_(directory + "/markers.pvd"),
-      bodies_pvd_(directory + "/bodies.pvd"),
-      resumed_(true) {
+    : OutputWriter(world, spec, directory, scene, true) {
   if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " of the restarted run must exist, got none");
   const double t = world_.time();
   try {

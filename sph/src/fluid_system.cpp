@@ -1205,32 +1205,25 @@ void FluidSystem::restored() {
   if (n_fluid_ != fluid)
     throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
                             n_fluid_));
-  const auto monotonic = [&](const char* name, const std::vector<std::uint64_t>& start) {
-    for (std::size_t i = 0; i + 1 < start.size(); ++i)
-      if (start[i] > start[i + 1])
-        throw InputError(concat("restored ", name, " must not decrease, got ", start[i], " then ", start[i + 1],
-                                " at ", i));
+  // A restored list (neighbours or marker contacts, "neighbors" or "contacts"): n + 1 starts that
+  // never decrease, and at least start[n] entries, each a particle index.
+  const auto check_list = [&](const std::string& name, const NeighborList& l) {
+    same((name + "/start").c_str(), l.start.size(), n + 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (l.start[i] > l.start[i + 1])
+        throw InputError(concat("restored ", name, "/start must not decrease, got ", l.start[i], " then ",
+                                l.start[i + 1], " at ", i));
+    if (l.index.size() < l.start[n])
+      throw InputError(concat("restored ", name, "/index must have at least ", l.start[n], " entries, got ",
+                              l.index.size()));
+    for (std::uint64_t k = 0; k < l.start[n]; ++k)
+      if (l.index[k] >= n)
+        throw InputError(concat("restored ", name, "/index entries must be < ", n, ", got ", l.index[k]));
   };
   if (list_age_ >= 0) {
-    same("neighbors/start", list_.start.size(), n + 1);
-    monotonic("neighbors/start", list_.start);
+    check_list("neighbors", list_);
     same("neighbors/pos_at_build", pos_at_build_.size(), n);
-    if (list_.index.size() < list_.start[n])
-      throw InputError(concat("restored neighbors/index must have at least ", list_.start[n], " entries, got ",
-                              list_.index.size()));
-    for (std::uint64_t k = 0; k < list_.start[n]; ++k)
-      if (list_.index[k] >= n)
-        throw InputError(concat("restored neighbors/index entries must be < ", n, ", got ", list_.index[k]));
-    if (!contact_.index.empty()) {
-      same("contacts/start", contact_.start.size(), n + 1);
-      monotonic("contacts/start", contact_.start);
-      if (contact_.index.size() < contact_.start[n])
-        throw InputError(concat("restored contacts/index must have at least ", contact_.start[n], " entries, got ",
-                                contact_.index.size()));
-      for (std::uint64_t k = 0; k < contact_.start[n]; ++k)
-        if (contact_.index[k] >= n)
-          throw InputError(concat("restored contacts/index entries must be < ", n, ", got ", contact_.index[k]));
-    }
+    if (!contact_.index.empty()) check_list("contacts", contact_);
   }
   keep_.reserve(n);
   initialized_ = true;

@@ -128,6 +128,10 @@ class OutputWriter {
   static constexpr const char* kProbesHeader = "time,probe,quantity,value";
 
  private:
+  // The members both constructors set alike.
+  OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory, const Scene* scene,
+               bool resumed);
+
   const World& world_;
   OutputSpec spec_;
   const Scene* scene_;
