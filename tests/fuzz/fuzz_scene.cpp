@@ -1,6 +1,7 @@
 // Fuzz target: scene text to a built world, without stepping it (fsi::parse_scene, to_json,
-// check_resources, build_world). Beyond not crashing, it checks the documented round trip: the
-// resolved scene written out and read again is the same scene (to_json is a fixed point).
+// build_world, which checks the resources first). Beyond not crashing, it checks the
+// documented round trip: the resolved scene written out and read again is the same scene
+// (to_json is a fixed point).
 #include <cstdlib>
 #include <iostream>
 
@@ -22,8 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   try {
-    fsi::check_resources(scene, fuzz::kMaxSceneBytes);
-    fsi::World world = fsi::build_world(scene, fuzz::kMaxSceneBytes);
+    fsi::World world = fsi::build_world(scene, fuzz::kMaxSceneBytes);  // check_resources first
   } catch (const fsi::Error&) {
   }
   return 0;
