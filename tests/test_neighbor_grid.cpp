@@ -58,7 +58,7 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed) {
   std::size_t total = 0;
   for (int i = 0; i < n; ++i) {
     std::multiset<std::uint32_t> got(list.index.begin() + list.start[i],
-                                     list.index.begin() + list.start[i + 1]);
+                                     list.index.begin() + list.end[i]);
     const auto want = brute(sorted, i, r, dom);
     INFO("particle " << i);
     REQUIRE(got.size() == want.size());  // each neighbour exactly once

@@ -94,7 +94,7 @@ double pressure_noise(const sph::FluidSystem& sys) {
     if (ps.kind[i] != sph::Kind::Fluid) continue;
     double w = ps.mass[i] / ps.rho[i] * K.W(0.0);
     double pw = ps.p[i] * w;
-    for (auto k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+    for (auto k = nl.start[i]; k < nl.end[i]; ++k) {
       const auto j = nl.index[k];
       if (ps.kind[j] != sph::Kind::Fluid) continue;
       const double Wj = ps.mass[j] / ps.rho[j] * K.W(sys.grid().separation(ps.pos[i], ps.pos[j]).norm());

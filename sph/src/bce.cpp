@@ -38,7 +38,7 @@ void FluidSystem::compute_bce() {
     const BoundaryGroup& grp = groups_[ps_.group[i]];
     const bool spin = grp.state.w_WG.squaredNorm() > 0.0;  // a rotating wall (or body)
     const Vec3 xi = ps_.pos[i];
-    const std::uint64_t b = list_.start[i], e = list_.start[i + 1];
+    const std::uint64_t b = list_.start[i], e = list_.end[i];
     Real p = 0.0;
     Vec3 vvis = ps_.vel[i];
     Real sw_fluid = e == b ? 0.0 : -1.0;  // the fluid's kernel sum at the marker; -1: not yet summed
@@ -120,7 +120,7 @@ void FluidSystem::compute_bce() {
         }
       }
     }
-    if (contacts && contact_.start[i + 1] > contact_.start[i]) {
+    if (contacts && contact_.end[i] > contact_.start[i]) {
       // A marker with no fluid in its support (under a body resting on a wall, or on the
       // body's face against it) takes the pressure across the contact: the Shepard mean over
       // the other groups' markers of p_b + rho0 (g - a_w) . (x_a - x_b), Eq. (11)'s hydrostatic
@@ -144,7 +144,7 @@ void FluidSystem::compute_bce() {
                      ? ps_.proj[m] : ps_.pos[m];
         };
         const Vec3 yi = site(static_cast<std::uint32_t>(i));
-        for (std::uint64_t k = contact_.start[i]; k < contact_.start[i + 1]; ++k) {
+        for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
           const std::uint32_t j = contact_.index[k];
           const Real W = K.W(grid.separation(xi, ps_.pos[j]).norm());
           w_all += W;

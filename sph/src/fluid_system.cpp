@@ -94,6 +94,30 @@ double StageTimes::total() const {
   return s;
 }
 
+std::vector<MemoryPart> FluidSystem::memory_use() const {
+  std::vector<MemoryPart> parts;
+  for (const ParticleSet::Field& f : ps_.fields()) parts.push_back({"particles/" + f.name, f.bytes()});
+  parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
+  const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
+  parts.push_back({"neighbours/index", bytes(list_.index)});
+  parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
+  parts.push_back({"neighbours/pos_at_build", bytes(pos_at_build_)});
+  parts.push_back({"neighbours/order", bytes(order_)});
+  parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
+                                   bytes(contact_body_start_) + bytes(contact_body_index_) +
+                                   bytes(contact_fill_) + bytes(wet_) + bytes(wet_prev_) +
+                                   bytes(p_prev_) + bytes(wet_scratch_)});
+  parts.push_back({"pair inputs (p/rho^2, m/rho, fluid m/rho, rho/c^2)",
+                   bytes(p_over_rho2_) + bytes(volume_) + bytes(vol_fluid_) + bytes(hydro_slope_)});
+  parts.push_back({"pair moments", bytes(pair_moment_)});
+  std::size_t staging = 0;
+  for (const auto& b : staging_) staging += bytes(b);
+  parts.push_back({"momentum staging", staging});
+  parts.push_back({"other scratch (shepard, outflow)", bytes(shepard_scratch_) + bytes(keep_)});
+  return parts;
+}
+
 const char* to_string(DensityDiffusion d) {
   switch (d) {
     case DensityDiffusion::None: return "none";
@@ -297,6 +321,7 @@ void FluidSystem::initialize() {
   for (int g = 0; g < group_count(); ++g)
     if (groups_[g].moving()) update_group_markers(g);
   if (steps_ == 0) n_fluid_initial_ = n_fluid_;
+  ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
   keep_.reserve(ps_.size());
   evaluate();
   state_checked_ = false;
@@ -532,7 +557,8 @@ void FluidSystem::carry_marker_state(const std::vector<std::uint32_t>& order) {
 
 void FluidSystem::build_contact_list() {
   const std::size_t n = ps_.size();
-  contact_.start.assign(n + 1, 0);
+  contact_.start.assign(n, 0);
+  contact_.end.assign(n, 0);
   contact_.index.clear();
   bool bodies = false;
   for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body();
@@ -570,8 +596,13 @@ void FluidSystem::build_contact_list() {
     if (ps_.kind[i] == Kind::Body)
       for (std::uint64_t k = body_start[i]; k < body_start[i + 1]; ++k)
         if (ps_.kind[body_index[k]] == Kind::Wall) ++count[body_index[k]];
-  for (std::size_t i = 0; i < n; ++i) contact_.start[i + 1] = contact_.start[i] + count[i];
-  internal::resize_with_headroom(contact_.index, contact_.start[n]);
+  std::uint64_t entries = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    contact_.start[i] = entries;
+    entries += count[i];
+    contact_.end[i] = entries;
+  }
+  internal::resize_with_headroom(contact_.index, entries);
   std::vector<std::uint32_t>& fill = contact_fill_;
   fill.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -682,6 +713,7 @@ void FluidSystem::fluid_rates_impl() {
   const Real* mass = ps_.mass.data();
   const Kind* kind = ps_.kind.data();
   const std::uint64_t* start = list_.start.data();
+  const std::uint64_t* stop = list_.end.data();
   const std::uint32_t* nbr = list_.index.data();
   const bool tension = settings_.wall_tension;
 
@@ -690,8 +722,8 @@ void FluidSystem::fluid_rates_impl() {
   // then, by timing (two 5.8 kB allocations in a loaded run of the alloc test).
   if (staged_for_build_ != list_builds_) {
     std::size_t longest = 0;
-    for (std::size_t i = 0; i + 1 < list_.start.size(); ++i)
-      longest = std::max<std::size_t>(longest, list_.start[i + 1] - list_.start[i]);
+    for (std::size_t i = 0; i < list_.start.size(); ++i)
+      longest = std::max<std::size_t>(longest, list_.count(i));
     const std::size_t need = (longest + kLanes - 1) / kLanes * kLanes * kStagedFields;
     for (std::vector<Real>& b : staging_)
       if (b.size() < need) b.resize(need + need / 8);
@@ -711,7 +743,7 @@ void FluidSystem::fluid_rates_impl() {
       const Real ui = vvis[3 * i], vi = vvis[3 * i + 1], wi = vvis[3 * i + 2];  // = vel (fluid)
       const Real rhoi = rho[i], pri = pr[i], pri_wall = tension ? pri : std::max(pri, 0.0);
       const std::uint64_t b = start[i];
-      const std::size_t nn = start[i + 1] - b;
+      const std::size_t nn = stop[i] - b;
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       if (buf.size() < padded * kFields) buf.resize(2 * padded * kFields);
       Real* f[kFields];
@@ -784,7 +816,7 @@ void FluidSystem::compute_xsph() {
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) continue;
     Vec3 xs = Vec3::Zero();
-    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
       const std::uint32_t j = list_.index[k];
       if (ps_.kind[j] != Kind::Fluid) continue;
       const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
@@ -858,6 +890,7 @@ void FluidSystem::continuity_impl(Real dt) {
   const Real* rho = ps_.rho.data();
   const Kind* kind = ps_.kind.data();
   const std::uint64_t* start = list_.start.data();
+  const std::uint64_t* stop = list_.end.data();
   const std::uint32_t* nbr = list_.index.data();
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -867,7 +900,7 @@ void FluidSystem::continuity_impl(Real dt) {
     const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
     Real acc[kLanes] = {};
     Real dif[kLanes] = {};
-    const std::uint64_t b = start[i], e = start[i + 1];
+    const std::uint64_t b = start[i], e = stop[i];
     for (std::uint64_t k0 = b; k0 < e; k0 += kLanes) {
       const std::uint64_t m = e - k0;
 #pragma omp simd
@@ -937,7 +970,7 @@ void FluidSystem::compute_marker_forces() {
     const Vec3 w = groups_[ps_.group[i]].state.w_WG;
     const bool spin = w.squaredNorm() > 0.0;
     Vec3 a = Vec3::Zero(), moment = Vec3::Zero();
-    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
       const std::uint32_t j = list_.index[k];  // fluid only
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
@@ -962,7 +995,7 @@ void FluidSystem::compute_marker_forces() {
     // Other groups' markers in a body marker's support press on it as the fluid they displace
     // would: the pressure term of Eq. (5) alone (friction is Bullet's contact).
     if (!contact_.start.empty() && ps_.kind[i] == Kind::Body)
-      for (std::uint64_t k = contact_.start[i]; k < contact_.start[i + 1]; ++k) {
+      for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
         const std::uint32_t j = contact_.index[k];
         const Vec3 d = contact_separation(static_cast<std::uint32_t>(i), j);
         const Real r2 = d.squaredNorm();
@@ -1015,7 +1048,7 @@ void FluidSystem::reduce_group_forces() {
     Vec3 F = ps_.mass[i] * ps_.acc[i];
     // A wall marker takes the reaction of the body markers pressing on it (compute_marker_forces).
     if (ps_.kind[i] == Kind::Wall && !contact_.start.empty())
-      for (std::uint64_t k = contact_.start[i]; k < contact_.start[i + 1]; ++k) {
+      for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
         const std::uint32_t j = contact_.index[k];
         const Vec3 d = contact_separation(j, static_cast<std::uint32_t>(i));
         const Real r2 = d.squaredNorm();
@@ -1043,7 +1076,7 @@ void FluidSystem::shepard_filter() {
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) continue;
     Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
-    for (std::uint64_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
       const std::uint32_t j = list_.index[k];
       const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
       num += ps_.mass[j] * W;
@@ -1205,20 +1238,20 @@ void FluidSystem::restored() {
   if (n_fluid_ != fluid)
     throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
                             n_fluid_));
-  // A restored list (neighbours or marker contacts, "neighbors" or "contacts"): n + 1 starts that
-  // never decrease, and at least start[n] entries, each a particle index.
+  // A restored list (neighbours or marker contacts, "neighbors" or "contacts"): n ranges
+  // start <= end within the index, whose entries are particle indices.
   const auto check_list = [&](const std::string& name, const NeighborList& l) {
-    same((name + "/start").c_str(), l.start.size(), n + 1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (l.start[i] > l.start[i + 1])
-        throw InputError(concat("restored ", name, "/start must not decrease, got ", l.start[i], " then ",
-                                l.start[i + 1], " at ", i));
-    if (l.index.size() < l.start[n])
-      throw InputError(concat("restored ", name, "/index must have at least ", l.start[n], " entries, got ",
-                              l.index.size()));
-    for (std::uint64_t k = 0; k < l.start[n]; ++k)
-      if (l.index[k] >= n)
-        throw InputError(concat("restored ", name, "/index entries must be < ", n, ", got ", l.index[k]));
+    same((name + "/start").c_str(), l.start.size(), n);
+    same((name + "/end").c_str(), l.end.size(), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(l.start[i] <= l.end[i] && l.end[i] <= l.index.size()))
+        throw InputError(concat("restored ", name, " range of particle ", i, " must lie within the ",
+                                l.index.size(), " entries of ", name, "/index, got ", l.start[i], " to ",
+                                l.end[i]));
+      for (std::uint64_t k = l.start[i]; k < l.end[i]; ++k)
+        if (l.index[k] >= n)
+          throw InputError(concat("restored ", name, "/index entries must be < ", n, ", got ", l.index[k]));
+    }
   };
   if (list_age_ >= 0) {
     check_list("neighbors", list_);

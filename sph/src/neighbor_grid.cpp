@@ -46,6 +46,14 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
   cell_start_.assign(static_cast<std::size_t>(total) + 1, 0);
 }
 
+std::size_t NeighborGrid::scratch_bytes() const {
+  std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity() +
+                   fill_.capacity()) * sizeof(std::uint32_t) +
+                  (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(Real);
+  for (const auto& s : scratch_) b += s.capacity() * sizeof(std::uint32_t);
+  return b;
+}
+
 Vec3 NeighborGrid::wrap(Vec3 x) const {
   for (int k = 0; k < 3; ++k) {
     if (!domain_.periodic[k]) continue;
@@ -114,22 +122,32 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
     order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
+std::uint64_t NeighborList::entries() const {
+  std::uint64_t e = 0;
+  for (std::size_t i = 0; i < start.size(); ++i) e += end[i] - start[i];
+  return e;
+}
+
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
                               int threads) {
   // Particles that are not markers scan the cells around them. Markers want only their fluid
   // neighbours, which is the transpose of the fluid's marker neighbours (the distance test is
   // symmetric), so they do not scan at all: walls are often half of all particles.
+  //
+  // The fluid's lists are built in blocks of particles: each thread scans a block into its own
+  // small buffer, takes the block's place in the list in block order (omp ordered), and copies
+  // it there. The list thus holds each entry once (no copy of the whole list is built on the
+  // side), and its layout is the same for any thread count. The markers' lists follow the
+  // fluid's.
   const std::size_t n = pos.size();
   const Real r2 = radius_ * radius_;
   const int nt = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>>& part = scratch_;
-  part.resize(std::max<std::size_t>(part.size(), nt));
-  used_.assign(nt, 0);
-  std::vector<std::uint32_t>& count = count_;
-  count.assign(n, 0);
-  std::vector<std::size_t>& chunk_begin = chunk_begin_;
-  chunk_begin.assign(nt + 1, n);
+  constexpr std::size_t kBlock = 64;
+  const std::int64_t blocks = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+  scratch_.resize(std::max<std::size_t>(scratch_.size(), nt));
+  list.start.assign(n, 0);
+  list.end.assign(n, 0);
 
   // Positions staged as three arrays for the distance filter below.
   px_.resize(n);
@@ -147,101 +165,144 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const Real Lx = period_[0], Ly = period_[1], Lz = period_[2];
   const Real Hx = half_period_[0], Hy = half_period_[1], Hz = half_period_[2];
 
-#pragma omp parallel num_threads(nt)
-  {
-    const int t = omp_get_thread_num();
-    const int team = omp_get_num_threads();
-    // Contiguous chunks: chunk t's lists are appended in particle order.
-    const std::size_t b = n * t / team, e = n * (t + 1) / team;
-    chunk_begin[t] = b;
-    std::vector<std::uint32_t>& out = part[t];
-    std::size_t used = 0;
-    std::array<int, 3> nb[3];
-    std::array<int, 3> cnt{};
-    for (std::size_t i = b; i < e; ++i) {
-      if (is_marker && is_marker[i]) continue;
-      const Real xi = X[i], yi = Y[i], zi = Z[i];
-      const auto c = cell_of(pos[i]);
-      for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
-      // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3 cells,
-      // sorted by insertion).
-      int xs[3];
-      for (int a = 0; a < cnt[0]; ++a) {
-        int v = nb[0][a], p = a;
-        while (p > 0 && xs[p - 1] > v) {
-          xs[p] = xs[p - 1];
-          --p;
-        }
-        xs[p] = v;
-      }
-      int run_lo[3], run_hi[3], runs = 0;
-      for (int a = 0; a < cnt[0]; ++a) {
-        if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
-          run_hi[runs - 1] = xs[a];
-        } else {
-          run_lo[runs] = run_hi[runs] = xs[a];
-          ++runs;
-        }
-      }
-      const std::size_t before = used;
-      for (int zc = 0; zc < cnt[2]; ++zc)
-        for (int yc = 0; yc < cnt[1]; ++yc)
-          for (int r = 0; r < runs; ++r) {
-            const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
-            const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
-            if (used + (j1 - j0) > out.size())
-              out.resize(std::max<std::size_t>(2 * out.size(), used + (j1 - j0) + 4096));
-            std::uint32_t* o = out.data();
-            // Branch-free: write every candidate, advance past the ones within the radius.
-            for (std::uint32_t j = j0; j < j1; ++j) {
-              Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-              dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
-              dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
-              dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
-              o[used] = j;
-              used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+  // One scan of the fluid's lists. With `sizing` it only counts the entries (and the fluid's
+  // entries that are markers, which is what the markers' lists will take), without writing.
+  // Returns the fluid's entries.
+  std::uint64_t marker_entries = 0;
+  const auto scan = [&](bool sizing, std::uint64_t room) {
+    std::uint64_t running = 0, to_markers = 0;
+#pragma omp parallel num_threads(nt) reduction(+ : to_markers)
+    {
+      std::vector<std::uint32_t>& out = scratch_[omp_get_thread_num()];
+      std::array<int, 3> nb[3];
+      std::array<int, 3> cnt{};
+#pragma omp for ordered schedule(dynamic, 1)
+      for (std::int64_t blk = 0; blk < blocks; ++blk) {
+        const std::size_t b = static_cast<std::size_t>(blk) * kBlock, e = std::min(n, b + kBlock);
+        std::size_t used = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          list.start[i] = used;  // within the block, for now
+          if (is_marker && is_marker[i]) {
+            list.end[i] = used;
+            continue;
+          }
+          const Real xi = X[i], yi = Y[i], zi = Z[i];
+          const auto c = cell_of(pos[i]);
+          for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
+          // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3
+          // cells, sorted by insertion).
+          int xs[3];
+          for (int a = 0; a < cnt[0]; ++a) {
+            int v = nb[0][a], p = a;
+            while (p > 0 && xs[p - 1] > v) {
+              xs[p] = xs[p - 1];
+              --p;
+            }
+            xs[p] = v;
+          }
+          int run_lo[3], run_hi[3], runs = 0;
+          for (int a = 0; a < cnt[0]; ++a) {
+            if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
+              run_hi[runs - 1] = xs[a];
+            } else {
+              run_lo[runs] = run_hi[runs] = xs[a];
+              ++runs;
             }
           }
-      count[i] = static_cast<std::uint32_t>(used - before);
+          for (int zc = 0; zc < cnt[2]; ++zc)
+            for (int yc = 0; yc < cnt[1]; ++yc)
+              for (int r = 0; r < runs; ++r) {
+                const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
+                const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
+                if (sizing) {
+                  for (std::uint32_t j = j0; j < j1; ++j) {
+                    Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                    dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
+                    dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
+                    dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+                    const bool in = (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                    used += in;
+                    to_markers += in & (is_marker ? is_marker[j] != 0 : false);
+                  }
+                  continue;
+                }
+                if (used + (j1 - j0) > out.size())
+                  out.resize(std::max<std::size_t>(2 * out.size(), used + (j1 - j0) + 4096));
+                std::uint32_t* o = out.data();
+                // Branch-free: write every candidate, advance past the ones within the radius.
+                for (std::uint32_t j = j0; j < j1; ++j) {
+                  Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                  dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
+                  dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
+                  dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+                  o[used] = j;
+                  used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                }
+              }
+          list.end[i] = used;
+        }
+        std::uint64_t at = 0;
+#pragma omp ordered
+        {
+          at = running;
+          running += used;
+        }
+        if (sizing) continue;
+        for (std::size_t i = b; i < e; ++i) {
+          list.start[i] += at;
+          list.end[i] += at;
+        }
+        if (at + used <= room) std::copy(out.begin(), out.begin() + used, list.index.begin() + at);
+      }
     }
-    used_[t] = used;
-    if (t == team - 1) chunk_begin[team] = n;
+    if (sizing) marker_entries = to_markers;
+    return running;
+  };
+  // The list's whole allocation is usable: earlier builds left its size at their own need.
+  list.index.resize(list.index.capacity());
+  const auto room = [&list] {
+    return list.index.size() > NeighborList::kPadding ? list.index.size() - NeighborList::kPadding : 0;
+  };
+  std::uint64_t fluid_entries = room() > 0 ? scan(false, room()) : room() + 1;
+  if (fluid_entries > room()) {
+    // The first build, or a list grown past its allocation: count, allocate afresh with an
+    // eighth more (nothing in the old one is kept), and scan again.
+    const std::uint64_t need = scan(true, 0) + marker_entries;
+    std::vector<std::uint32_t>().swap(list.index);
+    list.index.resize(need + need / 8 + NeighborList::kPadding);
+    fluid_entries = scan(false, room());
   }
-  // Marker lists: count the fluid that sees each marker (integer sums: order-independent).
+
+  std::uint64_t total = fluid_entries;
   if (is_marker) {
-    for (int t = 0; t < nt; ++t) {
-      const std::uint32_t* out = part[t].data();
-      for (std::size_t k = 0; k < used_[t]; ++k)
-        if (is_marker[out[k]]) ++count[out[k]];
+    // Marker lists: count the fluid that sees each marker (integer sums: order-independent),
+    // then give each marker its range after the fluid's lists, in particle order.
+    std::vector<std::uint32_t>& fill = fill_;
+    fill.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (is_marker[i]) continue;
+      for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k)
+        if (is_marker[list.index[k]]) ++fill[list.index[k]];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!is_marker[i]) continue;
+      list.start[i] = list.end[i] = total;
+      total += fill[i];
+    }
+    if (total + NeighborList::kPadding > list.index.size())
+      internal::resize_with_headroom(list.index, total + NeighborList::kPadding);
+    // Transposed lists of the markers, filled in ascending fluid order (deterministic).
+    for (std::size_t i = 0; i < n; ++i) {
+      if (is_marker[i]) continue;
+      for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) {
+        const std::uint32_t j = list.index[k];
+        if (is_marker[j]) list.index[list.end[j]++] = static_cast<std::uint32_t>(i);
+      }
     }
   }
-  list.start.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
-  internal::resize_with_headroom(list.index, list.start[n] + NeighborList::kPadding);
+  list.index.resize(total + NeighborList::kPadding);
   std::fill(list.index.end() - NeighborList::kPadding, list.index.end(), 0u);
-  // Scanned lists into place, in parallel by chunk.
-#pragma omp parallel for schedule(static, 1) num_threads(nt)
-  for (int t = 0; t < nt; ++t) {
-    const std::vector<std::uint32_t>& out = part[t];
-    std::size_t at = 0;
-    for (std::size_t i = chunk_begin[t]; i < chunk_begin[t + 1] && i < n; ++i) {
-      if (is_marker && is_marker[i]) continue;
-      std::copy(out.begin() + at, out.begin() + at + count[i], list.index.begin() + list.start[i]);
-      at += count[i];
-    }
-  }
-  if (!is_marker) return;
-  // Transposed lists of the markers, filled in ascending fluid order (deterministic).
-  std::vector<std::uint32_t>& fill = fill_;
-  fill.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (is_marker[i]) continue;
-    for (std::uint64_t k = list.start[i]; k < list.start[i + 1]; ++k) {
-      const std::uint32_t j = list.index[k];
-      if (is_marker[j]) list.index[list.start[j] + fill[j]++] = static_cast<std::uint32_t>(i);
-    }
-  }
 }
 
 }  // namespace sph

@@ -1,35 +1,38 @@
 #include "sph/particles.hpp"
 
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
 namespace sph {
 
 template <class T>
-std::vector<T>& ParticleSet::reorder_buffer() {
-  if constexpr (std::is_same_v<T, Vec3>) return reorder_vec3_;
-  else if constexpr (std::is_same_v<T, Real>) return reorder_real_;
-  else if constexpr (std::is_same_v<T, Kind>) return reorder_kind_;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return reorder_i32_;
-  else return reorder_i64_;
-}
-
-template <class T>
 void ParticleSet::register_field(const char* name, std::vector<T>& f) {
-  static_assert(std::is_same_v<T, Vec3> || std::is_same_v<T, Real> || std::is_same_v<T, Kind> ||
-                    std::is_same_v<T, std::int32_t> || std::is_same_v<T, std::int64_t>,
-                "a field of a new element type needs a reorder buffer of that type");
   std::vector<T>* field = &f;
   fields_.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
       [this, field](const std::vector<std::uint32_t>& order, int threads) {
-        std::vector<T>& out = reorder_buffer<T>();
-        out.resize(order.size());
         const std::int64_t n = static_cast<std::int64_t>(order.size());
+        reorder_.resize(order.size());
+        if constexpr (std::is_same_v<T, Vec3>) {
+          // Gathered into the buffer, which then becomes the field; the buffer keeps the
+          // field's old array for the next field.
 #pragma omp parallel for schedule(static) num_threads(threads)
-        for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
-        field->swap(out);
-      }});
+          for (std::int64_t i = 0; i < n; ++i) reorder_[i] = (*field)[order[i]];
+          field->swap(reorder_);
+        } else {
+          // Smaller elements: gathered into the same buffer's bytes and copied back, so that
+          // one buffer of the largest element serves every field.
+          static_assert(sizeof(T) <= sizeof(Vec3) && std::is_trivially_copyable_v<T>);
+          T* out = reinterpret_cast<T*>(reorder_.data());
+#pragma omp parallel for schedule(static) num_threads(threads)
+          for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
+          field->resize(order.size());  // a removal's order is shorter than the field
+          std::memcpy(field->data(), out, order.size() * sizeof(T));
+        }
+      },
+      [field] { return field->capacity() * sizeof(T); },
+      [field] { field->shrink_to_fit(); }});
 }
 
 void ParticleSet::register_all() {
@@ -54,6 +57,14 @@ void ParticleSet::register_all() {
 }
 
 ParticleSet::ParticleSet() { register_all(); }
+
+std::size_t ParticleSet::buffer_bytes() const { return reorder_.capacity() * sizeof(Vec3); }
+
+void ParticleSet::shrink_to_fit() {
+  for (const Field& f : fields_) f.shrink();
+  reorder_.clear();
+  reorder_.shrink_to_fit();
+}
 
 std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
                              std::int32_t grp) {

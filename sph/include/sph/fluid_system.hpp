@@ -141,6 +141,12 @@ struct StageTimes {
   double total() const;
 };
 
+// Heap memory held by a FluidSystem, by part: allocations (capacities), bytes.
+struct MemoryPart {
+  std::string name;
+  std::size_t bytes = 0;
+};
+
 class FluidSystem {
  public:
   FluidSystem(const FluidParams& fluid, const SolverSettings& settings);
@@ -216,6 +222,9 @@ class FluidSystem {
   const std::array<std::size_t, 3>& removed_by_reason() const { return removed_by_reason_; }
   int threads() const { return threads_; }
   const StageTimes& stage_times() const { return times_; }
+  // What the particle arrays, the neighbour lists and the scratch kept between steps hold now,
+  // by part (the ParticleSet fields one by one). Their sum is most of the process's memory.
+  std::vector<MemoryPart> memory_use() const;
   std::int64_t list_builds() const { return list_builds_; }
   Vec3 body_force_at(Real t) const;
   // Moves a moving group's markers to its current `state` (the coupling calls this after it
@@ -378,11 +387,13 @@ void FluidSystem::visit_state(V& v) {
   v.value("integrator/removed_density_out_of_band", removed_by_reason_[2], "1");
   // The neighbour lists (reused across steps until a rebuild) and what decides the rebuild.
   v.array("neighbors/start", list_.start, "index into neighbors/index");
+  v.array("neighbors/end", list_.end, "index into neighbors/index");
   v.array("neighbors/index", list_.index, "particle index");
   v.array("neighbors/pos_at_build", pos_at_build_, "m");
   v.value("neighbors/age", list_age_, "steps since the build; -1: none");
   v.value("neighbors/builds", list_builds_, "1");
   v.array("contacts/start", contact_.start, "index into contacts/index");
+  v.array("contacts/end", contact_.end, "index into contacts/index");
   v.array("contacts/index", contact_.index, "particle index");
   v.array("contacts/wet", wet_, "1");
   v.array("contacts/wet_prev", wet_prev_, "1");

@@ -23,12 +23,16 @@ struct Domain {
   bool contains(const Vec3& x) const;
 };
 
-// Neighbours in compressed rows: the neighbours of particle i are index[start[i] .. start[i+1]).
+// Neighbours of particle i: index[start[i] .. end[i]). The ranges do not overlap and need not be
+// in particle order (the list build puts the fluid's lists first and the markers' after them).
 struct NeighborList {
   static constexpr std::size_t kPadding = 16;  // readable entries past the last list
   std::vector<std::uint64_t> start;
+  std::vector<std::uint64_t> end;
   std::vector<std::uint32_t> index;
-  std::size_t count(std::size_t i) const { return start[i + 1] - start[i]; }
+  std::size_t count(std::size_t i) const { return end[i] - start[i]; }
+  // Entries in use (the lists, without the padding and any headroom).
+  std::uint64_t entries() const;
 };
 
 class NeighborGrid {
@@ -39,6 +43,8 @@ class NeighborGrid {
   NeighborGrid(const Domain& domain, Real support, Real radius);
 
   const Domain& domain() const { return domain_; }
+  // Bytes allocated for the sort's and the list build's scratch (kept between builds).
+  std::size_t scratch_bytes() const;
   Real radius() const { return radius_; }
   std::array<int, 3> cells() const { return n_; }
 
@@ -105,12 +111,11 @@ class NeighborGrid {
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
   std::vector<std::uint32_t> cell_of_particle_;
   std::vector<std::uint32_t> cell_fill_;   // the sort's insertion points, per cell
-  // Per-thread list buffers; their size is their high-water mark (never shrunk), used_ the
-  // entries of the current build.
+  // Per-thread buffers of one block's lists (the build writes each block's lists into the
+  // thread's buffer, then copies them into place); their size is their high-water mark.
   std::vector<std::vector<std::uint32_t>> scratch_;
-  std::vector<std::size_t> used_, chunk_begin_;     // per thread
   std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
-  std::vector<std::uint32_t> count_, fill_;         // per-particle list sizes, scratch
+  std::vector<std::uint32_t> fill_;                 // the markers' list sizes, scratch
 };
 
 }  // namespace sph

@@ -52,6 +52,8 @@ class ParticleSet {
     std::string name;
     std::function<void(std::size_t)> resize;
     std::function<void(const std::vector<std::uint32_t>&, int threads)> permute;
+    std::function<std::size_t()> bytes;  // the array's allocation (capacity), bytes
+    std::function<void()> shrink;        // frees the allocation beyond the array's size
   };
   const std::vector<Field>& fields() const { return fields_; }
 
@@ -61,6 +63,11 @@ class ParticleSet {
   // The id the next added particle gets (a checkpoint saves and restores it).
   std::int64_t next_id() const { return next_id_; }
   void set_next_id(std::int64_t n) { next_id_ = n; }
+
+  // Bytes allocated for the reorder buffer (kept between sorts).
+  std::size_t buffer_bytes() const;
+  // Frees what the fields hold beyond their size (the growth of add()), and the buffer.
+  void shrink_to_fit();
 
   // Reorders every registered field so that new[i] = old[order[i]].
   void permute(const std::vector<std::uint32_t>& order, int threads);
@@ -74,18 +81,12 @@ class ParticleSet {
   template <class T>
   void register_field(const char* name, std::vector<T>& f);
   void register_all();
-  template <class T>
-  std::vector<T>& reorder_buffer();
 
   std::vector<Field> fields_;
-  // One reorder buffer per element type: a field is gathered into its type's buffer and then
-  // swapped with it, so the buffer holds the field's old array for the next field of that
-  // type. A re-sort thus allocates nothing once the buffers have the set's size.
-  std::vector<Vec3> reorder_vec3_;
-  std::vector<Real> reorder_real_;
-  std::vector<Kind> reorder_kind_;
-  std::vector<std::int32_t> reorder_i32_;
-  std::vector<std::int64_t> reorder_i64_;
+  // The reorder buffer: a Vec3 field is gathered into it and then swapped with it, so the
+  // buffer holds the field's old array for the next field; smaller fields are gathered into its
+  // bytes and copied back. A re-sort thus allocates nothing once the buffer has the set's size.
+  std::vector<Vec3> reorder_;
   std::int64_t next_id_ = 0;
 };
 
