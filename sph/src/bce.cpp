@@ -96,13 +96,17 @@ void FluidSystem::compute_bce() {
       bool have = false;
       const Vec3 xp = ps_.proj[i];
       if (std::isfinite(xp.x())) {
+        // The fluid around the projection point, from the list built with the neighbour list
+        // (build_projection_list): it holds every fluid particle within the support, as the
+        // neighbour list does, until the next build.
         Real sw = 0.0, spw = 0.0;
-        grid.for_each_near(xp, ps_.pos, [&](std::uint32_t j, const Vec3& d) {
-          if (ps_.kind[j] != Kind::Fluid) return;
-          const Real W = K.W(d.norm());
+        const std::int32_t slot = proj_slot_[i];
+        for (std::uint64_t k = proj_list_.start[slot]; k < proj_list_.end[slot]; ++k) {
+          const std::uint32_t j = proj_list_.index[k];
+          const Real W = K.W(grid.separation(xp, ps_.pos[j]).norm());
           sw += W;
           spw += (tension ? ps_.p[j] : std::max(ps_.p[j], 0.0)) * W;
-        });
+        }
         if (sw > w_min) {
           p = spw / sw;
           have = true;

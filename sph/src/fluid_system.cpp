@@ -111,6 +111,9 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"pair inputs (p/rho^2, m/rho, fluid m/rho, rho/c^2)",
                    bytes(p_over_rho2_) + bytes(volume_) + bytes(vol_fluid_) + bytes(hydro_slope_)});
   parts.push_back({"pair moments", bytes(pair_moment_)});
+  parts.push_back({"projection lists (Approach 1)", bytes(proj_markers_) + bytes(proj_slot_) +
+                                                       bytes(proj_list_.start) + bytes(proj_list_.end) +
+                                                       bytes(proj_list_.index) + bytes(proj_at_build_)});
   std::size_t staging = 0;
   for (const auto& b : staging_) staging += bytes(b);
   parts.push_back({"momentum staging", staging});
@@ -522,6 +525,10 @@ void FluidSystem::sort_and_search() {
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : d2)
     for (std::int64_t i = 0; i < ni; ++i)
       d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
+    // An Approach 1 marker's projection point moves with its body but not by the marker's own
+    // displacement when the body turns.
+    for (std::size_t k = 0; k < proj_markers_.size(); ++k)
+      d2 = std::max(d2, grid_->separation(ps_.proj[proj_markers_[k]], proj_at_build_[k]).squaredNorm());
     const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
     rebuild = d2 > half_skin * half_skin;
   }
@@ -541,6 +548,7 @@ void FluidSystem::sort_and_search() {
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
                     threads_);
   build_contact_list();
+  build_projection_list();
   list_age_ = 0;
   ++list_builds_;
 }
@@ -553,6 +561,51 @@ void FluidSystem::carry_marker_state(const std::vector<std::uint32_t>& order) {
   wet_scratch_.resize(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) wet_scratch_[i] = order[i] < wet_.size() ? wet_[order[i]] : 0.0;
   std::swap(wet_, wet_scratch_);
+}
+
+void FluidSystem::build_projection_list() {
+  const std::size_t n = ps_.size();
+  proj_markers_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (ps_.kind[i] != Kind::Fluid && groups_[ps_.group[i]].approach() == BceApproach::Projection &&
+        std::isfinite(ps_.proj[i].x()))
+      proj_markers_.push_back(static_cast<std::uint32_t>(i));
+  const std::size_t m = proj_markers_.size();
+  if (m == 0) {
+    proj_slot_.clear();
+    proj_list_ = NeighborList{};
+    proj_at_build_.clear();
+    return;
+  }
+  proj_slot_.assign(n, -1);
+  for (std::size_t k = 0; k < m; ++k) proj_slot_[proj_markers_[k]] = static_cast<std::int32_t>(k);
+  proj_at_build_.resize(m);
+  proj_list_.start.assign(m, 0);
+  proj_list_.end.assign(m, 0);
+  const std::int64_t mi = static_cast<std::int64_t>(m);
+  // Count, then fill each marker's own range: each list is in the grid's fixed cell order.
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
+  for (std::int64_t k = 0; k < mi; ++k) {
+    const Vec3 xp = ps_.proj[proj_markers_[k]];
+    proj_at_build_[k] = xp;
+    std::uint64_t c = 0;
+    grid_->for_each_near(xp, ps_.pos, [&](std::uint32_t j, const Vec3&) { c += ps_.kind[j] == Kind::Fluid; });
+    proj_list_.end[k] = c;
+  }
+  std::uint64_t entries = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    proj_list_.start[k] = entries;
+    entries += proj_list_.end[k];
+    proj_list_.end[k] = proj_list_.start[k];
+  }
+  internal::resize_with_headroom(proj_list_.index, entries);
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
+  for (std::int64_t k = 0; k < mi; ++k) {
+    std::uint64_t& at = proj_list_.end[k];
+    grid_->for_each_near(proj_at_build_[k], ps_.pos, [&](std::uint32_t j, const Vec3&) {
+      if (ps_.kind[j] == Kind::Fluid) proj_list_.index[at++] = j;
+    });
+  }
 }
 
 void FluidSystem::build_contact_list() {
@@ -1254,6 +1307,22 @@ void FluidSystem::restored() {
     }
   };
   if (list_age_ >= 0) {
+    const std::size_t m = proj_markers_.size();
+    same("projections/at_build", proj_at_build_.size(), m);
+    same("projections/start", proj_list_.start.size(), m);
+    same("projections/end", proj_list_.end.size(), m);
+    same("projections/slot", proj_slot_.size(), m == 0 ? 0 : n);
+    for (std::size_t k = 0; k < m; ++k) {
+      if (proj_markers_[k] >= n || proj_slot_[proj_markers_[k]] != static_cast<std::int32_t>(k))
+        throw InputError(concat("restored projections/markers entry ", k, " must be a particle whose slot is ", k,
+                                ", got particle ", proj_markers_[k]));
+      if (!(proj_list_.start[k] <= proj_list_.end[k] && proj_list_.end[k] <= proj_list_.index.size()))
+        throw InputError(concat("restored projections range ", k, " must lie within the ", proj_list_.index.size(),
+                                " entries of projections/index, got ", proj_list_.start[k], " to ", proj_list_.end[k]));
+      for (std::uint64_t e = proj_list_.start[k]; e < proj_list_.end[k]; ++e)
+        if (proj_list_.index[e] >= n)
+          throw InputError(concat("restored projections/index entries must be < ", n, ", got ", proj_list_.index[e]));
+    }
     check_list("neighbors", list_);
     same("neighbors/pos_at_build", pos_at_build_.size(), n);
     if (!contact_.index.empty()) check_list("contacts", contact_);

@@ -265,6 +265,9 @@ class FluidSystem {
   void continuity_impl(Real dt);
   void compute_marker_forces();
   void build_contact_list();  // body markers <-> markers of other groups, within the list radius
+  // Approach 1 markers' fluid within the list radius of their projection points, built with
+  // the neighbour list, so that compute_bce does not search the grid for them every step.
+  void build_projection_list();
   // Reorders the per-particle marker state kept outside ParticleSet (wet_) as ParticleSet was:
   // new[i] = old[order[i]].
   void carry_marker_state(const std::vector<std::uint32_t>& order);
@@ -302,6 +305,14 @@ class FluidSystem {
   // transpose's insertion points.
   std::vector<std::uint64_t> contact_body_start_;
   std::vector<std::uint32_t> contact_body_index_, contact_fill_;
+  // Projection lists (build_projection_list): proj_markers_[k] is the k-th Approach 1 marker
+  // with a projection point (ascending particle index), proj_slot_[i] that k for particle i
+  // (-1: none; empty when there is no such marker), proj_list_ its fluid (start and end by k),
+  // proj_at_build_[k] its projection point when the list was built.
+  std::vector<std::uint32_t> proj_markers_;
+  std::vector<std::int32_t> proj_slot_;
+  NeighborList proj_list_;
+  std::vector<Vec3> proj_at_build_;
   std::vector<Real> wet_, wet_prev_;  // 1: a marker with fluid in its support; else the
                                       // confidence of its pressure carried across a contact
   std::vector<Real> p_prev_;          // marker pressures of the last evaluation, Pa
@@ -392,6 +403,12 @@ void FluidSystem::visit_state(V& v) {
   v.array("neighbors/pos_at_build", pos_at_build_, "m");
   v.value("neighbors/age", list_age_, "steps since the build; -1: none");
   v.value("neighbors/builds", list_builds_, "1");
+  v.array("projections/markers", proj_markers_, "particle index of each Approach 1 marker with a projection point");
+  v.array("projections/slot", proj_slot_, "index into projections/markers per particle, -1: none");
+  v.array("projections/start", proj_list_.start, "index into projections/index");
+  v.array("projections/end", proj_list_.end, "index into projections/index");
+  v.array("projections/index", proj_list_.index, "particle index");
+  v.array("projections/at_build", proj_at_build_, "m");
   v.array("contacts/start", contact_.start, "index into contacts/index");
   v.array("contacts/end", contact_.end, "index into contacts/index");
   v.array("contacts/index", contact_.index, "particle index");
