@@ -111,6 +111,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"pair inputs (p/rho^2, m/rho, fluid m/rho, rho/c^2)",
                    bytes(p_over_rho2_) + bytes(volume_) + bytes(vol_fluid_) + bytes(hydro_slope_)});
   parts.push_back({"pair moments", bytes(pair_moment_)});
+  parts.push_back({"xsph", bytes(xsph_)});
   parts.push_back({"projection lists (Approach 1)", bytes(proj_markers_) + bytes(proj_slot_) +
                                                        bytes(proj_list_.start) + bytes(proj_list_.end) +
                                                        bytes(proj_list_.index) + bytes(proj_at_build_)});
@@ -435,11 +436,13 @@ Real FluidSystem::step_limited(Real dt_max) {
   }
   {
     StageTimer t(times_, kIntegrate);
+    const Vec3* xs = xsph_.empty() ? nullptr : xsph_.data();
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
       ps_.rho[i] += dt * ps_.drho[i];
-      ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * (ps_.vel_half[i] + ps_.xsph[i]));
+      const Vec3 drift = xs ? Vec3(ps_.vel_half[i] + xs[i]) : ps_.vel_half[i];
+      ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * drift);
       ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];  // predicted, for the viscous terms
     }
   }
@@ -865,8 +868,10 @@ void FluidSystem::compute_xsph() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real support2 = kernel_.support() * kernel_.support();
   const Real zeta = settings_.xsph;
+  xsph_.resize(ps_.size());
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
+    xsph_[i].setZero();
     if (ps_.kind[i] != Kind::Fluid) continue;
     Vec3 xs = Vec3::Zero();
     for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
@@ -877,7 +882,7 @@ void FluidSystem::compute_xsph() {
       xs += (ps_.mass[j] / (0.5 * (ps_.rho[i] + ps_.rho[j])) * kernel_.W(std::sqrt(r2))) *
             (ps_.vel[j] - ps_.vel[i]);
     }
-    ps_.xsph[i] = zeta * xs;
+    xsph_[i] = zeta * xs;
   }
 }
 
@@ -1275,10 +1280,11 @@ void FluidSystem::restored() {
   for (const auto& [name, size] :
        {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
         {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
-        {"drho", ps_.drho.size()}, {"xsph", ps_.xsph.size()}, {"vel_half", ps_.vel_half.size()},
+        {"drho", ps_.drho.size()}, {"vel_half", ps_.vel_half.size()},
         {"vvis", ps_.vvis.size()}, {"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
         {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}, {"volume", volume_.size()}})
     same(name, size, n);
+  same("integrator/xsph", xsph_.size(), settings_.xsph > 0.0 ? n : 0);
   std::size_t fluid = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) {

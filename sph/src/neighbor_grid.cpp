@@ -47,10 +47,11 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
 }
 
 std::size_t NeighborGrid::scratch_bytes() const {
-  std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity() +
-                   fill_.capacity()) * sizeof(std::uint32_t) +
+  std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity()) *
+                      sizeof(std::uint32_t) +
                   (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(Real);
   for (const auto& s : scratch_) b += s.capacity() * sizeof(std::uint32_t);
+  for (const auto& s : fill_) b += s.capacity() * sizeof(std::uint32_t);
   return b;
 }
 
@@ -146,8 +147,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   constexpr std::size_t kBlock = 64;
   const std::int64_t blocks = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
   scratch_.resize(std::max<std::size_t>(scratch_.size(), nt));
-  list.start.assign(n, 0);
-  list.end.assign(n, 0);
+  list.start.resize(n);  // every entry is written below
+  list.end.resize(n);
 
   // Positions staged as three arrays for the distance filter below.
   px_.resize(n);
@@ -275,28 +276,47 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
 
   std::uint64_t total = fluid_entries;
   if (is_marker) {
-    // Marker lists: count the fluid that sees each marker (integer sums: order-independent),
-    // then give each marker its range after the fluid's lists, in particle order.
-    std::vector<std::uint32_t>& fill = fill_;
-    fill.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (is_marker[i]) continue;
-      for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k)
-        if (is_marker[list.index[k]]) ++fill[list.index[k]];
+    // Marker lists, the transpose of the fluid's marker entries, in ascending fluid order. The
+    // fluid is split into one contiguous chunk per thread; each thread counts its chunk's
+    // entries per marker, each marker gets its range after the fluid's lists (in particle
+    // order) with thread t's part after those of threads before it, and each thread then fills
+    // its parts in its chunk's order: the same lists as a serial transpose, on any thread count.
+    std::vector<std::vector<std::uint32_t>>& tcount = fill_;
+    tcount.resize(std::max<std::size_t>(tcount.size(), nt));
+    const int team = nt;  // chunks; a loop over them, so any number of threads does them all
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
+    for (int t = 0; t < team; ++t) {
+      std::vector<std::uint32_t>& c = tcount[t];
+      c.assign(n, 0);
+      const std::size_t b = n * t / team, e = n * (t + 1) / team;
+      for (std::size_t i = b; i < e; ++i) {
+        if (is_marker[i]) continue;
+        for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k)
+          if (is_marker[list.index[k]]) ++c[list.index[k]];
+      }
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (!is_marker[i]) continue;
-      list.start[i] = list.end[i] = total;
-      total += fill[i];
+      list.start[i] = total;
+      for (int t = 0; t < team; ++t) {
+        const std::uint32_t c = tcount[t][i];
+        tcount[t][i] = static_cast<std::uint32_t>(total - list.start[i]);  // thread t's offset
+        total += c;
+      }
+      list.end[i] = total;
     }
     if (total + NeighborList::kPadding > list.index.size())
       internal::resize_with_headroom(list.index, total + NeighborList::kPadding);
-    // Transposed lists of the markers, filled in ascending fluid order (deterministic).
-    for (std::size_t i = 0; i < n; ++i) {
-      if (is_marker[i]) continue;
-      for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) {
-        const std::uint32_t j = list.index[k];
-        if (is_marker[j]) list.index[list.end[j]++] = static_cast<std::uint32_t>(i);
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
+    for (int t = 0; t < team; ++t) {
+      std::vector<std::uint32_t>& at = tcount[t];
+      const std::size_t b = n * t / team, e = n * (t + 1) / team;
+      for (std::size_t i = b; i < e; ++i) {
+        if (is_marker[i]) continue;
+        for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) {
+          const std::uint32_t j = list.index[k];
+          if (is_marker[j]) list.index[list.start[j] + at[j]++] = static_cast<std::uint32_t>(i);
+        }
       }
     }
   }

@@ -47,7 +47,6 @@ void ParticleSet::register_all() {
   register_field("id", id);
   register_field("acc", acc);
   register_field("drho", drho);
-  register_field("xsph", xsph);
   register_field("vel_half", vel_half);
   register_field("vvis", vvis);
   register_field("acc_wall", acc_wall);
@@ -85,7 +84,6 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   id[i] = next_id_++;
   acc[i].setZero();
   drho[i] = 0.0;
-  xsph[i].setZero();
   vel_half[i] = v;
   vvis[i] = v;
   acc_wall[i].setZero();

@@ -323,6 +323,10 @@ class FluidSystem {
   std::vector<BoundaryGroup> groups_;
   std::vector<std::uint32_t> order_;
   std::vector<Vec3> pos_at_build_;  // positions when the list was built (same order)
+  // The XSPH velocity correction of the last evaluation per particle, m/s, which the next drift
+  // adds (TR-2015-09 Eq. (8)); empty when SolverSettings::xsph is 0. Not reordered with the
+  // particles: every evaluation recomputes it after its sort, before the next drift reads it.
+  std::vector<Vec3> xsph_;
   std::vector<Real> p_over_rho2_;   // p / rho^2 per particle, scratch of the force loops
   std::vector<Real> volume_;        // m / rho per particle, scratch of the force loops
   std::vector<Real> shepard_scratch_;
@@ -369,7 +373,6 @@ void FluidSystem::visit_state(V& v) {
   v.array("particles/id", p.id, "stable particle id");
   v.array("particles/acc", p.acc, "m/s^2");
   v.array("particles/drho", p.drho, "kg/m^3/s");
-  v.array("particles/xsph", p.xsph, "m/s");
   v.array("particles/vel_half", p.vel_half, "m/s");
   v.array("particles/vvis", p.vvis, "m/s");
   v.array("particles/acc_wall", p.acc_wall, "m/s^2");
@@ -382,6 +385,7 @@ void FluidSystem::visit_state(V& v) {
   // The integrator's per-particle state beyond the arrays: m / rho of the last evaluation (the
   // next continuity step reads it; a Shepard filter changes it after the evaluation).
   v.array("integrator/volume", volume_, "m^3");
+  v.array("integrator/xsph", xsph_, "m/s (empty without XSPH)");
   v.array("integrator/p_over_rho2", p_over_rho2_, "m^5/(kg s^2)");
   v.value("integrator/time", time_, "s");
   v.value("integrator/steps", steps_, "1");

@@ -115,7 +115,8 @@ class NeighborGrid {
   // thread's buffer, then copies them into place); their size is their high-water mark.
   std::vector<std::vector<std::uint32_t>> scratch_;
   std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
-  std::vector<std::uint32_t> fill_;                 // the markers' list sizes, scratch
+  // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
+  std::vector<std::vector<std::uint32_t>> fill_;
 };
 
 }  // namespace sph

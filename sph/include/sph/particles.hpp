@@ -35,7 +35,6 @@ class ParticleSet {
   // --- rates and integrator scratch ---
   std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
   std::vector<Real> drho;         // drho/dt, kg/m^3/s
-  std::vector<Vec3> xsph;         // XSPH velocity correction, m/s
   std::vector<Vec3> vel_half;     // velocity at the half step, m/s
 
   // --- marker fields (unused for fluid particles) ---
