@@ -50,7 +50,6 @@ std::size_t NeighborGrid::scratch_bytes() const {
   std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity()) *
                       sizeof(std::uint32_t) +
                   (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(Real);
-  for (const auto& s : scratch_) b += s.capacity() * sizeof(std::uint32_t);
   for (const auto& s : fill_) b += s.capacity() * sizeof(std::uint32_t);
   return b;
 }
@@ -136,17 +135,11 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // neighbours, which is the transpose of the fluid's marker neighbours (the distance test is
   // symmetric), so they do not scan at all: walls are often half of all particles.
   //
-  // The fluid's lists are built in blocks of particles: each thread scans a block into its own
-  // small buffer, takes the block's place in the list in block order (omp ordered), and copies
-  // it there. The list thus holds each entry once (no copy of the whole list is built on the
-  // side), and its layout is the same for any thread count. The markers' lists follow the
-  // fluid's.
+  // The fluid's lists are written in place, one segment per thread (below), and the markers'
+  // lists follow them: the list holds each entry once, with no copy of it built on the side.
   const std::size_t n = pos.size();
   const Real r2 = radius_ * radius_;
   const int nt = std::max(1, threads);
-  constexpr std::size_t kBlock = 64;
-  const std::int64_t blocks = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
-  scratch_.resize(std::max<std::size_t>(scratch_.size(), nt));
   list.start.resize(n);  // every entry is written below
   list.end.resize(n);
 
@@ -166,113 +159,122 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const Real Lx = period_[0], Ly = period_[1], Lz = period_[2];
   const Real Hx = half_period_[0], Hy = half_period_[1], Hz = half_period_[2];
 
-  // One scan of the fluid's lists. With `sizing` it only counts the entries (and the fluid's
-  // entries that are markers, which is what the markers' lists will take), without writing.
-  // Returns the fluid's entries.
-  std::uint64_t marker_entries = 0;
-  const auto scan = [&](bool sizing, std::uint64_t room) {
-    std::uint64_t running = 0, to_markers = 0;
-#pragma omp parallel num_threads(nt) reduction(+ : to_markers)
-    {
-      std::vector<std::uint32_t>& out = scratch_[omp_get_thread_num()];
+  // One scan of the fluid's lists. Thread t scans its contiguous chunk of particles into its
+  // own segment of the list, index[seg_begin_[t] .. seg_begin_[t] + seg_cap_[t]), sized from
+  // the last build's count with an eighth more: no copy of the list is made on the side, and
+  // the static chunks need no hand-off between threads. A thread whose segment is too small
+  // goes on counting without writing. The segments' layout depends on the thread count; each
+  // particle's list does not. Returns whether every segment held its chunk.
+  const std::size_t segs = static_cast<std::size_t>(nt);
+  if (seg_cap_.size() != segs) {
+    seg_cap_.assign(segs, 0);
+    seg_begin_.assign(segs, 0);
+  }
+  seg_used_.assign(segs, 0);
+  std::uint64_t to_markers = 0;
+  const auto scan = [&](bool write) {
+    bool fits = true;
+    to_markers = 0;
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits) reduction(+ : to_markers)
+    for (int t = 0; t < nt; ++t) {
+      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+      const std::uint64_t base = seg_begin_[t];
+      std::uint64_t cap = write ? seg_cap_[t] : 0;
+      std::uint32_t* o = list.index.data() + base;
+      std::uint64_t used = 0;
       std::array<int, 3> nb[3];
       std::array<int, 3> cnt{};
-#pragma omp for ordered schedule(dynamic, 1)
-      for (std::int64_t blk = 0; blk < blocks; ++blk) {
-        const std::size_t b = static_cast<std::size_t>(blk) * kBlock, e = std::min(n, b + kBlock);
-        std::size_t used = 0;
-        for (std::size_t i = b; i < e; ++i) {
-          list.start[i] = used;  // within the block, for now
-          if (is_marker && is_marker[i]) {
-            list.end[i] = used;
-            continue;
+      for (std::size_t i = b; i < e; ++i) {
+        list.start[i] = base + used;
+        if (is_marker && is_marker[i]) {
+          list.end[i] = base + used;
+          continue;
+        }
+        const Real xi = X[i], yi = Y[i], zi = Z[i];
+        const auto c = cell_of(pos[i]);
+        for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
+        // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3
+        // cells, sorted by insertion).
+        int xs[3];
+        for (int a = 0; a < cnt[0]; ++a) {
+          int v = nb[0][a], p = a;
+          while (p > 0 && xs[p - 1] > v) {
+            xs[p] = xs[p - 1];
+            --p;
           }
-          const Real xi = X[i], yi = Y[i], zi = Z[i];
-          const auto c = cell_of(pos[i]);
-          for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
-          // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3
-          // cells, sorted by insertion).
-          int xs[3];
-          for (int a = 0; a < cnt[0]; ++a) {
-            int v = nb[0][a], p = a;
-            while (p > 0 && xs[p - 1] > v) {
-              xs[p] = xs[p - 1];
-              --p;
-            }
-            xs[p] = v;
+          xs[p] = v;
+        }
+        int run_lo[3], run_hi[3], runs = 0;
+        for (int a = 0; a < cnt[0]; ++a) {
+          if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
+            run_hi[runs - 1] = xs[a];
+          } else {
+            run_lo[runs] = run_hi[runs] = xs[a];
+            ++runs;
           }
-          int run_lo[3], run_hi[3], runs = 0;
-          for (int a = 0; a < cnt[0]; ++a) {
-            if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
-              run_hi[runs - 1] = xs[a];
-            } else {
-              run_lo[runs] = run_hi[runs] = xs[a];
-              ++runs;
-            }
-          }
-          for (int zc = 0; zc < cnt[2]; ++zc)
-            for (int yc = 0; yc < cnt[1]; ++yc)
-              for (int r = 0; r < runs; ++r) {
-                const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
-                const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
-                if (sizing) {
-                  for (std::uint32_t j = j0; j < j1; ++j) {
-                    Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-                    dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
-                    dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
-                    dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
-                    const bool in = (dx * dx + dy * dy + dz * dz < r2) & (j != i);
-                    used += in;
-                    to_markers += in & (is_marker ? is_marker[j] != 0 : false);
-                  }
-                  continue;
-                }
-                if (used + (j1 - j0) > out.size())
-                  out.resize(std::max<std::size_t>(2 * out.size(), used + (j1 - j0) + 4096));
-                std::uint32_t* o = out.data();
-                // Branch-free: write every candidate, advance past the ones within the radius.
+        }
+        for (int zc = 0; zc < cnt[2]; ++zc)
+          for (int yc = 0; yc < cnt[1]; ++yc)
+            for (int r = 0; r < runs; ++r) {
+              const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
+              const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
+              if (used + (j1 - j0) > cap) {
+                // Counting only (a sizing scan, or a segment that is full).
+                cap = 0;
                 for (std::uint32_t j = j0; j < j1; ++j) {
                   Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
                   dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
                   dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
                   dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
-                  o[used] = j;
-                  used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                  const bool in = (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                  used += in;
+                  to_markers += in & (is_marker ? is_marker[j] != 0 : false);
                 }
+                continue;
               }
-          list.end[i] = used;
-        }
-        std::uint64_t at = 0;
-#pragma omp ordered
-        {
-          at = running;
-          running += used;
-        }
-        if (sizing) continue;
-        for (std::size_t i = b; i < e; ++i) {
-          list.start[i] += at;
-          list.end[i] += at;
-        }
-        if (at + used <= room) std::copy(out.begin(), out.begin() + used, list.index.begin() + at);
+              // Branch-free: write every candidate, advance past the ones within the radius.
+              for (std::uint32_t j = j0; j < j1; ++j) {
+                Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
+                dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
+                dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+                o[used] = j;
+                used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+              }
+            }
+        list.end[i] = base + used;
       }
+      seg_used_[t] = used;
+      fits = fits && write && cap > 0 && used <= seg_cap_[t];
     }
-    if (sizing) marker_entries = to_markers;
-    return running;
+    return fits;
   };
   // The list's whole allocation is usable: earlier builds left its size at their own need.
   list.index.resize(list.index.capacity());
-  const auto room = [&list] {
-    return list.index.size() > NeighborList::kPadding ? list.index.size() - NeighborList::kPadding : 0;
-  };
-  std::uint64_t fluid_entries = room() > 0 ? scan(false, room()) : room() + 1;
-  if (fluid_entries > room()) {
-    // The first build, or a list grown past its allocation: count, allocate afresh with an
-    // eighth more (nothing in the old one is kept), and scan again.
-    const std::uint64_t need = scan(true, 0) + marker_entries;
+  const auto lay_out = [&](std::uint64_t markers) {
+    // Segments of the measured sizes with an eighth more (and room for a few runs of
+    // candidates), the markers' lists after them; a fresh allocation (nothing is kept).
+    std::uint64_t at = 0;
+    for (std::size_t t = 0; t < segs; ++t) {
+      seg_begin_[t] = at;
+      seg_cap_[t] = seg_used_[t] + seg_used_[t] / 8 + 4096;
+      at += seg_cap_[t];
+    }
+    markers_cap_ = markers + markers / 8;
     std::vector<std::uint32_t>().swap(list.index);
-    list.index.resize(need + need / 8 + NeighborList::kPadding);
-    fluid_entries = scan(false, room());
+    list.index.resize(at + markers_cap_ + NeighborList::kPadding);
+  };
+  const bool laid_out = seg_begin_.back() + seg_cap_.back() + markers_cap_ + NeighborList::kPadding <= list.index.size() &&
+                        seg_cap_.back() > 0;
+  if (!laid_out || !scan(true)) {
+    // The first build, a new thread count, or a chunk grown past its segment: count (the
+    // fluid's entries per chunk, and those that are markers, which the markers' lists will
+    // take), lay the list out afresh, and scan again.
+    scan(false);
+    lay_out(to_markers);
+    scan(true);
   }
+  const std::uint64_t fluid_entries = seg_begin_.back() + seg_cap_.back();  // the markers' lists follow
 
   std::uint64_t total = fluid_entries;
   if (is_marker) {

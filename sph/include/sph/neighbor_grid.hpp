@@ -111,9 +111,10 @@ class NeighborGrid {
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
   std::vector<std::uint32_t> cell_of_particle_;
   std::vector<std::uint32_t> cell_fill_;   // the sort's insertion points, per cell
-  // Per-thread buffers of one block's lists (the build writes each block's lists into the
-  // thread's buffer, then copies them into place); their size is their high-water mark.
-  std::vector<std::vector<std::uint32_t>> scratch_;
+  // The list's layout (build_list): per thread, its segment's start and capacity, and the
+  // entries its chunk took in the last scan; the room after the segments for the markers' lists.
+  std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
+  std::uint64_t markers_cap_ = 0;
   std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;
