@@ -17,7 +17,7 @@
 
 namespace fsi {
 
-inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 1";
+inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 2";  // 2: neighbour lists with ends, projection lists
 
 // A checkpoint's root attributes.
 struct CheckpointInfo {
