@@ -177,9 +177,9 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   std::printf("  wall s per simulated s   %.4g (mean dt %.3g s)\n", f.wall / f.sim, f.sim / steps);
   std::printf("  peak memory              %.1f MB, %.0f bytes per particle (fluid plus markers)\n",
               f.peak / 1e6, f.peak / particles);
-  std::printf("  pressure noise           %.4g Pa (%.3g%% of rho g H), t = %.3g s\n",
-              cases::pressure_noise(*sys), 100.0 * cases::pressure_noise(*sys) / (1000.0 * 9.81 * 0.3),
-              sys->time());
+  const double noise = cases::pressure_noise(*sys);
+  std::printf("  pressure noise           %.4g Pa (%.3g%% of rho g H), t = %.3g s\n", noise,
+              100.0 * noise / (1000.0 * 9.81 * 0.3), sys->time());
   std::printf("  list rebuilds            %.0f of %d steps\n", f.rebuilds, steps);
   const auto& st = sys->stage_times();
   std::printf("  stage share:");

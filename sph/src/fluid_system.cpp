@@ -525,13 +525,18 @@ void FluidSystem::sort_and_search() {
     // Largest displacement since the build; order-independent, so thread-count independent.
     Real d2 = 0.0;
     const std::int64_t ni = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : d2)
-    for (std::int64_t i = 0; i < ni; ++i)
-      d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
     // An Approach 1 marker's projection point moves with its body but not by the marker's own
-    // displacement when the body turns.
-    for (std::size_t k = 0; k < proj_markers_.size(); ++k)
-      d2 = std::max(d2, grid_->separation(ps_.proj[proj_markers_[k]], proj_at_build_[k]).squaredNorm());
+    // displacement when the body turns: it is watched too.
+    const std::int64_t np = static_cast<std::int64_t>(proj_markers_.size());
+#pragma omp parallel num_threads(threads_) reduction(max : d2)
+    {
+#pragma omp for schedule(static) nowait
+      for (std::int64_t i = 0; i < ni; ++i)
+        d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < np; ++k)
+        d2 = std::max(d2, grid_->separation(ps_.proj[proj_markers_[k]], proj_at_build_[k]).squaredNorm());
+    }
     const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
     rebuild = d2 > half_skin * half_skin;
   }

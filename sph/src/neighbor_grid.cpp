@@ -122,12 +122,6 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
     order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-std::uint64_t NeighborList::entries() const {
-  std::uint64_t e = 0;
-  for (std::size_t i = 0; i < start.size(); ++i) e += end[i] - start[i];
-  return e;
-}
-
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
                               int threads) {
@@ -218,15 +212,19 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             for (int r = 0; r < runs; ++r) {
               const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
               const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
+              // Whether candidate j is a neighbour of i (minimum image, within the radius).
+              const auto near = [&](std::uint32_t j) {
+                Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
+                dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
+                dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+                return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+              };
               if (used + (j1 - j0) > cap) {
                 // Counting only (a sizing scan, or a segment that is full).
                 cap = 0;
                 for (std::uint32_t j = j0; j < j1; ++j) {
-                  Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-                  dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
-                  dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
-                  dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
-                  const bool in = (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                  const bool in = near(j);
                   used += in;
                   to_markers += in & (is_marker ? is_marker[j] != 0 : false);
                 }
@@ -234,12 +232,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               }
               // Branch-free: write every candidate, advance past the ones within the radius.
               for (std::uint32_t j = j0; j < j1; ++j) {
-                Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-                dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
-                dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
-                dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
                 o[used] = j;
-                used += (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+                used += near(j);
               }
             }
         list.end[i] = base + used;

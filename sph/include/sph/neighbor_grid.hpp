@@ -31,8 +31,6 @@ struct NeighborList {
   std::vector<std::uint64_t> end;
   std::vector<std::uint32_t> index;
   std::size_t count(std::size_t i) const { return end[i] - start[i]; }
-  // Entries in use (the lists, without the padding and any headroom).
-  std::uint64_t entries() const;
 };
 
 class NeighborGrid {
