@@ -5,6 +5,75 @@
 
 namespace sph {
 
+namespace {
+
+// The kernel-weighted sums over a marker's fluid of Eqs. (9)-(11) (see compute_bce), over its
+// list [b, e) (not empty), in blocks of kLanes lanes with partial sums per lane added in lane
+// order at the end: vectorised, and in an order fixed by the list alone (thread-count
+// independent). Lanes past the end repeat the first entry with weight 0.
+struct AdamiSums {
+  Real sw, spw;
+  Vec3 srw, svw, sr;
+};
+
+constexpr int kLanes = 8;
+
+inline Real min_image(Real d, Real period, Real half) {
+  return d - period * (Real(d > half) - Real(d < -half));
+}
+
+template <KernelType KT>
+AdamiSums adami_sums(const Vec3& x, std::uint64_t b, std::uint64_t e, const std::uint32_t* nbr,
+                     const Real* pos, const Real* vel, const Real* rho, const Real* p,
+                     bool tension, const Kernel& K, const NeighborGrid& grid) {
+  const Real inv_h = 1.0 / K.h(), norm = K.norm();
+  const Real Lx = grid.period()[0], Ly = grid.period()[1], Lz = grid.period()[2];
+  const Real Hx = grid.half_period()[0], Hy = grid.half_period()[1], Hz = grid.half_period()[2];
+  const Real xi = x.x(), yi = x.y(), zi = x.z();
+  Real sw[kLanes] = {}, spw[kLanes] = {}, srx[kLanes] = {}, sry[kLanes] = {}, srz[kLanes] = {};
+  Real svx[kLanes] = {}, svy[kLanes] = {}, svz[kLanes] = {}, sx[kLanes] = {}, sy[kLanes] = {},
+       sz[kLanes] = {};
+  const std::uint32_t first = nbr[b];
+  for (std::uint64_t k0 = b; k0 < e; k0 += kLanes) {
+    const std::uint64_t m = e - k0;
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l) {
+      const bool valid = static_cast<std::uint64_t>(l) < m;
+      const std::uint32_t jl = nbr[k0 + l];  // the list is padded: always readable
+      const std::uint32_t j = valid ? jl : first;
+      const Real rx = min_image(xi - pos[3 * j], Lx, Hx);
+      const Real ry = min_image(yi - pos[3 * j + 1], Ly, Hy);
+      const Real rz = min_image(zi - pos[3 * j + 2], Lz, Hz);
+      const Real w = Kernel::W_at<KT>(std::sqrt(rx * rx + ry * ry + rz * rz) * inv_h, norm);
+      const Real W = valid ? w : 0.0;
+      const Real pj = p[j];
+      sw[l] += W;
+      spw[l] += (tension ? pj : std::max(pj, 0.0)) * W;
+      const Real rw = rho[j] * W;
+      srx[l] += rw * rx;
+      sry[l] += rw * ry;
+      srz[l] += rw * rz;
+      svx[l] += W * vel[3 * j];
+      svy[l] += W * vel[3 * j + 1];
+      svz[l] += W * vel[3 * j + 2];
+      sx[l] += W * rx;
+      sy[l] += W * ry;
+      sz[l] += W * rz;
+    }
+  }
+  AdamiSums s{0.0, 0.0, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  for (int l = 0; l < kLanes; ++l) {
+    s.sw += sw[l];
+    s.spw += spw[l];
+    s.srw += Vec3(srx[l], sry[l], srz[l]);
+    s.svw += Vec3(svx[l], svy[l], svz[l]);
+    s.sr += Vec3(sx[l], sy[l], sz[l]);
+  }
+  return s;
+}
+
+}  // namespace
+
 void FluidSystem::compute_bce() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Vec3 g = body_force_at(time_);
@@ -32,6 +101,10 @@ void FluidSystem::compute_bce() {
     std::swap(wet_, wet_prev_);
   }
 
+  const Real* pos = ps_.pos.data()->data();
+  const Real* vel = ps_.vel.data()->data();
+  const Real* rho = ps_.rho.data();
+  const Real* pf = ps_.p.data();
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) continue;
@@ -50,18 +123,12 @@ void FluidSystem::compute_bce() {
     } else if (grp.approach() == BceApproach::Adami) {
       // TR-2015-09 Eqs. (9)-(11) (Adami et al. 2012 Eqs. (22), (23), (27)), with
       // r_ab = x_marker - x_fluid and the wall acceleration a_w.
-      Real sw = 0.0, spw = 0.0;
-      Vec3 srw = Vec3::Zero(), svw = Vec3::Zero(), sr = Vec3::Zero();
-      for (std::uint64_t k = b; k < e; ++k) {
-        const std::uint32_t j = list_.index[k];
-        const Vec3 r = grid.separation(xi, ps_.pos[j]);
-        const Real W = K.W(r.norm());
-        sw += W;
-        spw += (tension ? ps_.p[j] : std::max(ps_.p[j], 0.0)) * W;
-        srw += (ps_.rho[j] * W) * r;
-        svw += W * ps_.vel[j];
-        sr += W * r;
-      }
+      const AdamiSums s =
+          K.type() == KernelType::CubicSpline
+              ? adami_sums<KernelType::CubicSpline>(xi, b, e, list_.index.data(), pos, vel, rho, pf, tension, K, grid)
+              : adami_sums<KernelType::WendlandC2>(xi, b, e, list_.index.data(), pos, vel, rho, pf, tension, K, grid);
+      const Real sw = s.sw, spw = s.spw;
+      const Vec3 &srw = s.srw, &svw = s.svw, &sr = s.sr;
       sw_fluid = sw;
       if (sw > w_min) {
         p = (spw + (g - ps_.acc_wall[i]).dot(srw)) / sw;

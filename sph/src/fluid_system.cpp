@@ -698,20 +698,47 @@ void FluidSystem::compute_pair_inputs() {
 
 namespace {
 
+// (dW/dr)/r for the kernel KT at q = r/h as num / den, so that a pair loop can fold the
+// division into its own (one division per pair instead of two to four); norm_inv_h2 = kernel
+// normalisation / h^2. Cubic spline: q < 1: 9q - 12; 1 <= q < 2: -3 (2-q)^2 / q (den = max(q, 1)).
+// Wendland C2: -5 (1-q/2)^3 (den = 1).
+template <KernelType KT>
+inline Real kernel_F_num(Real q, Real norm_inv_h2, Real& den) {
+  if constexpr (KT == KernelType::CubicSpline) {
+    const Real a = std::max(2.0 - q, 0.0);
+    den = std::max(q, 1.0);
+    return norm_inv_h2 * (q < 1.0 ? (9.0 * q - 12.0) * den : -3.0 * a * a);
+  } else {
+    const Real a = std::max(1.0 - 0.5 * q, 0.0);
+    den = 1.0;
+    return -5.0 * norm_inv_h2 * a * a * a;
+  }
+}
+
 // The momentum-equation terms of b acting on a, per unit mass of a, TR-2015-09 Eq. (5):
-// pressure and laminar viscosity (Morris et al. 1997). Written once for the fluid and the
-// marker loops, so that the force on a marker is exactly minus the force it exerts.
-// With alpha_ch = alpha c0 h > 0 it adds Monaghan's artificial viscosity (Monaghan 2005,
-// Sec. 4.1): Pi_ab = -alpha c h (v_ab . x_ab) / (rho_bar (r^2 + eps h^2)) for approaching pairs.
-inline Vec3 pair_acceleration(const Vec3& d, const Vec3& gradW, Real F, Real r2, Real m_b,
-                              Real pr_a, Real pr_b, Real rho_a, Real rho_b, const Vec3& v_ab,
+// pressure and laminar viscosity (Morris et al. 1997),
+//   a_ab = m_b [visc v_ab - (P_ab + Pi_ab) F x_ab],  visc = 2 mu F r^2 / ((r^2 + eps h^2) rho_bar^2),
+// P_ab = p_a/rho_a^2 + p_b/rho_b^2. With alpha_ch = alpha c0 h > 0 it adds Monaghan's artificial
+// viscosity (Monaghan 2005, Sec. 4.1): Pi_ab = -alpha c h (v_ab . x_ab) / (rho_bar (r^2 + eps h^2))
+// for approaching pairs. Returns visc and (P_ab + Pi_ab) F. The kernel's own division (by q),
+// 1 / (r^2 + eps h^2) and 1 / rho_bar come from one division: the pair loops are bound by the
+// divider. Written once for the fluid loop (vectorised) and the marker loop, so that the force
+// on a marker is exactly minus the force it exerts.
+struct PairCoef {
+  Real visc, cF;
+};
+template <KernelType KT>
+inline PairCoef momentum_pair(Real r2, Real vd, Real rho_bar, Real P, Real inv_h, Real nh2,
                               Real two_mu, Real eps_h2, Real alpha_ch) {
-  const Real rho_bar = 0.5 * (rho_a + rho_b);
-  const Real inv_r2e = 1.0 / (r2 + eps_h2);
-  const Real visc = two_mu * F * r2 * inv_r2e / (rho_bar * rho_bar);
-  const Real vr = std::min(v_ab.dot(d), 0.0);
-  const Real pi_ab = -alpha_ch * vr * inv_r2e / rho_bar;
-  return m_b * (visc * v_ab - (pr_a + pr_b + pi_ab) * gradW);
+  Real den;
+  const Real num = kernel_F_num<KT>(std::sqrt(r2) * inv_h, nh2, den);
+  const Real e = (r2 + eps_h2) * rho_bar;
+  const Real D = 1.0 / (den * e * rho_bar);  // 1 / (den (r^2 + eps h^2) rho_bar^2)
+  const Real F = num * (D * e * rho_bar);
+  const Real visc = two_mu * num * r2 * D;
+  const Real vr = vd < 0.0 ? vd : 0.0;
+  const Real pi_ab = -alpha_ch * vr * (D * den * rho_bar);  // D den rho_bar = 1 / e
+  return {visc, (P + pi_ab) * F};
 }
 
 }  // namespace
@@ -723,21 +750,7 @@ namespace {
 // lane loop (gathers on AVX2/AVX-512); the summation order is fixed by the list alone, so the
 // result does not depend on alignment, vector width or thread count.
 constexpr int kLanes = 8;
-constexpr int kStagedFields = 9;  // the momentum loop's staged neighbour fields
-
-// (dW/dr)/r for the kernel KT, q = r/h; norm_inv_h2 = kernel normalisation / h^2.
-template <KernelType KT>
-inline Real kernel_F(Real q, Real norm_inv_h2) {
-  if constexpr (KT == KernelType::CubicSpline) {
-    const Real a = std::max(2.0 - q, 0.0);
-    const Real inner = 9.0 * q - 12.0;
-    const Real outer = -3.0 * a * a / std::max(q, 1.0);
-    return norm_inv_h2 * (q < 1.0 ? inner : outer);
-  } else {
-    const Real a = std::max(1.0 - 0.5 * q, 0.0);
-    return -5.0 * norm_inv_h2 * a * a * a;
-  }
-}
+constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, at most
 
 // Minimum image along one axis (see NeighborGrid::separation).
 inline Real min_image(Real d, Real period, Real half) {
@@ -745,6 +758,20 @@ inline Real min_image(Real d, Real period, Real half) {
 }
 
 }  // namespace
+
+void FluidSystem::stage_for_build() {
+  // Every thread's staging sized for the longest list, before the pair loops: which thread
+  // meets the longest list depends on the dynamic schedule, so growing inside a loop allocated
+  // now and then, by timing (two 5.8 kB allocations in a loaded run of the alloc test).
+  if (staged_for_build_ == list_builds_) return;
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < list_.start.size(); ++i)
+    longest = std::max<std::size_t>(longest, list_.count(i));
+  const std::size_t need = (longest + kLanes - 1) / kLanes * kLanes * kStagedFields;
+  for (std::vector<Real>& b : staging_)
+    if (b.size() < need) b.resize(need + need / 8);
+  staged_for_build_ = list_builds_;
+}
 
 void FluidSystem::compute_fluid_rates() {
   if (kernel_.type() == KernelType::CubicSpline)
@@ -773,30 +800,20 @@ void FluidSystem::fluid_rates_impl() {
   const Real* pr = p_over_rho2_.data();
   const Real* mass = ps_.mass.data();
   const Kind* kind = ps_.kind.data();
+  const std::int32_t* group = ps_.group.data();
   const std::uint64_t* start = list_.start.data();
   const std::uint64_t* stop = list_.end.data();
   const std::uint32_t* nbr = list_.index.data();
   const bool tension = settings_.wall_tension;
 
-  // Every thread's staging sized for the longest list, before the loop: which thread meets the
-  // longest list depends on the dynamic schedule, so growing inside the loop allocated now and
-  // then, by timing (two 5.8 kB allocations in a loaded run of the alloc test).
-  if (staged_for_build_ != list_builds_) {
-    std::size_t longest = 0;
-    for (std::size_t i = 0; i < list_.start.size(); ++i)
-      longest = std::max<std::size_t>(longest, list_.count(i));
-    const std::size_t need = (longest + kLanes - 1) / kLanes * kLanes * kStagedFields;
-    for (std::vector<Real>& b : staging_)
-      if (b.size() < need) b.resize(need + need / 8);
-    staged_for_build_ = list_builds_;
-  }
+  stage_for_build();
 #pragma omp parallel num_threads(threads_)
   {
     // Per-thread staging: the neighbours' data gathered into contiguous arrays, padded to a
     // whole block of lanes with entries that contribute exactly zero (mass 0, separation 0).
     std::vector<Real>& buf = staging_[omp_get_thread_num()];
     enum { DX, DY, DZ, VX, VY, VZ, RHO, PR, M, kFields };
-    static_assert(kFields == kStagedFields);
+    static_assert(kFields <= kStagedFields);
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
       if (kind[i] != Kind::Fluid) continue;
@@ -807,63 +824,68 @@ void FluidSystem::fluid_rates_impl() {
       const std::size_t nn = stop[i] - b;
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       if (buf.size() < padded * kFields) buf.resize(2 * padded * kFields);
-      Real* f[kFields];
-      for (int q = 0; q < kFields; ++q) f[q] = buf.data() + q * padded;
+      Real* __restrict sx = buf.data() + DX * padded;
+      Real* __restrict sy = buf.data() + DY * padded;
+      Real* __restrict sz = buf.data() + DZ * padded;
+      Real* __restrict su = buf.data() + VX * padded;
+      Real* __restrict sv = buf.data() + VY * padded;
+      Real* __restrict sw = buf.data() + VZ * padded;
+      Real* __restrict sr = buf.data() + RHO * padded;
+      Real* __restrict sp = buf.data() + PR * padded;
+      Real* __restrict sm = buf.data() + M * padded;
+      const std::uint32_t* __restrict nb = nbr + b;
+      // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
+      // kind does not).
+#pragma omp simd
       for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = nbr[b + k];
-        f[DX][k] = min_image(xi - pos[3 * j], Lx, Hx);
-        f[DY][k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
-        f[DZ][k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
+        const std::uint32_t j = nb[k];
+        sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
+        sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
+        sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
         // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
         // for Approach 1, Eq. (9) for Approach 2).
-        f[VX][k] = ui - vvis[3 * j];
-        f[VY][k] = vi - vvis[3 * j + 1];
-        f[VZ][k] = wi - vvis[3 * j + 2];
-        f[RHO][k] = rho[j];
-        // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension; see
-        // compute_marker_forces).
-        f[PR][k] = (kind[j] == Kind::Fluid ? pri : pri_wall) + pr[j];
-        f[M][k] = mass[j];
+        su[k] = ui - vvis[3 * j];
+        sv[k] = vi - vvis[3 * j + 1];
+        sw[k] = wi - vvis[3 * j + 2];
+        sr[k] = rho[j];
+        // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
+        // see compute_marker_forces).
+        const Real own = group[j] < 0 ? pri : pri_wall;
+        sp[k] = own + pr[j];
+        sm[k] = mass[j];
       }
       for (std::size_t k = nn; k < padded; ++k) {
-        for (int q = 0; q < kFields; ++q) f[q][k] = 0.0;
-        f[RHO][k] = rhoi;
+        sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
+        sr[k] = rhoi;
       }
       Real ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
       for (std::size_t k0 = 0; k0 < padded; k0 += kLanes) {
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
           const std::size_t k = k0 + l;
-          const Real dx = f[DX][k], dy = f[DY][k], dz = f[DZ][k];
-          const Real vx = f[VX][k], vy = f[VY][k], vz = f[VZ][k];
+          const Real dx = sx[k], dy = sy[k], dz = sz[k];
+          const Real vx = su[k], vy = sv[k], vz = sw[k];
           const Real r2 = dx * dx + dy * dy + dz * dz;
           const Real in = Real(r2 < support2);  // 0 in the list's skin
-          const Real F = kernel_F<KT>(std::sqrt(r2) * inv_h, nh2);
-          // Momentum, TR-2015-09 Eq. (5), term by term as pair_acceleration (which the marker
-          // loop uses), so both give bitwise opposite pair forces.
-          const Real gx = F * dx, gy = F * dy, gz = F * dz;
-          const Real rho_bar = 0.5 * (rhoi + f[RHO][k]);
-          const Real inv_r2e = 1.0 / (r2 + eps_h2);
-          const Real visc = two_mu * F * r2 * inv_r2e / (rho_bar * rho_bar);
-          const Real vd = vx * dx + vy * dy + vz * dz;
-          const Real vr = vd < 0.0 ? vd : 0.0;
-          const Real pi_ab = -alpha_ch * vr * inv_r2e / rho_bar;
-          const Real c = f[PR][k] + pi_ab;
-          const Real mj = f[M][k];
+          // Momentum, TR-2015-09 Eq. (5), as the marker loop computes it (momentum_pair), so
+          // both give bitwise opposite pair forces.
+          const PairCoef c = momentum_pair<KT>(r2, vx * dx + vy * dy + vz * dz, 0.5 * (rhoi + sr[k]),
+                                               sp[k], inv_h, nh2, two_mu, eps_h2, alpha_ch);
+          const Real mj = sm[k];
           // Masked by multiplication: a NaN neighbour spreads, so step() checks the state for
           // NaN before it starts and names the particle that brought it.
-          ax[l] += in * (mj * (visc * vx - c * gx));
-          ay[l] += in * (mj * (visc * vy - c * gy));
-          az[l] += in * (mj * (visc * vz - c * gz));
+          ax[l] += in * (mj * (c.visc * vx - c.cF * dx));
+          ay[l] += in * (mj * (c.visc * vy - c.cF * dy));
+          az[l] += in * (mj * (c.visc * vz - c.cF * dz));
         }
       }
-      Real sx = gx0, sy = gy0, sz = gz0;
+      Real gx = gx0, gy = gy0, gz = gz0;
       for (int l = 0; l < kLanes; ++l) {
-        sx += ax[l];
-        sy += ay[l];
-        sz += az[l];
+        gx += ax[l];
+        gy += ay[l];
+        gz += az[l];
       }
-      ps_.acc[i] = Vec3(sx, sy, sz);
+      ps_.acc[i] = Vec3(gx, gy, gz);
     }
   }
 }
@@ -955,54 +977,113 @@ void FluidSystem::continuity_impl(Real dt) {
   const std::uint64_t* start = list_.start.data();
   const std::uint64_t* stop = list_.end.data();
   const std::uint32_t* nbr = list_.index.data();
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (kind[i] != Kind::Fluid) continue;
-    const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
-    const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
-    const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
-    Real acc[kLanes] = {};
-    Real dif[kLanes] = {};
-    const std::uint64_t b = start[i], e = stop[i];
-    for (std::uint64_t k0 = b; k0 < e; k0 += kLanes) {
-      const std::uint64_t m = e - k0;
+  stage_for_build();
+#pragma omp parallel num_threads(threads_)
+  {
+    // The neighbours' data staged as in the momentum loop (fluid_rates_impl): a vectorised
+    // gather into contiguous arrays, then the pair terms over whole blocks of lanes.
+    std::vector<Real>& buf = staging_[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 256)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (kind[i] != Kind::Fluid) continue;
+      const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+      const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
+      const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
+      const std::uint64_t b = start[i];
+      const std::size_t nn = stop[i] - b;
+      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
+      if (buf.size() < padded * kStagedFields) buf.resize(2 * padded * kStagedFields);
+      Real* __restrict sx = buf.data();
+      Real* __restrict sy = sx + padded;
+      Real* __restrict sz = sy + padded;
+      Real* __restrict su = sz + padded;
+      Real* __restrict sv = su + padded;
+      Real* __restrict sw = sv + padded;
+      Real* __restrict svol = sw + padded;
+      Real* __restrict sdr = svol + padded;   // rho_a - rho_b
+      Real* __restrict ssl = sdr + padded;    // s_a + s_b
+      Real* __restrict svf = ssl + padded;    // V_b of fluid, 0 for markers
+      static_assert(kStagedFields >= 10);
+      const std::uint32_t* __restrict nb = nbr + b;
 #pragma omp simd
-      for (int l = 0; l < kLanes; ++l) {
-        const bool valid = static_cast<std::uint64_t>(l) < m;
-        const std::uint32_t jl = nbr[k0 + l];  // the list is padded: always readable
-        const std::uint32_t j = valid ? jl : static_cast<std::uint32_t>(i);
-        const Real vx = ui - vh[3 * j], vy = vi - vh[3 * j + 1], vz = wi - vh[3 * j + 2];
-        const Real dx = min_image(xi - pos[3 * j], Lx, Hx) + half * vx;
-        const Real dy = min_image(yi - pos[3 * j + 1], Ly, Hy) + half * vy;
-        const Real dz = min_image(zi - pos[3 * j + 2], Lz, Hz) + half * vz;
-        const Real r2 = dx * dx + dy * dy + dz * dz;
-        const bool in = valid & (r2 < support2);
-        const Real F = kernel_F<KT>(std::sqrt(r2) * inv_h, nh2);
-        const Real term = vol[j] * F * (vx * dx + vy * dy + vz * dz);
-        acc[l] += in ? term : 0.0;
+      for (std::size_t k = 0; k < nn; ++k) {
+        const std::uint32_t j = nb[k];
+        sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
+        sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
+        sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
+        su[k] = ui - vh[3 * j];
+        sv[k] = vi - vh[3 * j + 1];
+        sw[k] = wi - vh[3 * j + 2];
+        svol[k] = vol[j];
         if constexpr (kDiffuse) {
-          const Real drho = rhoi - rho[j] - (slopei + slope[j]) * (ghx * dx + ghy * dy + ghz * dz);
-          const Real dterm = volf[j] * F * drho * r2 / (r2 + eta2);
-          dif[l] += in ? dterm : 0.0;
+          sdr[k] = rhoi - rho[j];
+          ssl[k] = slopei + slope[j];
+          svf[k] = volf[j];
         }
       }
+      // Padding that contributes exactly zero (separation, velocity and volumes 0).
+      for (std::size_t k = nn; k < padded; ++k) {
+        sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = svol[k] = 0.0;
+        sdr[k] = ssl[k] = svf[k] = 0.0;
+      }
+      Real acc[kLanes] = {};
+      Real dif[kLanes] = {};
+      for (std::size_t k0 = 0; k0 < padded; k0 += kLanes) {
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+          const std::size_t k = k0 + l;
+          const Real vx = su[k], vy = sv[k], vz = sw[k];
+          const Real dx = sx[k] + half * vx;
+          const Real dy = sy[k] + half * vy;
+          const Real dz = sz[k] + half * vz;
+          const Real r2 = dx * dx + dy * dy + dz * dz;
+          const bool in = r2 < support2;
+          Real den;
+          const Real num = kernel_F_num<KT>(std::sqrt(r2) * inv_h, nh2, den);
+          const Real vdot = vx * dx + vy * dy + vz * dz;
+          if constexpr (kDiffuse) {
+            // One division for the kernel's and the diffusion's: D = 1 / (den (r^2 + eta^2)).
+            const Real r2e = r2 + eta2;
+            const Real D = 1.0 / (den * r2e);
+            const Real F = num * (D * r2e);
+            const Real term = svol[k] * F * vdot;
+            acc[l] += in ? term : 0.0;
+            const Real drho = sdr[k] - ssl[k] * (ghx * dx + ghy * dy + ghz * dz);
+            const Real dterm = svf[k] * num * D * drho * r2;  // V_b F drho r^2 / (r^2 + eta^2)
+            dif[l] += in ? dterm : 0.0;
+          } else {
+            const Real term = svol[k] * (num / den) * vdot;
+            acc[l] += in ? term : 0.0;
+          }
+        }
+      }
+      Real dr = 0.0, dd_sum = 0.0;
+      for (int l = 0; l < kLanes; ++l) {
+        dr += acc[l];
+        dd_sum += dif[l];
+      }
+      ps_.drho[i] = rhoi * dr + diff * dd_sum;
     }
-    Real dr = 0.0, dd_sum = 0.0;
-    for (int l = 0; l < kLanes; ++l) {
-      dr += acc[l];
-      dd_sum += dif[l];
-    }
-    ps_.drho[i] = rhoi * dr + diff * dd_sum;
   }
 }
 
 void FluidSystem::compute_marker_forces() {
+  if (kernel_.type() == KernelType::CubicSpline)
+    marker_forces_impl<KernelType::CubicSpline>();
+  else
+    marker_forces_impl<KernelType::WendlandC2>();
+}
+
+template <KernelType KT>
+void FluidSystem::marker_forces_impl() {
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   const Real two_mu = 2.0 * fluid_.mu();
   const Real eps_h2 = settings_.epsilon * kernel_.h() * kernel_.h();
   const Real alpha_ch = settings_.artificial_viscosity * eos_.c0() * kernel_.h();
   const Real support2 = kernel_.support() * kernel_.support();
   const Kernel& K = kernel_;
+  const Real inv_h = 1.0 / kernel_.h();
+  const Real nh2 = kernel_.norm_inv_h2();
   const NeighborGrid& grid = *grid_;
   const bool tension = settings_.wall_tension;  // false: no fluid tension across the wall
   pair_moment_.resize(ps_.size());
@@ -1038,7 +1119,6 @@ void FluidSystem::compute_marker_forces() {
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
       if (!(r2 < support2)) continue;
-      const Real F = K.F(std::sqrt(r2));
       Vec3 v_ab = vi - ps_.vel[j];
       if (spin) v_ab -= w.cross(d);
       // The fluid's own tension does not act across the wall (SolverSettings::wall_tension):
@@ -1049,9 +1129,13 @@ void FluidSystem::compute_marker_forces() {
       // "Walls that hold in violent flows"). The fluid's p_a term is a part of
       // p_a sum_b m_b grad W_ab, which a complete support makes zero; in tension its share over
       // the markers only makes fluid and wall cohere. The markers keep Eq. (11).
-      const Vec3 a_ab = pair_acceleration(d, F * d, F, r2, ps_.mass[j], pri,
-                                          tension ? p_over_rho2_[j] : std::max(p_over_rho2_[j], 0.0),
-                                          rhoi, ps_.rho[j], v_ab, two_mu, eps_h2, alpha_ch);
+      const Real P = pri + (tension ? p_over_rho2_[j] : std::max(p_over_rho2_[j], 0.0));
+      const Real vd = v_ab.x() * d.x() + v_ab.y() * d.y() + v_ab.z() * d.z();  // as the fluid loop
+      const PairCoef c = momentum_pair<KT>(r2, vd, 0.5 * (rhoi + ps_.rho[j]), P, inv_h, nh2,
+                                           two_mu, eps_h2, alpha_ch);
+      const Real mj = ps_.mass[j];
+      const Vec3 a_ab(mj * (c.visc * v_ab.x() - c.cF * d.x()), mj * (c.visc * v_ab.y() - c.cF * d.y()),
+                      mj * (c.visc * v_ab.z() - c.cF * d.z()));
       a += a_ab;
       moment += d.cross(a_ab);
     }

@@ -257,6 +257,7 @@ class FluidSystem {
   void compute_bce();
   void compute_pair_inputs();  // p / rho^2, m / rho, fluid vvis = vel
   void compute_fluid_rates();
+  void stage_for_build();  // sizes the pair loops' per-thread staging for the current lists
   template <KernelType KT>
   void fluid_rates_impl();
   void compute_xsph();
@@ -264,6 +265,8 @@ class FluidSystem {
   template <KernelType KT, bool kDiffuse>
   void continuity_impl(Real dt);
   void compute_marker_forces();
+  template <KernelType KT>
+  void marker_forces_impl();
   void build_contact_list();  // body markers <-> markers of other groups, within the list radius
   // Approach 1 markers' fluid within the list radius of their projection points, built with
   // the neighbour list, so that compute_bce does not search the grid for them every step.
@@ -335,7 +338,7 @@ class FluidSystem {
   std::vector<Vec3> pair_moment_;
   std::vector<Real> hydro_slope_;   // rho / c(rho)^2 per particle, s^2/m^2 (Fourtakas term)
   std::vector<Real> vol_fluid_;     // m / rho for fluid, 0 for markers (the diffusion's weights)
-  // Per thread (omp_get_thread_num): the momentum loop's staging of a particle's neighbours,
+  // Per thread (omp_get_thread_num): the pair loops' staging of a particle's neighbours,
   // kept across steps at the largest size needed so far.
   std::vector<std::vector<Real>> staging_;
   std::int64_t staged_for_build_ = -1;  // the list build the staging was last sized for

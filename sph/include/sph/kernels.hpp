@@ -24,6 +24,7 @@ class Kernel {
   Real h() const { return h_; }
   Real support() const { return 2.0 * h_; }
   Real norm_inv_h2() const { return norm_inv_h2_; }  // normalisation / h^2
+  Real norm() const { return norm_; }                // normalisation, 1/m^3
 
   Real W(Real r) const {
     const Real q = r * inv_h_;
@@ -38,6 +39,23 @@ class Kernel {
     const Real a = 1.0 - 0.5 * q;
     const Real a2 = a * a;
     return norm_ * a2 * a2 * (2.0 * q + 1.0);
+  }
+
+  // W at q = r/h for the kernel KT, written for vectorised loops (selects, no jumps); equal to
+  // W(r) bit for bit.
+  template <KernelType KT>
+  static Real W_at(Real q, Real norm) {
+    if constexpr (KT == KernelType::CubicSpline) {
+      const Real a = 2.0 - q;
+      const Real b = 1.0 - q;
+      const Real w = norm * (q < 1.0 ? a * a * a - 4.0 * b * b * b : a * a * a);
+      return q >= 2.0 ? 0.0 : w;
+    } else {
+      const Real a = 1.0 - 0.5 * q;
+      const Real a2 = a * a;
+      const Real w = norm * a2 * a2 * (2.0 * q + 1.0);
+      return q >= 2.0 ? 0.0 : w;
+    }
   }
 
   // (dW/dr) / r; finite at r = 0. Branch-free (selects, no jumps) for the pair loops.
