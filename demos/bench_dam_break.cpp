@@ -80,7 +80,7 @@ double mean_fluid_neighbours(const sph::FluidSystem& sys) {
     if (ps.kind[i] != sph::Kind::Fluid) continue;
     ++n;
     for (auto k = nl.start[i]; k < nl.end[i]; ++k)
-      pairs += sys.grid().separation(ps.pos[i], ps.pos[nl.index[k]]).squaredNorm() < s2;
+      pairs += sys.grid().separation(ps.pos[i], ps.pos[nl.at(i, k)]).squaredNorm() < s2;
   }
   return pairs / n;
 }

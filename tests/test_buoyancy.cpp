@@ -19,6 +19,8 @@ struct Result {
   double expected;
 };
 
+bool g_faces = false;  // print the face breakdown (the hidden diagnostic case below)
+
 // gap: the box's bottom above the floor, m; < 0: at mid-depth as the original test.
 Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact = true) {
   const double g = 9.81, H = 0.15, W = 0.2, dx = 0.005, ly = 6 * dx;
@@ -57,11 +59,35 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
   // Average over the last 0.2 s: the remaining acoustic oscillation averages out.
   Vec3 F = Vec3::Zero(), T = Vec3::Zero();
   int n = 0;
+  // For the face breakdown (g_faces): the vertical force on the box's markers by where they
+  // sit, below the box's mid-height (the bottom and the lower sides) or above, and by layer.
+  const int grp = fsi.group(b);
+  const double zc = d.position.z();
+  double f_low = 0.0, f_high = 0.0, p_bottom = 0.0;
+  int n_bottom = 0;
   while (fluid.time() < 1.0) {
     fsi.step();
     F += fsi.fluid_force(b);
     T += fsi.fluid_torque(b);
     ++n;
+    if (g_faces) {
+      const auto& ps = fluid.particles();
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.group[i] != grp) continue;
+        const double fz = ps.mass[i] * ps.acc[i].z();
+        (ps.pos[i].z() < zc ? f_low : f_high) += fz;
+        if (ps.pos[i].z() < zc - 0.02 + dx && std::abs(ps.pos[i].x() - 0.1) < 0.02 - 2 * dx) {
+          p_bottom += ps.p[i];
+          ++n_bottom;
+        }
+      }
+    }
+  }
+  if (g_faces) {
+    const double depth = H - (zc - 0.02);
+    std::printf("faces %s gap %.4f: lower half %.5f N, upper half %.5f N (per step); bottom layer's inner markers p %.1f Pa against rho g depth %.1f Pa (%.2f%%)\n",
+                sph::to_string(approach), gap, f_low / n, f_high / n, p_bottom / std::max(1, n_bottom),
+                1000.0 * g * depth, 100.0 * (p_bottom / std::max(1, n_bottom) / (1000.0 * g * depth) - 1.0));
   }
   const double V = 0.04 * ly * 0.04;
   Result r{F / n, T / n, 1000.0 * g * V};
@@ -121,4 +147,14 @@ TEST_CASE("buoyancy near the floor without marker contacts", "[.][near_wall_off]
 // Approach 1's box resting on the floor, for docs/VALIDATION.md (hidden: run by name).
 TEST_CASE("buoyancy of a fixed box resting on the floor Approach 1", "[.][near_wall_a1]") {
   submerged_box(sph::BceApproach::Projection, 0.0);
+}
+
+// Where the force on a box resting on the floor comes from, both approaches (hidden: run by
+// name, for docs/VALIDATION.md): the vertical force on its lower and upper halves and the
+// pressure of its bottom layer's inner markers against rho g times their depth.
+TEST_CASE("face breakdown of a fixed box resting on the floor", "[.][near_wall_faces]") {
+  g_faces = true;
+  for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
+    for (double gap : {0.0, 0.005}) submerged_box(approach, gap);
+  g_faces = false;
 }

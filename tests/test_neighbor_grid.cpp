@@ -38,7 +38,10 @@ std::set<std::uint32_t> brute(const std::vector<Vec3>& x, std::size_t i, double 
   return out;
 }
 
-void check_against_brute(const Domain& dom, double r, int n, unsigned seed) {
+// every: the particles checked (each every-th, brute force costing n per particle); compact:
+// the form the list must take (1 compact, 0 plain, -1 either).
+void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int every = 1,
+                         int compact = -1) {
   std::mt19937_64 rng(seed);
   std::vector<Vec3> x(n);
   for (auto& p : x)
@@ -55,17 +58,18 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed) {
   for (int i = 0; i < n; ++i) REQUIRE(check[i] == std::uint32_t(i));
   NeighborList list;
   grid.build_list(sorted, nullptr, list, 2);
+  if (compact >= 0) REQUIRE(list.compact == (compact == 1));
   std::size_t total = 0;
-  for (int i = 0; i < n; ++i) {
-    std::multiset<std::uint32_t> got(list.index.begin() + list.start[i],
-                                     list.index.begin() + list.end[i]);
+  for (int i = 0; i < n; i += every) {
+    std::multiset<std::uint32_t> got;
+    for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) got.insert(list.at(i, k));
     const auto want = brute(sorted, i, r, dom);
     INFO("particle " << i);
     REQUIRE(got.size() == want.size());  // each neighbour exactly once
     REQUIRE(std::equal(got.begin(), got.end(), want.begin()));
     total += got.size();
   }
-  CHECK(total > std::size_t(n));  // the sets were not trivially empty
+  CHECK(total > std::size_t(n / every));  // the sets were not trivially empty
 }
 
 }  // namespace
@@ -103,6 +107,22 @@ TEST_CASE("neighbour grid matches brute force with periodic axes", "[neighbours]
     d.hi = Vec3(0.4, 0.19, 0.5);
     d.periodic = {true, true, true};
     check_against_brute(d, 0.06, 1200, 6);
+  }
+}
+
+TEST_CASE("neighbour lists in 16-bit offsets, and in plain indices where pairs lie too far apart", "[neighbours]") {
+  // The sort orders cells along the axis with the most cells last, so that a particle's
+  // neighbours lie within a few slabs of cells of it; the list is compact (16-bit offsets) when
+  // every run of candidates lies within 32767 places, and plain otherwise.
+  Domain d;
+  d.lo = Vec3::Zero();
+  d.hi = Vec3(3.0, 0.15, 0.15);  // 60 x 3 x 3 cells; 40000 particles, about 300 neighbours each
+  SECTION("a long box: compact, its slabs of cells across the length small") {
+    check_against_brute(d, 0.05, 40000, 7, 499, 1);
+  }
+  SECTION("the same, periodic along its length: plain (pairs across the wrap)") {
+    d.periodic = {true, false, false};
+    check_against_brute(d, 0.05, 40000, 8, 499, 0);
   }
 }
 

@@ -95,7 +95,7 @@ double pressure_noise(const sph::FluidSystem& sys) {
     double w = ps.mass[i] / ps.rho[i] * K.W(0.0);
     double pw = ps.p[i] * w;
     for (auto k = nl.start[i]; k < nl.end[i]; ++k) {
-      const auto j = nl.index[k];
+      const auto j = nl.at(i, k);
       if (ps.kind[j] != sph::Kind::Fluid) continue;
       const double Wj = ps.mass[j] / ps.rho[j] * K.W(sys.grid().separation(ps.pos[i], ps.pos[j]).norm());
       w += Wj;

@@ -22,8 +22,8 @@ inline Real min_image(Real d, Real period, Real half) {
   return d - period * (Real(d > half) - Real(d < -half));
 }
 
-template <KernelType KT>
-AdamiSums adami_sums(const Vec3& x, std::uint64_t b, std::uint64_t e, const std::uint32_t* nbr,
+template <KernelType KT, class E, class D>
+AdamiSums adami_sums(const Vec3& x, std::uint32_t i, std::uint64_t b, std::uint64_t e, const E* nbr, D decode,
                      const Real* pos, const Real* vel, const Real* rho, const Real* p,
                      bool tension, const Kernel& K, const NeighborGrid& grid) {
   const Real inv_h = 1.0 / K.h(), norm = K.norm();
@@ -33,14 +33,14 @@ AdamiSums adami_sums(const Vec3& x, std::uint64_t b, std::uint64_t e, const std:
   Real sw[kLanes] = {}, spw[kLanes] = {}, srx[kLanes] = {}, sry[kLanes] = {}, srz[kLanes] = {};
   Real svx[kLanes] = {}, svy[kLanes] = {}, svz[kLanes] = {}, sx[kLanes] = {}, sy[kLanes] = {},
        sz[kLanes] = {};
-  const std::uint32_t first = nbr[b];
+  const std::uint32_t first = decode(i, nbr[b]);
   for (std::uint64_t k0 = b; k0 < e; k0 += kLanes) {
     const std::uint64_t m = e - k0;
 #pragma omp simd
     for (int l = 0; l < kLanes; ++l) {
       const bool valid = static_cast<std::uint64_t>(l) < m;
-      const std::uint32_t jl = nbr[k0 + l];  // the list is padded: always readable
-      const std::uint32_t j = valid ? jl : first;
+      const E el = nbr[k0 + l];  // the list is padded: always readable
+      const std::uint32_t j = valid ? decode(i, el) : first;
       const Real rx = min_image(xi - pos[3 * j], Lx, Hx);
       const Real ry = min_image(yi - pos[3 * j + 1], Ly, Hy);
       const Real rz = min_image(zi - pos[3 * j + 2], Lz, Hz);
@@ -123,10 +123,12 @@ void FluidSystem::compute_bce() {
     } else if (grp.approach() == BceApproach::Adami) {
       // TR-2015-09 Eqs. (9)-(11) (Adami et al. 2012 Eqs. (22), (23), (27)), with
       // r_ab = x_marker - x_fluid and the wall acceleration a_w.
-      const AdamiSums s =
-          K.type() == KernelType::CubicSpline
-              ? adami_sums<KernelType::CubicSpline>(xi, b, e, list_.index.data(), pos, vel, rho, pf, tension, K, grid)
-              : adami_sums<KernelType::WendlandC2>(xi, b, e, list_.index.data(), pos, vel, rho, pf, tension, K, grid);
+      const std::uint32_t ii = static_cast<std::uint32_t>(i);
+      const AdamiSums s = with_entries(list_, [&](const auto* entries, auto decode) {
+        return K.type() == KernelType::CubicSpline
+                   ? adami_sums<KernelType::CubicSpline>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid)
+                   : adami_sums<KernelType::WendlandC2>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid);
+      });
       const Real sw = s.sw, spw = s.spw;
       const Vec3 &srw = s.srw, &svw = s.svw, &sr = s.sr;
       sw_fluid = sw;
@@ -182,7 +184,7 @@ void FluidSystem::compute_bce() {
       if (!have) {
         Real best = std::numeric_limits<Real>::infinity();
         for (std::uint64_t k = b; k < e; ++k) {
-          const std::uint32_t j = list_.index[k];
+          const std::uint32_t j = list_.at(i, k);
           const Real r2 = grid.separation(xi, ps_.pos[j]).squaredNorm();
           if (r2 < best) {
             best = r2;
@@ -201,7 +203,7 @@ void FluidSystem::compute_bce() {
       if (sw_fluid < 0.0) {  // Approach 1 sums at the projection point, not at the marker
         sw_fluid = 0.0;
         for (std::uint64_t k = b; k < e; ++k)
-          sw_fluid += K.W(grid.separation(xi, ps_.pos[list_.index[k]]).norm());
+          sw_fluid += K.W(grid.separation(xi, ps_.pos[list_.at(i, k)]).norm());
       }
       if (sw_fluid > w_min) {
         wet_[i] = 1.0;

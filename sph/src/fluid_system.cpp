@@ -100,7 +100,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
-  parts.push_back({"neighbours/index", bytes(list_.index)});
+  parts.push_back({"neighbours/index", bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
   parts.push_back({"neighbours/pos_at_build", bytes(pos_at_build_)});
   parts.push_back({"neighbours/order", bytes(order_)});
@@ -803,7 +803,6 @@ void FluidSystem::fluid_rates_impl() {
   const std::int32_t* group = ps_.group.data();
   const std::uint64_t* start = list_.start.data();
   const std::uint64_t* stop = list_.end.data();
-  const std::uint32_t* nbr = list_.index.data();
   const bool tension = settings_.wall_tension;
 
   stage_for_build();
@@ -833,12 +832,14 @@ void FluidSystem::fluid_rates_impl() {
       Real* __restrict sr = buf.data() + RHO * padded;
       Real* __restrict sp = buf.data() + PR * padded;
       Real* __restrict sm = buf.data() + M * padded;
-      const std::uint32_t* __restrict nb = nbr + b;
+      const std::uint32_t ii = static_cast<std::uint32_t>(i);
       // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
-      // kind does not).
+      // kind does not), once per form of the list's entries.
+      with_entries(list_, [&](const auto* entries, auto decode) {
+      const auto* __restrict nb = entries + b;
 #pragma omp simd
       for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = nb[k];
+        const std::uint32_t j = decode(ii, nb[k]);
         sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
         sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
         sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
@@ -854,6 +855,7 @@ void FluidSystem::fluid_rates_impl() {
         sp[k] = own + pr[j];
         sm[k] = mass[j];
       }
+      });
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
         sr[k] = rhoi;
@@ -902,7 +904,7 @@ void FluidSystem::compute_xsph() {
     if (ps_.kind[i] != Kind::Fluid) continue;
     Vec3 xs = Vec3::Zero();
     for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
-      const std::uint32_t j = list_.index[k];
+      const std::uint32_t j = list_.at(i, k);
       if (ps_.kind[j] != Kind::Fluid) continue;
       const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
       if (!(r2 < support2)) continue;
@@ -976,7 +978,6 @@ void FluidSystem::continuity_impl(Real dt) {
   const Kind* kind = ps_.kind.data();
   const std::uint64_t* start = list_.start.data();
   const std::uint64_t* stop = list_.end.data();
-  const std::uint32_t* nbr = list_.index.data();
   stage_for_build();
 #pragma omp parallel num_threads(threads_)
   {
@@ -1004,10 +1005,12 @@ void FluidSystem::continuity_impl(Real dt) {
       Real* __restrict ssl = sdr + padded;    // s_a + s_b
       Real* __restrict svf = ssl + padded;    // V_b of fluid, 0 for markers
       static_assert(kStagedFields >= 10);
-      const std::uint32_t* __restrict nb = nbr + b;
+      const std::uint32_t ii = static_cast<std::uint32_t>(i);
+      with_entries(list_, [&](const auto* entries, auto decode) {
+      const auto* __restrict nb = entries + b;
 #pragma omp simd
       for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = nb[k];
+        const std::uint32_t j = decode(ii, nb[k]);
         sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
         sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
         sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
@@ -1021,6 +1024,7 @@ void FluidSystem::continuity_impl(Real dt) {
           svf[k] = volf[j];
         }
       }
+      });
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = svol[k] = 0.0;
@@ -1115,7 +1119,7 @@ void FluidSystem::marker_forces_impl() {
     const bool spin = w.squaredNorm() > 0.0;
     Vec3 a = Vec3::Zero(), moment = Vec3::Zero();
     for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
-      const std::uint32_t j = list_.index[k];  // fluid only
+      const std::uint32_t j = list_.at(i, k);  // fluid only
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
       if (!(r2 < support2)) continue;
@@ -1224,7 +1228,7 @@ void FluidSystem::shepard_filter() {
     if (ps_.kind[i] != Kind::Fluid) continue;
     Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
     for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
-      const std::uint32_t j = list_.index[k];
+      const std::uint32_t j = list_.at(i, k);
       const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
       num += ps_.mass[j] * W;
       den += ps_.mass[j] / ps_.rho[j] * W;
@@ -1391,14 +1395,19 @@ void FluidSystem::restored() {
   const auto check_list = [&](const std::string& name, const NeighborList& l) {
     same((name + "/start").c_str(), l.start.size(), n);
     same((name + "/end").c_str(), l.end.size(), n);
+    const char* entries = l.compact ? "/offset" : "/index";
+    if (l.compact && !l.index.empty())
+      throw InputError(concat("restored ", name, " is compact, so ", name, "/index must be empty, got ",
+                              l.index.size(), " entries"));
     for (std::size_t i = 0; i < n; ++i) {
-      if (!(l.start[i] <= l.end[i] && l.end[i] <= l.index.size()))
+      if (!(l.start[i] <= l.end[i] && l.end[i] <= l.entries()))
         throw InputError(concat("restored ", name, " range of particle ", i, " must lie within the ",
-                                l.index.size(), " entries of ", name, "/index, got ", l.start[i], " to ",
+                                l.entries(), " entries of ", name, entries, ", got ", l.start[i], " to ",
                                 l.end[i]));
       for (std::uint64_t k = l.start[i]; k < l.end[i]; ++k)
-        if (l.index[k] >= n)
-          throw InputError(concat("restored ", name, "/index entries must be < ", n, ", got ", l.index[k]));
+        if (l.at(i, k) >= n)
+          throw InputError(concat("restored ", name, entries, " entries must give particles < ", n,
+                                  ", got ", l.at(i, k), " for particle ", i));
     }
   };
   if (list_age_ >= 0) {

@@ -39,6 +39,17 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
     inv_period_[k] = domain.periodic[k] ? 1.0 / L[k] : 0.0;
     half_period_[k] = domain.periodic[k] ? 0.5 * L[k] : std::numeric_limits<Real>::infinity();
   }
+  // The slowest axis is the one with the most cells; the other two keep their x, y, z order.
+  int slow = 2;
+  for (int k = 1; k >= 0; --k)
+    if (n_[k] > n_[slow]) slow = k;
+  int m = 0;
+  for (int k = 0; k < 3; ++k)
+    if (k != slow) axis_[m++] = k;
+  axis_[2] = slow;
+  stride_[axis_[0]] = 1;
+  stride_[axis_[1]] = static_cast<std::size_t>(n_[axis_[0]]);
+  stride_[axis_[2]] = static_cast<std::size_t>(n_[axis_[0]]) * n_[axis_[1]];
   const double total = double(n_[0]) * n_[1] * n_[2];
   if (total > 2e8)
     throw InputError(concat("neighbour grid would have ", total, " cells (domain ",
@@ -159,6 +170,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // the static chunks need no hand-off between threads. A thread whose segment is too small
   // goes on counting without writing. The segments' layout depends on the thread count; each
   // particle's list does not. Returns whether every segment held its chunk.
+  //
+  // The entries are written compact (16-bit offsets from the particle, NeighborList) while
+  // every run of candidate cells lies within NeighborList::kBias - 1 places of the particle;
+  // a scan that meets one that does not marks the build wide, and the list is built plain.
   const std::size_t segs = static_cast<std::size_t>(nt);
   if (seg_cap_.size() != segs) {
     seg_cap_.assign(segs, 0);
@@ -166,15 +181,19 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   }
   seg_used_.assign(segs, 0);
   std::uint64_t to_markers = 0;
+  bool compact = !wide_;
+  constexpr std::uint32_t bias = NeighborList::kBias;
+  bool narrow_all = true;  // every run of candidates within the offsets' reach (last scan)
   const auto scan = [&](bool write) {
-    bool fits = true;
+    bool fits = true, narrow = true;
     to_markers = 0;
-#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits) reduction(+ : to_markers)
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits, narrow) reduction(+ : to_markers)
     for (int t = 0; t < nt; ++t) {
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
       const std::uint64_t base = seg_begin_[t];
       std::uint64_t cap = write ? seg_cap_[t] : 0;
-      std::uint32_t* o = list.index.data() + base;
+      std::uint32_t* o32 = compact ? nullptr : list.index.data() + base;
+      std::uint16_t* o16 = compact ? list.offset.data() + base : nullptr;
       std::uint64_t used = 0;
       std::array<int, 3> nb[3];
       std::array<int, 3> cnt{};
@@ -187,11 +206,12 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         const Real xi = X[i], yi = Y[i], zi = Z[i];
         const auto c = cell_of(pos[i]);
         for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
-        // Cells adjacent along x are adjacent in memory: merge them into runs (at most 3
-        // cells, sorted by insertion).
+        // Cells adjacent along the fast axis are adjacent in memory: merge them into runs (at
+        // most 3 cells, sorted by insertion).
+        const int fa = axis_[0], ma = axis_[1], sa = axis_[2];
         int xs[3];
-        for (int a = 0; a < cnt[0]; ++a) {
-          int v = nb[0][a], p = a;
+        for (int a = 0; a < cnt[fa]; ++a) {
+          int v = nb[fa][a], p = a;
           while (p > 0 && xs[p - 1] > v) {
             xs[p] = xs[p - 1];
             --p;
@@ -199,7 +219,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           xs[p] = v;
         }
         int run_lo[3], run_hi[3], runs = 0;
-        for (int a = 0; a < cnt[0]; ++a) {
+        for (int a = 0; a < cnt[fa]; ++a) {
           if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
             run_hi[runs - 1] = xs[a];
           } else {
@@ -207,11 +227,13 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             ++runs;
           }
         }
-        for (int zc = 0; zc < cnt[2]; ++zc)
-          for (int yc = 0; yc < cnt[1]; ++yc)
+        const std::uint32_t ii = static_cast<std::uint32_t>(i);
+        for (int sc = 0; sc < cnt[sa]; ++sc)
+          for (int mc = 0; mc < cnt[ma]; ++mc)
             for (int r = 0; r < runs; ++r) {
-              const std::uint32_t j0 = cell_start_[flat(run_lo[r], nb[1][yc], nb[2][zc])];
-              const std::uint32_t j1 = cell_start_[flat(run_hi[r], nb[1][yc], nb[2][zc]) + 1];
+              const std::size_t cell0 = nb[sa][sc] * stride_[sa] + nb[ma][mc] * stride_[ma];
+              const std::uint32_t j0 = cell_start_[cell0 + run_lo[r]];
+              const std::uint32_t j1 = cell_start_[cell0 + run_hi[r] + 1];
               // Whether candidate j is a neighbour of i (minimum image, within the radius).
               const auto near = [&](std::uint32_t j) {
                 Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
@@ -220,8 +242,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                 dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
                 return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
               };
-              if (used + (j1 - j0) > cap) {
-                // Counting only (a sizing scan, or a segment that is full).
+              if (j1 > j0 && (j0 + bias < ii + 1 || j1 > ii + bias)) narrow = false;
+              if (used + (j1 - j0) > cap || (compact && !narrow)) {
+                // Counting only (a sizing scan, a segment that is full, or a compact build
+                // that met a run out of the offsets' reach).
                 cap = 0;
                 for (std::uint32_t j = j0; j < j1; ++j) {
                   const bool in = near(j);
@@ -231,9 +255,16 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                 continue;
               }
               // Branch-free: write every candidate, advance past the ones within the radius.
-              for (std::uint32_t j = j0; j < j1; ++j) {
-                o[used] = j;
-                used += near(j);
+              if (compact) {
+                for (std::uint32_t j = j0; j < j1; ++j) {
+                  o16[used] = static_cast<std::uint16_t>(j + bias - ii);
+                  used += near(j);
+                }
+              } else {
+                for (std::uint32_t j = j0; j < j1; ++j) {
+                  o32[used] = j;
+                  used += near(j);
+                }
               }
             }
         list.end[i] = base + used;
@@ -241,10 +272,21 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       seg_used_[t] = used;
       fits = fits && write && cap > 0 && used <= seg_cap_[t];
     }
+    narrow_all = narrow;
+    if (!narrow) compact = false;
     return fits;
   };
   // The list's whole allocation is usable: earlier builds left its size at their own need.
-  list.index.resize(list.index.capacity());
+  const auto storage = [&]() -> std::size_t {
+    return compact ? list.offset.size() : list.index.size();
+  };
+  if (compact) {
+    list.offset.resize(list.offset.capacity());
+    std::vector<std::uint32_t>().swap(list.index);
+  } else {
+    list.index.resize(list.index.capacity());
+    std::vector<std::uint16_t>().swap(list.offset);
+  }
   const auto lay_out = [&](std::uint64_t markers) {
     // Segments of the measured sizes with an eighth more (and room for a few runs of
     // candidates), the markers' lists after them; a fresh allocation (nothing is kept).
@@ -256,18 +298,27 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     }
     markers_cap_ = markers + markers / 8;
     std::vector<std::uint32_t>().swap(list.index);
-    list.index.resize(at + markers_cap_ + NeighborList::kPadding);
+    std::vector<std::uint16_t>().swap(list.offset);
+    if (compact)
+      list.offset.resize(at + markers_cap_ + NeighborList::kPadding);
+    else
+      list.index.resize(at + markers_cap_ + NeighborList::kPadding);
   };
-  const bool laid_out = seg_begin_.back() + seg_cap_.back() + markers_cap_ + NeighborList::kPadding <= list.index.size() &&
+  const bool laid_out = seg_begin_.back() + seg_cap_.back() + markers_cap_ + NeighborList::kPadding <= storage() &&
                         seg_cap_.back() > 0;
   if (!laid_out || !scan(true)) {
-    // The first build, a new thread count, or a chunk grown past its segment: count (the
-    // fluid's entries per chunk, and those that are markers, which the markers' lists will
-    // take), lay the list out afresh, and scan again.
+    // The first build, a new thread count, a chunk grown past its segment, or a compact build
+    // that does not fit the offsets: count (the fluid's entries per chunk, and those that are
+    // markers, which the markers' lists will take; a count also finds whether the build can be
+    // compact), lay the list out afresh, and scan again.
+    compact = true;  // tried afresh with each layout: the count finds whether it fits
     scan(false);
+    compact = narrow_all;
     lay_out(to_markers);
     scan(true);
   }
+  wide_ = !compact;
+  list.compact = compact;
   const std::uint64_t fluid_entries = seg_begin_.back() + seg_cap_.back();  // the markers' lists follow
 
   std::uint64_t total = fluid_entries;
@@ -277,9 +328,11 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     // entries per marker, each marker gets its range after the fluid's lists (in particle
     // order) with thread t's part after those of threads before it, and each thread then fills
     // its parts in its chunk's order: the same lists as a serial transpose, on any thread count.
+    // The pairs are those of the fluid's lists, so a compact list's markers fit it too.
     std::vector<std::vector<std::uint32_t>>& tcount = fill_;
     tcount.resize(std::max<std::size_t>(tcount.size(), nt));
     const int team = nt;  // chunks; a loop over them, so any number of threads does them all
+    const NeighborList& l = list;
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
       std::vector<std::uint32_t>& c = tcount[t];
@@ -287,8 +340,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       const std::size_t b = n * t / team, e = n * (t + 1) / team;
       for (std::size_t i = b; i < e; ++i) {
         if (is_marker[i]) continue;
-        for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k)
-          if (is_marker[list.index[k]]) ++c[list.index[k]];
+        for (std::uint64_t k = l.start[i]; k < l.end[i]; ++k) {
+          const std::uint32_t j = l.at(i, k);
+          if (is_marker[j]) ++c[j];
+        }
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -301,8 +356,12 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       }
       list.end[i] = total;
     }
-    if (total + NeighborList::kPadding > list.index.size())
-      internal::resize_with_headroom(list.index, total + NeighborList::kPadding);
+    if (total + NeighborList::kPadding > storage()) {
+      if (compact)
+        internal::resize_with_headroom(list.offset, total + NeighborList::kPadding);
+      else
+        internal::resize_with_headroom(list.index, total + NeighborList::kPadding);
+    }
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
       std::vector<std::uint32_t>& at = tcount[t];
@@ -310,15 +369,25 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       for (std::size_t i = b; i < e; ++i) {
         if (is_marker[i]) continue;
         for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) {
-          const std::uint32_t j = list.index[k];
-          if (is_marker[j]) list.index[list.start[j] + at[j]++] = static_cast<std::uint32_t>(i);
+          const std::uint32_t j = list.at(i, k);
+          if (!is_marker[j]) continue;
+          const std::uint64_t slot = list.start[j] + at[j]++;
+          if (compact)
+            list.offset[slot] = static_cast<std::uint16_t>(i + bias - j);
+          else
+            list.index[slot] = static_cast<std::uint32_t>(i);
         }
       }
     }
   }
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
-  list.index.resize(total + NeighborList::kPadding);
-  std::fill(list.index.end() - NeighborList::kPadding, list.index.end(), 0u);
+  if (compact) {
+    list.offset.resize(total + NeighborList::kPadding);
+    std::fill(list.offset.end() - NeighborList::kPadding, list.offset.end(), std::uint16_t(0));
+  } else {
+    list.index.resize(total + NeighborList::kPadding);
+    std::fill(list.index.end() - NeighborList::kPadding, list.index.end(), 0u);
+  }
 }
 
 }  // namespace sph

@@ -17,7 +17,8 @@
 
 namespace fsi {
 
-inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 2";  // 2: neighbour lists with ends, projection lists
+// 2: neighbour lists with ends, projection lists; 3: the neighbour list's 16-bit form
+inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 3";
 
 // A checkpoint's root attributes.
 struct CheckpointInfo {

@@ -406,7 +406,9 @@ void FluidSystem::visit_state(V& v) {
   // The neighbour lists (reused across steps until a rebuild) and what decides the rebuild.
   v.array("neighbors/start", list_.start, "index into neighbors/index");
   v.array("neighbors/end", list_.end, "index into neighbors/index");
-  v.array("neighbors/index", list_.index, "particle index");
+  v.value("neighbors/compact", list_.compact, "bool: entries in neighbors/offset, else neighbors/index");
+  v.array("neighbors/offset", list_.offset, "neighbour of particle i: i + offset - 32768 (compact lists)");
+  v.array("neighbors/index", list_.index, "particle index (plain lists)");
   v.array("neighbors/pos_at_build", pos_at_build_, "m");
   v.value("neighbors/age", list_age_, "steps since the build; -1: none");
   v.value("neighbors/builds", list_builds_, "1");

@@ -23,15 +23,40 @@ struct Domain {
   bool contains(const Vec3& x) const;
 };
 
-// Neighbours of particle i: index[start[i] .. end[i]). The ranges do not overlap and need not be
-// in particle order (the list build puts the fluid's lists first and the markers' after them).
+// Neighbours of particle i: entries start[i] .. end[i]). The ranges do not overlap and need not
+// be in particle order (the list build puts the fluid's lists first and the markers' after them).
+// The entries are held in one of two forms:
+//  - compact (the neighbour list, when every pair lies within 32767 places of the sort order,
+//    as a grid sorted along its longest axis gives): neighbour k of i is
+//    i + offset[k] - kBias, 2 bytes per entry;
+//  - plain: index[k], 4 bytes per entry (the other lists, and a neighbour list that does not
+//    fit, for example across a periodic axis).
 struct NeighborList {
   static constexpr std::size_t kPadding = 16;  // readable entries past the last list
+  static constexpr std::uint32_t kBias = 32768;
   std::vector<std::uint64_t> start;
   std::vector<std::uint64_t> end;
-  std::vector<std::uint32_t> index;
+  bool compact = false;
+  std::vector<std::uint16_t> offset;  // compact form
+  std::vector<std::uint32_t> index;   // plain form
   std::size_t count(std::size_t i) const { return end[i] - start[i]; }
+  std::size_t entries() const { return compact ? offset.size() : index.size(); }
+  // Neighbour k (start[i] <= k < end[i]) of particle i.
+  std::uint32_t at(std::size_t i, std::uint64_t k) const {
+    return compact ? static_cast<std::uint32_t>(i + offset[k] - kBias) : index[k];
+  }
 };
+
+// Calls f(entries, decode) with the list's entry array and a functor decode(i, e) that turns
+// particle i's entry e into the neighbour's index, so that a pair loop is compiled once per form.
+template <class F>
+decltype(auto) with_entries(const NeighborList& l, F&& f) {
+  if (l.compact)
+    return f(l.offset.data(), [](std::uint32_t i, std::uint16_t e) {
+      return static_cast<std::uint32_t>(i + e - NeighborList::kBias);
+    });
+  return f(l.index.data(), [](std::uint32_t, std::uint32_t e) { return e; });
+}
 
 class NeighborGrid {
  public:
@@ -92,8 +117,13 @@ class NeighborGrid {
 
  private:
   std::array<int, 3> cell_of(const Vec3& x) const;
+  // The cell's index in the sort: axes ordered fast_ (stride 1), then the middle one, then the
+  // slowest, which is the axis with the most cells, so that the three slabs of cells around a
+  // particle hold as few particles as the grid allows (the list stores neighbours as 16-bit
+  // offsets from the first of them, NeighborList).
   std::size_t flat(int i, int j, int k) const {
-    return (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
+    return static_cast<std::size_t>(i) * stride_[0] + static_cast<std::size_t>(j) * stride_[1] +
+           static_cast<std::size_t>(k) * stride_[2];
   }
   // The distinct cells next to (and including) cell c along axis k; returns their count.
   int neighbor_cells(int k, int c, std::array<int, 3>& out) const;
@@ -101,6 +131,8 @@ class NeighborGrid {
   Domain domain_;
   Real radius_;
   std::array<int, 3> n_{};
+  std::array<int, 3> axis_{0, 1, 2};        // the axes from the fastest to the slowest in flat()
+  std::array<std::size_t, 3> stride_{};     // flat()'s stride per axis (x, y, z)
   Vec3 cell_size_, inv_cell_size_;
   Vec3 period_, inv_period_;  // zero along non-periodic axes
   Vec3 half_period_;          // infinite along non-periodic axes
@@ -113,6 +145,7 @@ class NeighborGrid {
   // entries its chunk took in the last scan; the room after the segments for the markers' lists.
   std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
   std::uint64_t markers_cap_ = 0;
+  bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
   std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;
