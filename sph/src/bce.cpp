@@ -168,16 +168,26 @@ void FluidSystem::compute_bce() {
         // The fluid around the projection point, from the list built with the neighbour list
         // (build_projection_list): it holds every fluid particle within the support, as the
         // neighbour list does, until the next build.
+        // Each fluid particle's pressure is carried to the projection point with the
+        // hydrostatic term of Eq. (11), p_j + rho_j (g - a_w) . (x_p - x_j): the fluid around a
+        // point on a surface lies on one side of it, so the plain Shepard mean is the pressure
+        // at the fluid's mean position, not at the surface. Under a face pressed on the floor
+        // (a box resting on it) the fluid around the wetted rim stands about a spacing above
+        // the floor, and the plain mean, carried under the face by the marker contacts, took
+        // 4.9% off the pressure there, 21.7% off the box's rho g V (docs/VALIDATION.md).
         Real sw = 0.0, spw = 0.0;
+        Vec3 srw = Vec3::Zero();
         const std::int32_t slot = proj_slot_[i];
         for (std::uint64_t k = proj_list_.start[slot]; k < proj_list_.end[slot]; ++k) {
           const std::uint32_t j = proj_list_.index[k];
-          const Real W = K.W(grid.separation(xp, ps_.pos[j]).norm());
+          const Vec3 r = grid.separation(xp, ps_.pos[j]);
+          const Real W = K.W(r.norm());
           sw += W;
           spw += (tension ? ps_.p[j] : std::max(ps_.p[j], 0.0)) * W;
+          srw += (ps_.rho[j] * W) * r;
         }
         if (sw > w_min) {
-          p = spw / sw;
+          p = (spw + (g - ps_.acc_wall[i]).dot(srw)) / sw;
           have = true;
         }
       }
