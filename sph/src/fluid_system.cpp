@@ -836,25 +836,25 @@ void FluidSystem::fluid_rates_impl() {
       // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
       // kind does not), once per form of the list's entries.
       with_entries(list_, [&](const auto* entries, auto decode) {
-      const auto* __restrict nb = entries + b;
+        const auto* __restrict nb = entries + b;
 #pragma omp simd
-      for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = decode(ii, nb[k]);
-        sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
-        sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
-        sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
-        // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
-        // for Approach 1, Eq. (9) for Approach 2).
-        su[k] = ui - vvis[3 * j];
-        sv[k] = vi - vvis[3 * j + 1];
-        sw[k] = wi - vvis[3 * j + 2];
-        sr[k] = rho[j];
-        // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
-        // see compute_marker_forces).
-        const Real own = group[j] < 0 ? pri : pri_wall;
-        sp[k] = own + pr[j];
-        sm[k] = mass[j];
-      }
+        for (std::size_t k = 0; k < nn; ++k) {
+          const std::uint32_t j = decode(ii, nb[k]);
+          sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
+          sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
+          sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
+          // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
+          // for Approach 1, Eq. (9) for Approach 2).
+          su[k] = ui - vvis[3 * j];
+          sv[k] = vi - vvis[3 * j + 1];
+          sw[k] = wi - vvis[3 * j + 2];
+          sr[k] = rho[j];
+          // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
+          // see compute_marker_forces).
+          const Real own = group[j] < 0 ? pri : pri_wall;
+          sp[k] = own + pr[j];
+          sm[k] = mass[j];
+        }
       });
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
@@ -1007,23 +1007,23 @@ void FluidSystem::continuity_impl(Real dt) {
       static_assert(kStagedFields >= 10);
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       with_entries(list_, [&](const auto* entries, auto decode) {
-      const auto* __restrict nb = entries + b;
+        const auto* __restrict nb = entries + b;
 #pragma omp simd
-      for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = decode(ii, nb[k]);
-        sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
-        sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
-        sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
-        su[k] = ui - vh[3 * j];
-        sv[k] = vi - vh[3 * j + 1];
-        sw[k] = wi - vh[3 * j + 2];
-        svol[k] = vol[j];
-        if constexpr (kDiffuse) {
-          sdr[k] = rhoi - rho[j];
-          ssl[k] = slopei + slope[j];
-          svf[k] = volf[j];
+        for (std::size_t k = 0; k < nn; ++k) {
+          const std::uint32_t j = decode(ii, nb[k]);
+          sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
+          sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
+          sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
+          su[k] = ui - vh[3 * j];
+          sv[k] = vi - vh[3 * j + 1];
+          sw[k] = wi - vh[3 * j + 2];
+          svol[k] = vol[j];
+          if constexpr (kDiffuse) {
+            sdr[k] = rhoi - rho[j];
+            ssl[k] = slopei + slope[j];
+            svf[k] = volf[j];
+          }
         }
-      }
       });
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {
