@@ -199,10 +199,10 @@ TEST_CASE("a 3D cube one spacing above and resting on the floor feels rho g V",
 }
 
 TEST_CASE("a 3D cube resting on the floor feels rho g V Approach 1", "[long][near_wall][near_wall_3d][!mayfail]") {
-  // Target 5%; measured -7.95% (Approach 1's dry markers under the contact: docs/VALIDATION.md),
-  // hard bound 10%.
+  // Target 5%; measured -5.55% since Approach 1's projection points take the hydrostatic term
+  // (-7.95% before: docs/VALIDATION.md), hard bound 8%.
   const Force3D r = cube_near_floor(sph::BceApproach::Projection, 0.0);
-  HARD_CHECK(r.fz == Approx(r.expected).epsilon(0.10));
+  HARD_CHECK(r.fz == Approx(r.expected).epsilon(0.08));
   CHECK(r.fz == Approx(r.expected).epsilon(0.05));
 }
 
