@@ -16,11 +16,8 @@ struct AdamiSums {
   Vec3 srw, svw, sr;
 };
 
-constexpr int kLanes = 8;
-
-inline Real min_image(Real d, Real period, Real half) {
-  return d - period * (Real(d > half) - Real(d < -half));
-}
+using internal::kLanes;
+using internal::min_image;
 
 template <KernelType KT, class E, class D>
 AdamiSums adami_sums(const Vec3& x, std::uint32_t i, std::uint64_t b, std::uint64_t e, const E* nbr, D decode,

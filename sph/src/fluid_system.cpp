@@ -749,13 +749,10 @@ namespace {
 // its own partial sums, which are added in lane order at the end. The compiler vectorises the
 // lane loop (gathers on AVX2/AVX-512); the summation order is fixed by the list alone, so the
 // result does not depend on alignment, vector width or thread count.
-constexpr int kLanes = 8;
+using internal::kLanes;
 constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, at most
 
-// Minimum image along one axis (see NeighborGrid::separation).
-inline Real min_image(Real d, Real period, Real half) {
-  return d - period * (Real(d > half) - Real(d < -half));
-}
+using internal::min_image;
 
 }  // namespace
 

@@ -28,21 +28,13 @@ class Kernel {
 
   Real W(Real r) const {
     const Real q = r * inv_h_;
-    if (q >= 2.0) return 0.0;
-    if (type_ == KernelType::CubicSpline) {
-      // TR-2015-09 Eq. (1).
-      const Real a = 2.0 - q;
-      const Real b = 1.0 - q;
-      return norm_ * (q < 1.0 ? a * a * a - 4.0 * b * b * b : a * a * a);
-    }
-    // Wendland C2 (Wendland 1995; Dehnen & Aly 2012), support 2h.
-    const Real a = 1.0 - 0.5 * q;
-    const Real a2 = a * a;
-    return norm_ * a2 * a2 * (2.0 * q + 1.0);
+    return type_ == KernelType::CubicSpline ? W_at<KernelType::CubicSpline>(q, norm_)
+                                            : W_at<KernelType::WendlandC2>(q, norm_);
   }
 
-  // W at q = r/h for the kernel KT, written for vectorised loops (selects, no jumps); equal to
-  // W(r) bit for bit.
+  // W at q = r/h for the kernel KT (cubic spline: TR-2015-09 Eq. (1); Wendland C2: Wendland
+  // 1995, Dehnen & Aly 2012, support 2h), written for vectorised loops (selects, no jumps); W(r)
+  // calls it.
   template <KernelType KT>
   static Real W_at(Real q, Real norm) {
     if constexpr (KT == KernelType::CubicSpline) {

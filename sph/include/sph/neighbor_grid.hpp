@@ -13,6 +13,17 @@
 
 namespace sph {
 
+namespace internal {
+// Minimum image along one axis: d shifted by a period where it exceeds half of it; branch-free
+// (half is infinite on open axes), so that the pair loops vectorise it.
+inline Real min_image(Real d, Real period, Real half) {
+  return d - period * (Real(d > half) - Real(d < -half));
+}
+// The pair loops' block of lanes (fluid_system.cpp, bce.cpp): each lane keeps its own partial
+// sums, added in lane order at the end, so the sums' order is fixed by the list alone.
+inline constexpr int kLanes = 8;
+}  // namespace internal
+
 struct Domain {
   Vec3 lo = Vec3::Zero();  // lower corner, m
   Vec3 hi = Vec3::Zero();  // upper corner, m
@@ -75,8 +86,7 @@ class NeighborGrid {
   // periodic lengths >= 2 radii. Branch-free: half_period_ is infinite on open axes.
   Vec3 separation(const Vec3& a, const Vec3& b) const {
     Vec3 d = a - b;
-    for (int k = 0; k < 3; ++k)
-      d[k] -= period_[k] * (Real(d[k] > half_period_[k]) - Real(d[k] < -half_period_[k]));
+    for (int k = 0; k < 3; ++k) d[k] = internal::min_image(d[k], period_[k], half_period_[k]);
     return d;
   }
 
