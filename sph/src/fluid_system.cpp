@@ -97,6 +97,7 @@ double StageTimes::total() const {
 std::vector<MemoryPart> FluidSystem::memory_use() const {
   std::vector<MemoryPart> parts;
   for (const ParticleSet::Field& f : ps_.fields()) parts.push_back({"particles/" + f.name, f.bytes()});
+  for (const ParticleSet::Field& f : ps_.marker_fields()) parts.push_back({"markers/" + f.name, f.bytes()});
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
@@ -254,9 +255,10 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   const Vec3 x_W = grp.state.q_WG * x_G + grp.state.p_WG;
   const std::size_t i = ps_.add(grp.is_body() ? Kind::Body : Kind::Wall, x_W, grp.state.v_WG,
                                 fluid_.rho0, m, g);
-  ps_.pos_body[i] = x_G;
-  ps_.proj_body[i] = proj_G;
-  ps_.proj[i] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
+  const std::int32_t r = ps_.row[i];
+  ps_.pos_body[r] = x_G;
+  ps_.proj_body[r] = proj_G;
+  ps_.proj[r] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
   ++groups_[g].markers;
   initialized_ = false;
   state_checked_ = false;
@@ -340,11 +342,12 @@ void FluidSystem::update_group_markers(int g) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.group[i] != g) continue;
-    const Vec3 r_W = R * ps_.pos_body[i];
+    const std::int32_t r = ps_.row[i];
+    const Vec3 r_W = R * ps_.pos_body[r];
     ps_.pos[i] = grid_->wrap(s.p_WG + r_W);
     ps_.vel[i] = s.v_WG + s.w_WG.cross(r_W);
-    ps_.acc_wall[i] = s.a_WG + s.alpha_WG.cross(r_W) + s.w_WG.cross(s.w_WG.cross(r_W));
-    if (finite(ps_.proj_body[i])) ps_.proj[i] = grid_->wrap(s.p_WG + R * ps_.proj_body[i]);
+    ps_.acc_wall[r] = s.a_WG + s.alpha_WG.cross(r_W) + s.w_WG.cross(s.w_WG.cross(r_W));
+    if (finite(ps_.proj_body[r])) ps_.proj[r] = grid_->wrap(s.p_WG + R * ps_.proj_body[r]);
   }
 }
 
@@ -535,7 +538,7 @@ void FluidSystem::sort_and_search() {
         d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
 #pragma omp for schedule(static)
       for (std::int64_t k = 0; k < np; ++k)
-        d2 = std::max(d2, grid_->separation(ps_.proj[proj_markers_[k]], proj_at_build_[k]).squaredNorm());
+        d2 = std::max(d2, grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]).squaredNorm());
     }
     const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
     rebuild = d2 > half_skin * half_skin;
@@ -576,7 +579,7 @@ void FluidSystem::build_projection_list() {
   proj_markers_.clear();
   for (std::size_t i = 0; i < n; ++i)
     if (ps_.kind[i] != Kind::Fluid && groups_[ps_.group[i]].approach() == BceApproach::Projection &&
-        std::isfinite(ps_.proj[i].x()))
+        std::isfinite(ps_.proj[ps_.row[i]].x()))
       proj_markers_.push_back(static_cast<std::uint32_t>(i));
   const std::size_t m = proj_markers_.size();
   if (m == 0) {
@@ -594,7 +597,7 @@ void FluidSystem::build_projection_list() {
   // Count, then fill each marker's own range: each list is in the grid's fixed cell order.
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
   for (std::int64_t k = 0; k < mi; ++k) {
-    const Vec3 xp = ps_.proj[proj_markers_[k]];
+    const Vec3 xp = ps_.proj[ps_.row[proj_markers_[k]]];
     proj_at_build_[k] = xp;
     std::uint64_t c = 0;
     grid_->for_each_near(xp, ps_.pos, [&](std::uint32_t j, const Vec3&) { c += ps_.kind[j] == Kind::Fluid; });
@@ -1166,7 +1169,7 @@ Vec3 FluidSystem::contact_separation(std::uint32_t i, std::uint32_t j) const {
   // along the body marker's surface normal between the two markers' surface points (their
   // projections), is closed in the pair's separation; at larger gaps fluid gets in and the
   // plain separation applies.
-  const Vec3 &pi = ps_.proj[i], &pj = ps_.proj[j];
+  const Vec3 &pi = ps_.proj[ps_.row[i]], &pj = ps_.proj[ps_.row[j]];
   if (!std::isfinite(pi.x()) || !std::isfinite(pj.x())) return d;
   const Vec3 out_i = grid_->separation(pi, ps_.pos[i]);  // from each marker to its surface point
   const Vec3 out_j = grid_->separation(pj, ps_.pos[j]);
@@ -1371,8 +1374,7 @@ void FluidSystem::restored() {
        {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
         {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
         {"drho", ps_.drho.size()}, {"vel_half", ps_.vel_half.size()},
-        {"vvis", ps_.vvis.size()}, {"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
-        {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}, {"volume", volume_.size()}})
+        {"vvis", ps_.vvis.size()}, {"volume", volume_.size()}})
     same(name, size, n);
   same("integrator/xsph", xsph_.size(), settings_.xsph > 0.0 ? n : 0);
   std::size_t fluid = 0;
@@ -1387,6 +1389,12 @@ void FluidSystem::restored() {
   if (n_fluid_ != fluid)
     throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
                             n_fluid_));
+  // The marker fields hold one row per marker, in the markers' particle order.
+  for (const auto& [name, size] : {std::pair{"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
+                                   {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}})
+    same((std::string("markers/") + name).c_str(), size, n - fluid);
+  ps_.row.resize(n);
+  ps_.renumber_rows();
   // A restored list (neighbours or marker contacts, "neighbors" or "contacts"): n ranges
   // start <= end within the index, whose entries are particle indices.
   const auto check_list = [&](const std::string& name, const NeighborList& l) {

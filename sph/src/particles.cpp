@@ -1,20 +1,32 @@
 #include "sph/particles.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <stdexcept>
 #include <limits>
 #include <type_traits>
 
 namespace sph {
 
 template <class T>
-void ParticleSet::register_field(const char* name, std::vector<T>& f) {
+void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::vector<T>& f) {
   std::vector<T>* field = &f;
-  fields_.push_back(Field{
+  // A per-particle Vec3 field trades arrays with the buffer; a marker field (shorter) is copied
+  // back, so that it keeps an allocation of its own size and the buffer one of the set's.
+  const bool swap = &to == &fields_;
+  to.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
-      [this, field](const std::vector<std::uint32_t>& order, int threads) {
+      [this, field, swap](const std::vector<std::uint32_t>& order, int threads) {
         const std::int64_t n = static_cast<std::int64_t>(order.size());
         reorder_.resize(order.size());
         if constexpr (std::is_same_v<T, Vec3>) {
+          if (!swap) {
+            Vec3* out = reorder_.data();
+#pragma omp parallel for schedule(static) num_threads(threads)
+            for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
+            std::copy(out, out + n, field->data());
+            return;
+          }
           // Gathered into the buffer, which then becomes the field; the buffer keeps the
           // field's old array for the next field.
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -37,22 +49,24 @@ void ParticleSet::register_field(const char* name, std::vector<T>& f) {
 
 void ParticleSet::register_all() {
   fields_.clear();
-  register_field("pos", pos);
-  register_field("vel", vel);
-  register_field("rho", rho);
-  register_field("p", p);
-  register_field("mass", mass);
-  register_field("kind", kind);
-  register_field("group", group);
-  register_field("id", id);
-  register_field("acc", acc);
-  register_field("drho", drho);
-  register_field("vel_half", vel_half);
-  register_field("vvis", vvis);
-  register_field("acc_wall", acc_wall);
-  register_field("pos_body", pos_body);
-  register_field("proj_body", proj_body);
-  register_field("proj", proj);
+  marker_fields_.clear();
+  register_field(fields_, "pos", pos);
+  register_field(fields_, "vel", vel);
+  register_field(fields_, "rho", rho);
+  register_field(fields_, "p", p);
+  register_field(fields_, "mass", mass);
+  register_field(fields_, "kind", kind);
+  register_field(fields_, "group", group);
+  register_field(fields_, "id", id);
+  register_field(fields_, "acc", acc);
+  register_field(fields_, "drho", drho);
+  register_field(fields_, "vel_half", vel_half);
+  register_field(fields_, "vvis", vvis);
+  register_field(fields_, "row", row);
+  register_field(marker_fields_, "acc_wall", acc_wall);
+  register_field(marker_fields_, "pos_body", pos_body);
+  register_field(marker_fields_, "proj_body", proj_body);
+  register_field(marker_fields_, "proj", proj);
 }
 
 ParticleSet::ParticleSet() { register_all(); }
@@ -61,8 +75,17 @@ std::size_t ParticleSet::buffer_bytes() const { return reorder_.capacity() * siz
 
 void ParticleSet::shrink_to_fit() {
   for (const Field& f : fields_) f.shrink();
+  for (const Field& f : marker_fields_) f.shrink();
   reorder_.clear();
   reorder_.shrink_to_fit();
+  row_order_.clear();
+  row_order_.shrink_to_fit();
+  row_order_.reserve(markers());  // permute() fills it without allocating
+}
+
+void ParticleSet::renumber_rows() {
+  std::int32_t m = 0;
+  for (std::size_t i = 0; i < size(); ++i) row[i] = kind[i] == Kind::Fluid ? -1 : m++;
 }
 
 std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
@@ -73,6 +96,13 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
     throw InputError(internal::concat("the particles and markers must be fewer than ", std::numeric_limits<std::uint32_t>::max(),
                             " (32-bit indices), got one more at ", i));
   for (const Field& f : fields_) f.resize(i + 1);
+  const std::size_t r = markers();
+  if (k != Kind::Fluid) {
+    if (r >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+      throw InputError(internal::concat("the markers must be fewer than ", std::numeric_limits<std::int32_t>::max(),
+                                        " (32-bit rows), got one more at ", r));
+    for (const Field& f : marker_fields_) f.resize(r + 1);
+  }
   const Real nan = std::numeric_limits<Real>::quiet_NaN();
   pos[i] = x;
   vel[i] = v;
@@ -86,15 +116,34 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   drho[i] = 0.0;
   vel_half[i] = v;
   vvis[i] = v;
-  acc_wall[i].setZero();
-  pos_body[i] = x;
-  proj_body[i] = Vec3::Constant(nan);
-  proj[i] = Vec3::Constant(nan);
+  row[i] = -1;
+  if (k != Kind::Fluid) {
+    row[i] = static_cast<std::int32_t>(r);
+    acc_wall[r].setZero();
+    pos_body[r] = x;
+    proj_body[r] = Vec3::Constant(nan);
+    proj[r] = Vec3::Constant(nan);
+  }
   return i;
 }
 
 void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads) {
   for (const Field& f : fields_) f.permute(order, threads);
+  // row[] moved with the particles: it lists the markers' old rows in their new order. A
+  // removal (of fluid) leaves that order as it was; a sort reorders the rows to match.
+  row_order_.clear();
+  bool same = true;
+  for (std::size_t i = 0; i < size(); ++i)
+    if (row[i] >= 0) {
+      same = same && row[i] == static_cast<std::int32_t>(row_order_.size());
+      row_order_.push_back(static_cast<std::uint32_t>(row[i]));
+    }
+  if (row_order_.size() != markers())
+    throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ",
+                                            row_order_.size(), " kept"));
+  if (same) return;
+  for (const Field& f : marker_fields_) f.permute(row_order_, threads);
+  renumber_rows();
 }
 
 }  // namespace sph

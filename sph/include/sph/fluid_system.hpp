@@ -378,10 +378,12 @@ void FluidSystem::visit_state(V& v) {
   v.array("particles/drho", p.drho, "kg/m^3/s");
   v.array("particles/vel_half", p.vel_half, "m/s");
   v.array("particles/vvis", p.vvis, "m/s");
-  v.array("particles/acc_wall", p.acc_wall, "m/s^2");
-  v.array("particles/pos_body", p.pos_body, "m");
-  v.array("particles/proj_body", p.proj_body, "m");
-  v.array("particles/proj", p.proj, "m");
+  // One row per marker, in the markers' particle order (ParticleSet::row, not saved, is
+  // renumbered on restore).
+  v.array("markers/acc_wall", p.acc_wall, "m/s^2");
+  v.array("markers/pos_body", p.pos_body, "m");
+  v.array("markers/proj_body", p.proj_body, "m");
+  v.array("markers/proj", p.proj, "m");
   std::int64_t next_id = p.next_id();
   v.value("particles/next_id", next_id, "1");
   p.set_next_id(next_id);

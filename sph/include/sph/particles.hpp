@@ -1,7 +1,9 @@
 // Particle state, struct-of-arrays: one contiguous array per field.
 //
-// Every per-particle field is registered in ParticleSet::fields(), the one place that sorting,
-// resizing and output walk, so that none can be forgotten.
+// Every per-particle field is registered in ParticleSet::fields(), and every marker field in
+// marker_fields(), the places that sorting, resizing and output walk, so that none can be
+// forgotten. Marker fields hold one row per marker, not per particle: marker i's row is row[i],
+// and the rows stand in the markers' particle order (a sort or a removal keeps them so).
 #pragma once
 
 #include <functional>
@@ -37,14 +39,19 @@ class ParticleSet {
   std::vector<Real> drho;         // drho/dt, kg/m^3/s
   std::vector<Vec3> vel_half;     // velocity at the half step, m/s
 
-  // --- marker fields (unused for fluid particles) ---
-  std::vector<Vec3> vvis;         // marker velocity in the viscous term, m/s (TR-2015-09 Eq. 9)
+  // Velocity in the viscous term, m/s: a marker's no-slip velocity (TR-2015-09 Eq. 9), a fluid
+  // particle's own velocity (the force loop reads one array for both).
+  std::vector<Vec3> vvis;
+  std::vector<std::int32_t> row;  // a marker's row in the marker fields below; -1 for fluid
+
+  // --- marker fields: one row per marker, in the markers' particle order ---
   std::vector<Vec3> acc_wall;     // wall acceleration at the marker, m/s^2 (Eq. 11)
   std::vector<Vec3> pos_body;     // marker position in its group's frame, m
   std::vector<Vec3> proj_body;    // Approach 1 projection point in the group's frame, m (NaN: none)
   std::vector<Vec3> proj;         // Approach 1 projection point, world frame, m
 
   std::size_t size() const { return pos.size(); }
+  std::size_t markers() const { return acc_wall.size(); }
 
   // A registered field: its name, and how to resize it and gather it through a permutation.
   struct Field {
@@ -55,6 +62,10 @@ class ParticleSet {
     std::function<void()> shrink;        // frees the allocation beyond the array's size
   };
   const std::vector<Field>& fields() const { return fields_; }
+  const std::vector<Field>& marker_fields() const { return marker_fields_; }
+
+  // Numbers the markers' rows in particle order (after a checkpoint restored the fields).
+  void renumber_rows();
 
   // Appends one particle; marker fields get neutral values.
   std::size_t add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m, std::int32_t grp = -1);
@@ -78,10 +89,12 @@ class ParticleSet {
 
  private:
   template <class T>
-  void register_field(const char* name, std::vector<T>& f);
+  void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
 
   std::vector<Field> fields_;
+  std::vector<Field> marker_fields_;
+  std::vector<std::uint32_t> row_order_;  // scratch of permute: the markers' old rows, new order
   // The reorder buffer: a Vec3 field is gathered into it and then swapped with it, so the
   // buffer holds the field's old array for the next field; smaller fields are gathered into its
   // bytes and copied back. A re-sort thus allocates nothing once the buffer has the set's size.
