@@ -63,11 +63,16 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   for (int i = 0; i < n; i += every) {
     std::multiset<std::uint32_t> got;
     for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) got.insert(list.at(i, k));
+    // Every particle within r, each once; the build's single-precision filter may add some
+    // within its rounding beyond r (a millionth of the domain's size), no farther.
     const auto want = brute(sorted, i, r, dom);
+    const auto reach = brute(sorted, i, r + 1e-6 * dom.length().maxCoeff(), dom);
     INFO("particle " << i);
-    REQUIRE(got.size() == want.size());  // each neighbour exactly once
-    REQUIRE(std::equal(got.begin(), got.end(), want.begin()));
-    total += got.size();
+    const std::set<std::uint32_t> once(got.begin(), got.end());
+    REQUIRE(once.size() == got.size());
+    REQUIRE(std::includes(once.begin(), once.end(), want.begin(), want.end()));
+    REQUIRE(std::includes(reach.begin(), reach.end(), once.begin(), once.end()));
+    total += want.size();
   }
   CHECK(total > std::size_t(n / every));  // the sets were not trivially empty
 }

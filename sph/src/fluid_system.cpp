@@ -382,7 +382,7 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
     keep.push_back(static_cast<std::uint32_t>(i));
   }
   if (removed == 0) return 0;
-  ps_.permute(keep, threads_);
+  ps_.permute(keep, threads_, &pos_at_build_);  // the lists are rebuilt: their positions are free
   n_fluid_ -= removed;
   initialized_ = false;
   state_checked_ = false;
@@ -550,7 +550,7 @@ void FluidSystem::sort_and_search() {
   {
     StageTimer t(times_, kSort);
     grid_->sort(ps_.pos, order_, threads_);
-    ps_.permute(order_, threads_);
+    ps_.permute(order_, threads_, &pos_at_build_);  // overwritten next
     carry_marker_state(order_);
     pos_at_build_ = ps_.pos;
   }
@@ -621,12 +621,15 @@ void FluidSystem::build_projection_list() {
 
 void FluidSystem::build_contact_list() {
   const std::size_t n = ps_.size();
+  bool bodies = false;
+  for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body();
+  if (!settings_.marker_contact || !bodies) {
+    contact_ = NeighborList{};  // no contacts: no ranges either (16 bytes a particle)
+    return;
+  }
   contact_.start.assign(n, 0);
   contact_.end.assign(n, 0);
   contact_.index.clear();
-  bool bodies = false;
-  for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body();
-  if (!settings_.marker_contact || !bodies) return;
   const std::int64_t ni = static_cast<std::int64_t>(n);
   const auto other = [&](std::size_t i, std::uint32_t j) {
     return ps_.kind[j] != Kind::Fluid && ps_.group[j] != ps_.group[i];
@@ -1279,7 +1282,7 @@ void FluidSystem::remove_outflow() {
   const int first_reason = outflow_reason(first);
   const Vec3 first_pos = ps_.pos[first];
   const Real first_speed = ps_.vel[first].norm(), first_rho = ps_.rho[first];
-  ps_.permute(keep_, threads_);
+  ps_.permute(keep_, threads_, &pos_at_build_);  // the lists are rebuilt: their positions are free
   carry_marker_state(keep_);
   removed_last_ = static_cast<std::size_t>(out);
   removed_total_ += removed_last_;

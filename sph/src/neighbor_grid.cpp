@@ -60,7 +60,7 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
 std::size_t NeighborGrid::scratch_bytes() const {
   std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity()) *
                       sizeof(std::uint32_t) +
-                  (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(Real);
+                  (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(float);
   for (const auto& s : fill_) b += s.capacity() * sizeof(std::uint32_t);
   return b;
 }
@@ -143,26 +143,42 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // The fluid's lists are written in place, one segment per thread (below), and the markers'
   // lists follow them: the list holds each entry once, with no copy of it built on the side.
   const std::size_t n = pos.size();
-  const Real r2 = radius_ * radius_;
   const int nt = std::max(1, threads);
   list.start.resize(n);  // every entry is written below
   list.end.resize(n);
 
-  // Positions staged as three arrays for the distance filter below.
+  // Positions staged as three arrays of floats, from the domain's lower corner, for the
+  // distance filter below (sixteen lanes of AVX-512 instead of eight, half the bytes).
   px_.resize(n);
   py_.resize(n);
   pz_.resize(n);
-#pragma omp parallel for schedule(static) num_threads(nt)
+  const Vec3 lo = domain_.lo;
+  Real extent = 0.0;  // the largest |coordinate - lo|
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(max : extent)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-    px_[i] = pos[i].x();
-    py_[i] = pos[i].y();
-    pz_[i] = pos[i].z();
+    const Vec3 d = pos[i] - lo;
+    px_[i] = static_cast<float>(d.x());
+    py_[i] = static_cast<float>(d.y());
+    pz_[i] = static_cast<float>(d.z());
+    extent = std::max(extent, d.cwiseAbs().maxCoeff());
   }
-  const Real* X = px_.data();
-  const Real* Y = py_.data();
-  const Real* Z = pz_.data();
-  const Real Lx = period_[0], Ly = period_[1], Lz = period_[2];
-  const Real Hx = half_period_[0], Hy = half_period_[1], Hz = half_period_[2];
+  for (int k = 0; k < 3; ++k)
+    if (domain_.periodic[k]) extent = std::max(extent, period_[k]);
+  // Rounding: each staged coordinate and period is within extent 2^-24 of its value, the
+  // differences and the minimum image add as much again per term, the squares and sums a few
+  // units of the radius's last place: 8 extent 2^-24 per component (sqrt(3) of that in the
+  // distance) plus 2^-20 of the radius bounds the float distance's error. The filter's radius
+  // is widened by it, so every pair within radius_ is listed, and a few beyond it (as the skin
+  // lists pairs beyond the support, whose terms vanish).
+  const double ulp = std::ldexp(1.0, -24);
+  const float r2 = static_cast<float>(std::pow(radius_ * (1.0 + 16.0 * ulp) + 14.0 * extent * ulp, 2));
+  const float* X = px_.data();
+  const float* Y = py_.data();
+  const float* Z = pz_.data();
+  const float Lx = static_cast<float>(period_[0]), Ly = static_cast<float>(period_[1]),
+              Lz = static_cast<float>(period_[2]);
+  const float Hx = static_cast<float>(half_period_[0]), Hy = static_cast<float>(half_period_[1]),
+              Hz = static_cast<float>(half_period_[2]);
 
   // One scan of the fluid's lists. Thread t scans its contiguous chunk of particles into its
   // own segment of the list, index[seg_begin_[t] .. seg_begin_[t] + seg_cap_[t]), sized from
@@ -203,7 +219,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           list.end[i] = base + used;
           continue;
         }
-        const Real xi = X[i], yi = Y[i], zi = Z[i];
+        const float xi = X[i], yi = Y[i], zi = Z[i];
         const auto c = cell_of(pos[i]);
         for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
         // Cells adjacent along the fast axis are adjacent in memory: merge them into runs (at
@@ -236,10 +252,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               const std::uint32_t j1 = cell_start_[cell0 + run_hi[r] + 1];
               // Whether candidate j is a neighbour of i (minimum image, within the radius).
               const auto near = [&](std::uint32_t j) {
-                Real dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-                dx -= Lx * (Real(dx > Hx) - Real(dx < -Hx));
-                dy -= Ly * (Real(dy > Hy) - Real(dy < -Hy));
-                dz -= Lz * (Real(dz > Hz) - Real(dz < -Hz));
+                float dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                dx -= Lx * (float(dx > Hx) - float(dx < -Hx));
+                dy -= Ly * (float(dy > Hy) - float(dy < -Hy));
+                dz -= Lz * (float(dz > Hz) - float(dz < -Hz));
                 return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
               };
               if (j1 > j0 && (j0 + bias < ii + 1 || j1 > ii + bias)) narrow = false;

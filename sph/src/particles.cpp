@@ -127,7 +127,13 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   return i;
 }
 
-void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads) {
+void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch) {
+  if (scratch) reorder_.swap(*scratch);
+  permute_fields(order, threads);
+  if (scratch) reorder_.swap(*scratch);
+}
+
+void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads) {
   for (const Field& f : fields_) f.permute(order, threads);
   // row[] moved with the particles: it lists the markers' old rows in their new order. A
   // removal (of fluid) leaves that order as it was; a sort reorders the rows to match.

@@ -156,7 +156,9 @@ class NeighborGrid {
   std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
   std::uint64_t markers_cap_ = 0;
   bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
-  std::vector<Real> px_, py_, pz_;                  // positions staged for the list build
+  // Positions staged for the list build's distance filter: single precision, from the domain's
+  // lower corner (the filter's radius carries the rounding, so no pair within it is missed).
+  std::vector<float> px_, py_, pz_;
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;
 };

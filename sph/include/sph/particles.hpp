@@ -80,7 +80,11 @@ class ParticleSet {
   void shrink_to_fit();
 
   // Reorders every registered field so that new[i] = old[order[i]].
-  void permute(const std::vector<std::uint32_t>& order, int threads);
+  // An array of Vec3 whose contents the caller no longer needs (scratch) may lend its
+  // allocation as the reorder buffer: it comes back holding some field's old values, and the
+  // set keeps no buffer of its own (the fluid lends its positions at the last list build, which
+  // it overwrites after each sort).
+  void permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch = nullptr);
 
   ParticleSet();
   // The registry holds pointers to the member arrays: a set is neither copied nor moved.
@@ -91,6 +95,7 @@ class ParticleSet {
   template <class T>
   void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
+  void permute_fields(const std::vector<std::uint32_t>& order, int threads);
 
   std::vector<Field> fields_;
   std::vector<Field> marker_fields_;
