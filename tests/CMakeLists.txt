@@ -4,6 +4,14 @@ include(Catch)
 
 add_library(test_main OBJECT test_main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2)
+# One precompiled header for the test programs, built once (test_pch) and reused by each:
+# Catch2's single header and the engine's (with Eigen's and Bullet's) are most of a test
+# file's compile time (test_floating.cpp: 5.2 s of CPU without it, 1.8 s with it). test_main
+# does without: it defines CATCH_CONFIG_MAIN before its include. The host is an executable, so
+# that its header is compiled with the test programs' flags (-fPIE).
+add_executable(test_pch test_pch.cpp)
+target_link_libraries(test_pch PRIVATE fsi sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(test_pch PRIVATE <catch2/catch.hpp> <fsi/world.hpp>)
 
 # Fast unit tests: seconds in all. Run alone with `ctest -L fast`.
 add_executable(unit_tests
@@ -20,6 +28,7 @@ add_executable(unit_tests
   test_world.cpp
 )
 target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(unit_tests REUSE_FROM test_pch)
 target_compile_definitions(unit_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes")
 # Fast tests run two at a time (ctest -j2) on two cores: OpenMP threads that spin while they
 # wait would fight the other test's threads, so they sleep instead.
@@ -28,6 +37,7 @@ catch_discover_tests(unit_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast
 # Checkpoint and exact restart (fsi/checkpoint.hpp): small coupled scenes, seconds each.
 add_executable(checkpoint_tests test_checkpoint.cpp)
 target_link_libraries(checkpoint_tests PRIVATE test_main fsi HDF5::HDF5 sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(checkpoint_tests REUSE_FROM test_pch)
 target_compile_definitions(checkpoint_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
 catch_discover_tests(checkpoint_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
 
@@ -49,6 +59,7 @@ add_executable(validation_tests
   test_soak.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsicases fsi sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(validation_tests REUSE_FROM test_pch)
 target_compile_definitions(validation_tests PRIVATE SPHFSI_MESH_DIR="${PROJECT_SOURCE_DIR}/meshes"
                            SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
 # A case below its target keeps the target (reported, [!mayfail] or CHECK_NOFAIL) and asserts
@@ -81,6 +92,7 @@ add_executable(scene_tests
   test_scene_mesh.cpp
 )
 target_link_libraries(scene_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(scene_tests REUSE_FROM test_pch)
 target_compile_definitions(scene_tests PRIVATE
   SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes"
   SPHFSI_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
@@ -147,6 +159,7 @@ set_tests_properties("install: a consumer project builds and runs against the in
 # counting versions, so these tests have an executable of their own.
 add_executable(alloc_tests test_alloc.cpp)
 target_link_libraries(alloc_tests PRIVATE test_main fsi sphfsi_warnings Catch2::Catch2)
+target_precompile_headers(alloc_tests REUSE_FROM test_pch)
 target_compile_definitions(alloc_tests PRIVATE SPHFSI_SCENES_DIR="${PROJECT_SOURCE_DIR}/demos/scenes")
 catch_discover_tests(alloc_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fast ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 

@@ -27,7 +27,11 @@ std::string temp_dir(const std::string& name) {
 }
 
 fsi::Json scene_json(const std::string& file, const std::vector<std::string>& sets) {
-  fsi::Json j = fsi::parse_json(fsi::read_text_file(std::string(SPHFSI_SCENES_DIR) + "/" + file), file);
+  // Appended, not joined with +: GCC 12 at -O3 flags the rvalue operator+ here with a false
+  // -Warray-bounds.
+  std::string path = SPHFSI_SCENES_DIR;
+  path.append("/").append(file);
+  fsi::Json j = fsi::parse_json(fsi::read_text_file(path), file);
   for (const std::string& s : sets) fsi::apply_override(j, s);
   j["threads"] = 1;
   return j;

@@ -210,3 +210,10 @@ TEST_CASE("a 3D cube resting on the floor feels rho g V Approach 1", "[long][nea
 TEST_CASE("fluid force on a box held just above the floor", "[.][gap_scan]") {
   for (double gap_dx : {0.0, 0.05, 0.1, 0.2, 0.5, 1.0}) fixed_box_force(sph::BceApproach::Adami, gap_dx * 0.005);
 }
+
+// The lift-off case carried to t = 7 s, its draft over the last second, to see whether the box
+// still settles after the test's 3.5 s (docs/VALIDATION.md, hidden).
+TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_late]") {
+  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 7.0);
+  CHECK(r.mean_draft == Approx(r.expected).epsilon(0.02));
+}

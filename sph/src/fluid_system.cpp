@@ -1093,7 +1093,7 @@ void FluidSystem::marker_forces_impl() {
   const Real nh2 = kernel_.norm_inv_h2();
   const NeighborGrid& grid = *grid_;
   const bool tension = settings_.wall_tension;  // false: no fluid tension across the wall
-  pair_moment_.resize(ps_.size());
+  pair_moment_.resize(ps_.markers());  // one row per marker (ParticleSet::row)
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) continue;
@@ -1157,7 +1157,7 @@ void FluidSystem::marker_forces_impl() {
         a -= (contact_scale_ * ps_.mass[j] * (pri + p_over_rho2_[j]) * K.F(std::sqrt(r2))) * d;
       }
     ps_.acc[i] = a;
-    pair_moment_[i] = 0.5 * moment;
+    pair_moment_[ps_.row[i]] = 0.5 * moment;
   }
 }
 
@@ -1216,7 +1216,7 @@ void FluidSystem::reduce_group_forces() {
     // midpoint is on the wall surface, where the traction acts. Taken at the markers, which lie
     // about a spacing inside, the torque on a cylinder of radius R came out ~dx/R too small.
     // (The pressure pair forces are central: their moment x_ab x a_ab is zero.)
-    g.torque += grid_->separation(ps_.pos[i], g.state.p_WG).cross(F) - ps_.mass[i] * pair_moment_[i];
+    g.torque += grid_->separation(ps_.pos[i], g.state.p_WG).cross(F) - ps_.mass[i] * pair_moment_[ps_.row[i]];
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <omp.h>
 
 namespace sph {
@@ -335,9 +336,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   }
   wide_ = !compact;
   list.compact = compact;
-  const std::uint64_t fluid_entries = seg_begin_.back() + seg_cap_.back();  // the markers' lists follow
 
-  std::uint64_t total = fluid_entries;
+  std::uint64_t total = seg_begin_.back() + seg_cap_.back();  // the markers' lists follow the fluid's
   if (is_marker) {
     // Marker lists, the transpose of the fluid's marker entries, in ascending fluid order. The
     // fluid is split into one contiguous chunk per thread; each thread counts its chunk's
@@ -362,6 +362,20 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         }
       }
     }
+    // The markers' entries outgrew the room the last layout left them (the fluid spreads over
+    // the walls): the list is laid out afresh and the fluid scanned again. Growing it in place
+    // would hold the old and the new list at once, which set the run's peak memory.
+    std::uint64_t marker_entries = 0;
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(+ : marker_entries)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+      if (is_marker[i])
+        for (int t = 0; t < team; ++t) marker_entries += tcount[t][i];
+    if (total + marker_entries + NeighborList::kPadding > storage()) {
+      lay_out(marker_entries);
+      if (!scan(true) || compact != list.compact)
+        throw std::logic_error("neighbour list: a rescan of the same positions must fit its layout");
+      total = seg_begin_.back() + seg_cap_.back();
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (!is_marker[i]) continue;
       list.start[i] = total;
@@ -371,12 +385,6 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         total += c;
       }
       list.end[i] = total;
-    }
-    if (total + NeighborList::kPadding > storage()) {
-      if (compact)
-        internal::resize_with_headroom(list.offset, total + NeighborList::kPadding);
-      else
-        internal::resize_with_headroom(list.index, total + NeighborList::kPadding);
     }
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {

@@ -333,7 +333,7 @@ class FluidSystem {
   std::vector<Real> p_over_rho2_;   // p / rho^2 per particle, scratch of the force loops
   std::vector<Real> volume_;        // m / rho per particle, scratch of the force loops
   std::vector<Real> shepard_scratch_;
-  // Per marker: sum over its fluid pairs of x_ab x a_ab / 2, m^2/s^2, the moment that moves
+  // Per marker row (ParticleSet::row): sum over its fluid pairs of x_ab x a_ab / 2, m^2/s^2, the moment that moves
   // each pair force to the pair's midpoint in the torque reduction (compute_marker_forces).
   std::vector<Vec3> pair_moment_;
   std::vector<Real> hydro_slope_;   // rho / c(rho)^2 per particle, s^2/m^2 (Fourtakas term)
