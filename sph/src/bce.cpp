@@ -106,6 +106,7 @@ void FluidSystem::compute_bce() {
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid) continue;
     const BoundaryGroup& grp = groups_[ps_.group[i]];
+    const std::int32_t row = ps_.row[i];  // the marker's row in the marker fields
     const bool spin = grp.state.w_WG.squaredNorm() > 0.0;  // a rotating wall (or body)
     const Vec3 xi = ps_.pos[i];
     const std::uint64_t b = list_.start[i], e = list_.end[i];
@@ -130,12 +131,12 @@ void FluidSystem::compute_bce() {
       const Vec3 &srw = s.srw, &svw = s.svw, &sr = s.sr;
       sw_fluid = sw;
       if (sw > w_min) {
-        p = (spw + (g - ps_.acc_wall[ps_.row[i]]).dot(srw)) / sw;
+        p = (spw + (g - ps_.acc_wall[row]).dot(srw)) / sw;
         // The fluid's mean velocity relative to the wall, reflected through the surface
         // (Eq. (9): 2 v_wall - v_tilde, beta = 1) or continued along the normal (beta = d_m/d_f).
         Real beta = 1.0;
-        if (linear && std::isfinite(ps_.proj[ps_.row[i]].x())) {
-          const Vec3 m = grid.separation(ps_.proj[ps_.row[i]], xi);  // marker -> its surface point
+        if (linear && std::isfinite(ps_.proj[row].x())) {
+          const Vec3 m = grid.separation(ps_.proj[row], xi);  // marker -> its surface point
           const Real dm = m.norm();
           // The kernel-weighted mean fluid position is xi - sr / sw; its distance outside the
           // surface along the outward normal m / dm:
@@ -160,7 +161,7 @@ void FluidSystem::compute_bce() {
       // surface (Lee et al. 2008, TR-2015-09 Fig. 2). Without a projection point, or with no
       // fluid around it, the pressure of the closest fluid particle.
       bool have = false;
-      const Vec3 xp = ps_.proj[ps_.row[i]];
+      const Vec3 xp = ps_.proj[row];
       if (std::isfinite(xp.x())) {
         // The fluid around the projection point, from the list built with the neighbour list
         // (build_projection_list): it holds every fluid particle within the support, as the
@@ -184,7 +185,7 @@ void FluidSystem::compute_bce() {
           srw += (ps_.rho[j] * W) * r;
         }
         if (sw > w_min) {
-          p = (spw + (g - ps_.acc_wall[ps_.row[i]]).dot(srw)) / sw;
+          p = (spw + (g - ps_.acc_wall[row]).dot(srw)) / sw;
           have = true;
         }
       }
@@ -216,7 +217,7 @@ void FluidSystem::compute_bce() {
         wet_[i] = 1.0;
       } else {
         Real cw = 0.0, cpw = 0.0, w_all = 0.0;
-        const Vec3 ga = g - ps_.acc_wall[ps_.row[i]];
+        const Vec3 ga = g - ps_.acc_wall[row];
         // Where each marker's pressure stands: Approach 2's at the marker, Approach 1's at its
         // projection point on the surface (the hydrostatic offset is taken between those).
         const auto site = [&](std::uint32_t m) {
