@@ -58,6 +58,11 @@ struct Checksum {
 template <class T>
 struct Elem;
 template <>
+struct Elem<float> {
+  static hid_t type() { return H5T_NATIVE_FLOAT; }
+  static constexpr int n = 1;
+};
+template <>
 struct Elem<double> {
   static hid_t type() { return H5T_NATIVE_DOUBLE; }
   static constexpr int n = 1;

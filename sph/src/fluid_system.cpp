@@ -103,14 +103,12 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
   parts.push_back({"neighbours/index", bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
-  parts.push_back({"neighbours/pos_at_build", bytes(pos_at_build_)});
   parts.push_back({"neighbours/order", bytes(order_)});
   parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
                                    bytes(contact_body_start_) + bytes(contact_body_index_) +
                                    bytes(contact_fill_) + bytes(wet_) + bytes(wet_prev_) +
                                    bytes(p_prev_) + bytes(wet_scratch_)});
-  parts.push_back({"pair inputs (p/rho^2, m/rho, fluid m/rho, rho/c^2)",
-                   bytes(p_over_rho2_) + bytes(volume_) + bytes(vol_fluid_) + bytes(hydro_slope_)});
+  parts.push_back({"pair inputs (p/rho^2 or rho/c^2, m/rho)", bytes(p_over_rho2_) + bytes(volume_)});
   parts.push_back({"pair moments", bytes(pair_moment_)});
   parts.push_back({"xsph", bytes(xsph_)});
   parts.push_back({"projection lists (Approach 1)", bytes(proj_markers_) + bytes(proj_slot_) +
@@ -382,7 +380,8 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
     keep.push_back(static_cast<std::uint32_t>(i));
   }
   if (removed == 0) return 0;
-  ps_.permute(keep, threads_, &pos_at_build_);  // the lists are rebuilt: their positions are free
+  ps_.permute(keep, threads_, &ps_.acc);  // the first step's evaluation computes acc
+  for (Vec3& a : ps_.acc) a.setZero();
   n_fluid_ -= removed;
   initialized_ = false;
   state_checked_ = false;
@@ -522,26 +521,21 @@ void FluidSystem::evaluate() {
 void FluidSystem::sort_and_search() {
   const std::size_t n = ps_.size();
   bool rebuild = list_age_ < 0 || list_age_ + 1 >= settings_.max_list_age ||
-                 pos_at_build_.size() != n;
+                 grid_->staged_count() != n;
   if (!rebuild) {
     StageTimer t(times_, kSort);
-    // Largest displacement since the build; order-independent, so thread-count independent.
-    Real d2 = 0.0;
-    const std::int64_t ni = static_cast<std::int64_t>(n);
+    // Largest displacement since the build, from the positions the build staged;
+    // order-independent, so thread-count independent.
+    const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
+    rebuild = grid_->moved_more_than(ps_.pos, half_skin, threads_);
     // An Approach 1 marker's projection point moves with its body but not by the marker's own
     // displacement when the body turns: it is watched too.
+    Real d2 = 0.0;
     const std::int64_t np = static_cast<std::int64_t>(proj_markers_.size());
-#pragma omp parallel num_threads(threads_) reduction(max : d2)
-    {
-#pragma omp for schedule(static) nowait
-      for (std::int64_t i = 0; i < ni; ++i)
-        d2 = std::max(d2, grid_->separation(ps_.pos[i], pos_at_build_[i]).squaredNorm());
-#pragma omp for schedule(static)
-      for (std::int64_t k = 0; k < np; ++k)
-        d2 = std::max(d2, grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]).squaredNorm());
-    }
-    const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
-    rebuild = d2 > half_skin * half_skin;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : d2)
+    for (std::int64_t k = 0; k < np; ++k)
+      d2 = std::max(d2, grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]).squaredNorm());
+    rebuild = rebuild || d2 > half_skin * half_skin;
   }
   if (!rebuild) {
     ++list_age_;
@@ -550,9 +544,8 @@ void FluidSystem::sort_and_search() {
   {
     StageTimer t(times_, kSort);
     grid_->sort(ps_.pos, order_, threads_);
-    ps_.permute(order_, threads_, &pos_at_build_);  // overwritten next
+    ps_.permute(order_, threads_, &ps_.acc);  // acc is written before it is read again
     carry_marker_state(order_);
-    pos_at_build_ = ps_.pos;
   }
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
@@ -959,26 +952,23 @@ void FluidSystem::continuity_impl(Real dt) {
   const Real eta2 = 0.01 * kernel_.h() * kernel_.h();
   const Vec3 gH = dd == DensityDiffusion::Fourtakas ? Vec3(0.5 * body_force_at(time_)) : Vec3::Zero();
   const Real ghx = gH.x(), ghy = gH.y(), ghz = gH.z();
-  if constexpr (kDiffuse) {
-    hydro_slope_.resize(ps_.size());
-    vol_fluid_.resize(ps_.size());
-  }
+  // The hydrostatic slopes are kept in p_over_rho2_'s array: p / rho^2 is read from the next
+  // evaluation's compute_pair_inputs on, which writes it first (one array fewer per particle).
+  std::vector<Real>& hydro_slope = p_over_rho2_;
+  if constexpr (kDiffuse) hydro_slope.resize(ps_.size());
   const Real slope0 = fluid_.rho0 / (eos_.c0() * eos_.c0()), gm2 = eos_.gamma() - 2.0;
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) ps_.vel_half[i] = ps_.vel[i];
-    if constexpr (kDiffuse) {
-      hydro_slope_[i] = slope0 * std::pow(fluid_.rho0 / ps_.rho[i], gm2);
-      vol_fluid_[i] = ps_.kind[i] == Kind::Fluid ? volume_[i] : 0.0;  // markers do not diffuse
-    }
+    if constexpr (kDiffuse) hydro_slope[i] = slope0 * std::pow(fluid_.rho0 / ps_.rho[i], gm2);
   }
-  const Real* slope = hydro_slope_.data();
-  const Real* volf = vol_fluid_.data();
+  const Real* slope = hydro_slope.data();
   const Real* pos = ps_.pos.data()->data();
   const Real* vh = ps_.vel_half.data()->data();
   const Real* vol = volume_.data();
   const Real* rho = ps_.rho.data();
   const Kind* kind = ps_.kind.data();
+  const std::int32_t* group = ps_.group.data();  // < 0: fluid (an int32 gathers, a Kind does not)
   const std::uint64_t* start = list_.start.data();
   const std::uint64_t* stop = list_.end.data();
   stage_for_build();
@@ -1024,7 +1014,7 @@ void FluidSystem::continuity_impl(Real dt) {
           if constexpr (kDiffuse) {
             sdr[k] = rhoi - rho[j];
             ssl[k] = slopei + slope[j];
-            svf[k] = volf[j];
+            svf[k] = group[j] < 0 ? vol[j] : 0.0;  // markers do not diffuse
           }
         }
       });
@@ -1282,7 +1272,7 @@ void FluidSystem::remove_outflow() {
   const int first_reason = outflow_reason(first);
   const Vec3 first_pos = ps_.pos[first];
   const Real first_speed = ps_.vel[first].norm(), first_rho = ps_.rho[first];
-  ps_.permute(keep_, threads_, &pos_at_build_);  // the lists are rebuilt: their positions are free
+  ps_.permute(keep_, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
   carry_marker_state(keep_);
   removed_last_ = static_cast<std::size_t>(out);
   removed_total_ += removed_last_;
@@ -1436,7 +1426,7 @@ void FluidSystem::restored() {
           throw InputError(concat("restored projections/index entries must be < ", n, ", got ", proj_list_.index[e]));
     }
     check_list("neighbors", list_);
-    same("neighbors/pos_at_build", pos_at_build_.size(), n);
+    for (int k = 0; k < 3; ++k) same(kStagedNames[k], grid_->staged(k).size(), n);
     if (!contact_.index.empty()) check_list("contacts", contact_);
   }
   keep_.reserve(n);

@@ -66,6 +66,27 @@ std::size_t NeighborGrid::scratch_bytes() const {
   return b;
 }
 
+bool NeighborGrid::moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const {
+  if (px_.size() != pos.size()) return true;
+  // A staged coordinate s = float(x - lo) is within |s| 2^-24 of x - lo; the bound below takes
+  // twice that per component (and the norm's sum of them), which also covers the double
+  // arithmetic here.
+  const double ulp2 = std::ldexp(1.0, -23);
+  const Vec3 lo = domain_.lo;
+  Real worst = 0.0;
+  const std::int64_t n = static_cast<std::int64_t>(pos.size());
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(max : worst)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const Real sx = px_[i], sy = py_[i], sz = pz_[i];
+    const Real dx = internal::min_image(pos[i].x() - lo.x() - sx, period_[0], half_period_[0]);
+    const Real dy = internal::min_image(pos[i].y() - lo.y() - sy, period_[1], half_period_[1]);
+    const Real dz = internal::min_image(pos[i].z() - lo.z() - sz, period_[2], half_period_[2]);
+    const Real err = ulp2 * (std::abs(sx) + std::abs(sy) + std::abs(sz));
+    worst = std::max(worst, std::sqrt(dx * dx + dy * dy + dz * dz) + err);
+  }
+  return !(worst <= dist);  // a NaN position rebuilds (and the state check names it)
+}
+
 Vec3 NeighborGrid::wrap(Vec3 x) const {
   for (int k = 0; k < 3; ++k) {
     if (!domain_.periodic[k]) continue;

@@ -44,7 +44,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
         }
       },
       [field] { return field->capacity() * sizeof(T); },
-      [field] { field->shrink_to_fit(); }});
+      [field] { field->shrink_to_fit(); }, field});
 }
 
 void ParticleSet::register_all() {
@@ -129,12 +129,16 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
 
 void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch) {
   if (scratch) reorder_.swap(*scratch);
-  permute_fields(order, threads);
-  if (scratch) reorder_.swap(*scratch);
+  permute_fields(order, threads, scratch);
+  if (scratch) {
+    reorder_.swap(*scratch);
+    scratch->resize(order.size());
+  }
 }
 
-void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads) {
-  for (const Field& f : fields_) f.permute(order, threads);
+void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip) {
+  for (const Field& f : fields_)
+    if (f.array != skip) f.permute(order, threads);
   // row[] moved with the particles: it lists the markers' old rows in their new order. A
   // removal (of fluid) leaves that order as it was; a sort reorders the rows to match.
   row_order_.clear();

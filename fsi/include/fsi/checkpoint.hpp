@@ -18,7 +18,7 @@
 namespace fsi {
 
 // 2: neighbour lists with ends, projection lists; 3: the neighbour list's 16-bit form
-inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 4";
+inline constexpr const char* kCheckpointFormat = "sphfsi-checkpoint 5";
 
 // A checkpoint's root attributes.
 struct CheckpointInfo {

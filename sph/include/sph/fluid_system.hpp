@@ -76,6 +76,10 @@ enum OutflowReason { kOutOfDomain = 0, kTooFast = 1, kDensityOutOfBand = 2 };
 inline constexpr std::array<const char*, 3> kOutflowReasons{"out_of_domain", "too_fast",
                                                             "density_out_of_band"};
 
+// The checkpoint's datasets of the list build's staged positions (NeighborGrid::staged).
+inline constexpr std::array<const char*, 3> kStagedNames{"neighbors/staged_x", "neighbors/staged_y",
+                                                         "neighbors/staged_z"};
+
 struct SolverSettings {
   Real dx = 0.0;          // initial particle spacing, m
   Real h_over_dx = 1.2;   // smoothing length h = h_over_dx * dx
@@ -325,19 +329,18 @@ class FluidSystem {
   Real contact_scale_ = 1.0;
   std::vector<BoundaryGroup> groups_;
   std::vector<std::uint32_t> order_;
-  std::vector<Vec3> pos_at_build_;  // positions when the list was built (same order)
   // The XSPH velocity correction of the last evaluation per particle, m/s, which the next drift
   // adds (TR-2015-09 Eq. (8)); empty when SolverSettings::xsph is 0. Not reordered with the
   // particles: every evaluation recomputes it after its sort, before the next drift reads it.
   std::vector<Vec3> xsph_;
-  std::vector<Real> p_over_rho2_;   // p / rho^2 per particle, scratch of the force loops
+  // p / rho^2 per particle, scratch of the force loops; between them and the next evaluation,
+  // the continuity pass keeps the hydrostatic slopes rho / c(rho)^2 in it (Fourtakas term).
+  std::vector<Real> p_over_rho2_;
   std::vector<Real> volume_;        // m / rho per particle, scratch of the force loops
   std::vector<Real> shepard_scratch_;
   // Per marker row (ParticleSet::row): sum over its fluid pairs of x_ab x a_ab / 2, m^2/s^2, the moment that moves
   // each pair force to the pair's midpoint in the torque reduction (compute_marker_forces).
   std::vector<Vec3> pair_moment_;
-  std::vector<Real> hydro_slope_;   // rho / c(rho)^2 per particle, s^2/m^2 (Fourtakas term)
-  std::vector<Real> vol_fluid_;     // m / rho for fluid, 0 for markers (the diffusion's weights)
   // Per thread (omp_get_thread_num): the pair loops' staging of a particle's neighbours,
   // kept across steps at the largest size needed so far.
   std::vector<std::vector<Real>> staging_;
@@ -411,7 +414,8 @@ void FluidSystem::visit_state(V& v) {
   v.value("neighbors/compact", list_.compact, "bool: entries in neighbors/offset, else neighbors/index");
   v.array("neighbors/offset", list_.offset, "neighbour of particle i: i + offset - 32768 (compact lists)");
   v.array("neighbors/index", list_.index, "particle index (plain lists)");
-  v.array("neighbors/pos_at_build", pos_at_build_, "m");
+  for (int k = 0; k < 3; ++k)
+    v.array(kStagedNames[k], grid_->staged(k), "m from the domain's lower corner, single precision, at the build");
   v.value("neighbors/age", list_age_, "steps since the build; -1: none");
   v.value("neighbors/builds", list_builds_, "1");
   v.array("projections/markers", proj_markers_, "particle index of each Approach 1 marker with a projection point");

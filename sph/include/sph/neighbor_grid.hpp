@@ -106,6 +106,15 @@ class NeighborGrid {
   void build_list(const std::vector<Vec3>& pos, const std::uint8_t* marker_flags,
                   NeighborList& list, int threads);
 
+  // Whether some particle may have moved farther than dist since the last build_list: the
+  // positions it staged (single precision) stand for the positions at the build, and their
+  // rounding counts as movement, so a false answer is exact. Order-independent.
+  bool moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const;
+  // The positions the last build staged, per axis, m from the domain's lower corner (a
+  // checkpoint saves them, so that a restart rebuilds where the saved run would have).
+  std::vector<float>& staged(int axis) { return axis == 0 ? px_ : axis == 1 ? py_ : pz_; }
+  std::size_t staged_count() const { return px_.size(); }
+
   // Calls f(j, d) for every particle j within the radius of point x (d = x - pos[j]).
   template <class F>
   void for_each_near(const Vec3& x, const std::vector<Vec3>& pos, F&& f) const {
@@ -158,6 +167,7 @@ class NeighborGrid {
   bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
   // Positions staged for the list build's distance filter: single precision, from the domain's
   // lower corner (the filter's radius carries the rounding, so no pair within it is missed).
+  // Kept until the next build: they tell how far the particles have moved since.
   std::vector<float> px_, py_, pz_;
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;

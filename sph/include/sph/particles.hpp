@@ -60,6 +60,7 @@ class ParticleSet {
     std::function<void(const std::vector<std::uint32_t>&, int threads)> permute;
     std::function<std::size_t()> bytes;  // the array's allocation (capacity), bytes
     std::function<void()> shrink;        // frees the allocation beyond the array's size
+    const void* array;                   // the member array itself
   };
   const std::vector<Field>& fields() const { return fields_; }
   const std::vector<Field>& marker_fields() const { return marker_fields_; }
@@ -81,9 +82,10 @@ class ParticleSet {
 
   // Reorders every registered field so that new[i] = old[order[i]].
   // An array of Vec3 whose contents the caller no longer needs (scratch) may lend its
-  // allocation as the reorder buffer: it comes back holding some field's old values, and the
-  // set keeps no buffer of its own (the fluid lends its positions at the last list build, which
-  // it overwrites after each sort).
+  // allocation as the reorder buffer: it comes back with order.size() entries holding some
+  // field's old values, and the set keeps no buffer of its own. The scratch may be one of the
+  // set's own Vec3 fields, which is then not carried (the fluid lends acc, which its next
+  // evaluation writes for every particle before reading it).
   void permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch = nullptr);
 
   ParticleSet();
@@ -95,7 +97,7 @@ class ParticleSet {
   template <class T>
   void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
-  void permute_fields(const std::vector<std::uint32_t>& order, int threads);
+  void permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip);
 
   std::vector<Field> fields_;
   std::vector<Field> marker_fields_;
