@@ -1,6 +1,9 @@
 # The Python module sphfsi (docs/PYTHON.md): importable from build/python (PYTHONPATH) and
 # installed by `cmake --install` into SPHFSI_PYTHON_INSTALL_DIR under the prefix.
-pybind11_add_module(sphfsi sphfsi.cpp defs.cpp world.cpp scene.cpp)
+# NO_EXTRAS: without pybind11's link-time optimisation, whose serial link took 3.3 of the module's
+# 4.1 CPU minutes (1.3 without); the engine's code is in the libraries, built without it, so
+# the simulation runs the same code either way.
+pybind11_add_module(sphfsi NO_EXTRAS sphfsi.cpp defs.cpp world.cpp scene.cpp)
 target_link_libraries(sphfsi PRIVATE fsi sphfsi_warnings)
 set_target_properties(sphfsi PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
