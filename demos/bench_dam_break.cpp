@@ -72,15 +72,15 @@ void reset_peak_rss() {
 // Pairs within the kernel support, per fluid particle (the list also holds the skin).
 double mean_fluid_neighbours(const sph::FluidSystem& sys) {
   const auto& ps = sys.particles();
-  const auto& nl = sys.neighbors();
+  std::vector<std::uint32_t> nb;
   const double s2 = sys.kernel().support() * sys.kernel().support();
   double pairs = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != sph::Kind::Fluid) continue;
     ++n;
-    for (auto k = nl.start[i]; k < nl.end[i]; ++k)
-      pairs += sys.grid().separation(ps.pos[i], ps.pos[nl.at(i, k)]).squaredNorm() < s2;
+    sys.neighbors_of(i, nb);
+    for (const std::uint32_t j : nb) pairs += sys.grid().separation(ps.pos[i], ps.pos[j]).squaredNorm() < s2;
   }
   return pairs / n;
 }

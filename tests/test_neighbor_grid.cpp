@@ -38,10 +38,13 @@ std::set<std::uint32_t> brute(const std::vector<Vec3>& x, std::size_t i, double 
   return out;
 }
 
-// every: the particles checked (each every-th, brute force costing n per particle); compact:
-// the form the list must take (1 compact, 0 plain, -1 either).
+// The forms of a list's entries (NeighborList).
+enum class Form { Any, Plain, Compact, Packed };
+
+// every: the particles checked (each every-th, brute force costing n per particle); form: the
+// form the list must take.
 void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int every = 1,
-                         int compact = -1) {
+                         Form form = Form::Any) {
   std::mt19937_64 rng(seed);
   std::vector<Vec3> x(n);
   for (auto& p : x)
@@ -58,11 +61,18 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   for (int i = 0; i < n; ++i) REQUIRE(check[i] == std::uint32_t(i));
   NeighborList list;
   grid.build_list(sorted, nullptr, list, 2);
-  if (compact >= 0) REQUIRE(list.compact == (compact == 1));
+  if (form != Form::Any) {
+    REQUIRE(list.packed == (form == Form::Packed));
+    if (form != Form::Packed) REQUIRE(list.compact == (form == Form::Compact));
+  }
   std::size_t total = 0;
+  std::vector<std::uint32_t> nb;
+  NeighborGrid::RunCache cache;
   for (int i = 0; i < n; i += every) {
     std::multiset<std::uint32_t> got;
-    for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) got.insert(list.at(i, k));
+    nb.resize(list.count(i));
+    const std::size_t m = grid.neighbours(list, static_cast<std::uint32_t>(i), true, nb.data(), cache);
+    got.insert(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m));
     // Every particle within r, each once; the build's single-precision filter may add some
     // within its rounding beyond r (a millionth of the domain's size), no farther.
     const auto want = brute(sorted, i, r, dom);
@@ -115,19 +125,29 @@ TEST_CASE("neighbour grid matches brute force with periodic axes", "[neighbours]
   }
 }
 
-TEST_CASE("neighbour lists in 16-bit offsets, and in plain indices where pairs lie too far apart", "[neighbours]") {
+TEST_CASE("neighbour lists packed, in 16-bit offsets, and in plain indices", "[neighbours]") {
   // The sort orders cells along the axis with the most cells last, so that a particle's
-  // neighbours lie within a few slabs of cells of it; the list is compact (16-bit offsets) when
-  // every run of candidates lies within 32767 places, and plain otherwise.
+  // neighbours lie within a few slabs of cells of it. The list is packed (a byte per entry)
+  // while no run of candidate cells holds more than 255 particles, across periodic axes too;
+  // else compact (16-bit offsets) when every run of candidates lies within 32767 places, and
+  // plain otherwise.
   Domain d;
   d.lo = Vec3::Zero();
-  d.hi = Vec3(3.0, 0.15, 0.15);  // 60 x 3 x 3 cells; 40000 particles, about 300 neighbours each
-  SECTION("a long box: compact, its slabs of cells across the length small") {
-    check_against_brute(d, 0.05, 40000, 7, 499, 1);
+  d.hi = Vec3(3.0, 0.15, 0.15);  // 60 x 2 x 2 cells (at least the radius across)
+  REQUIRE(NeighborGrid(d, 0.05, 0.05).cells() == std::array<int, 3>{60, 2, 2});
+  SECTION("a long box, 83 particles a cell (60 x 2 x 2 cells, 167 a run of two): packed") {
+    check_against_brute(d, 0.05, 20000, 7, 499, Form::Packed);
+  }
+  SECTION("the same, periodic along its length: packed (runs wrap)") {
+    d.periodic = {true, false, false};
+    check_against_brute(d, 0.05, 20000, 8, 499, Form::Packed);
+  }
+  SECTION("250 particles a cell: compact, its slabs of cells across the length small") {
+    check_against_brute(d, 0.05, 60000, 9, 499, Form::Compact);
   }
   SECTION("the same, periodic along its length: plain (pairs across the wrap)") {
     d.periodic = {true, false, false};
-    check_against_brute(d, 0.05, 40000, 8, 499, 0);
+    check_against_brute(d, 0.05, 60000, 10, 499, Form::Plain);
   }
 }
 

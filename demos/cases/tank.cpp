@@ -86,7 +86,7 @@ HydrostaticError hydrostatic_error(const sph::FluidSystem& sys, const TankSpec& 
 
 double pressure_noise(const sph::FluidSystem& sys) {
   const auto& ps = sys.particles();
-  const auto& nl = sys.neighbors();
+  std::vector<std::uint32_t> nb;
   const sph::Kernel& K = sys.kernel();
   double se = 0.0;
   long n = 0;
@@ -94,8 +94,8 @@ double pressure_noise(const sph::FluidSystem& sys) {
     if (ps.kind[i] != sph::Kind::Fluid) continue;
     double w = ps.mass[i] / ps.rho[i] * K.W(0.0);
     double pw = ps.p[i] * w;
-    for (auto k = nl.start[i]; k < nl.end[i]; ++k) {
-      const auto j = nl.at(i, k);
+    sys.neighbors_of(i, nb);
+    for (const std::uint32_t j : nb) {
       if (ps.kind[j] != sph::Kind::Fluid) continue;
       const double Wj = ps.mass[j] / ps.rho[j] * K.W(sys.grid().separation(ps.pos[i], ps.pos[j]).norm());
       w += Wj;

@@ -101,7 +101,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
-  parts.push_back({"neighbours/index", bytes(list_.index) + bytes(list_.offset)});
+  parts.push_back({"neighbours/index", bytes(list_.packed_entries) + bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
   parts.push_back({"neighbours/order", bytes(order_)});
   parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
@@ -116,6 +116,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
                                                        bytes(proj_list_.index) + bytes(proj_at_build_)});
   std::size_t staging = 0;
   for (const auto& b : staging_) staging += bytes(b);
+  for (const auto& b : unpacked_) staging += bytes(b);
   parts.push_back({"momentum staging", staging});
   parts.push_back({"other scratch (shepard, outflow)", bytes(shepard_scratch_) + bytes(keep_)});
   return parts;
@@ -753,6 +754,21 @@ constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, a
 
 using internal::min_image;
 
+// Calls f(entries, nn, decode) with fluid particle i's nn list entries and their decoder, as
+// with_entries does; a packed list is unpacked into buf first (room for l.count(i) indices),
+// and its entries are then plain indices.
+template <class F>
+decltype(auto) with_fluid_entries(const NeighborList& l, const NeighborGrid& g, std::uint32_t i,
+                                  NeighborGrid::RunCache& cache, std::uint32_t* buf, F&& f) {
+  if (l.packed) {
+    const std::size_t nn = g.unpack(l, i, buf, cache);
+    return f(static_cast<const std::uint32_t*>(buf), nn, [](std::uint32_t, std::uint32_t e) { return e; });
+  }
+  const std::uint64_t b = l.start[i];
+  const std::size_t nn = l.end[i] - b;
+  return with_entries(l, [&](const auto* entries, auto decode) { return f(entries + b, nn, decode); });
+}
+
 }  // namespace
 
 void FluidSystem::stage_for_build() {
@@ -766,6 +782,9 @@ void FluidSystem::stage_for_build() {
   const std::size_t need = (longest + kLanes - 1) / kLanes * kLanes * kStagedFields;
   for (std::vector<Real>& b : staging_)
     if (b.size() < need) b.resize(need + need / 8);
+  unpacked_.resize(staging_.size());
+  for (std::vector<std::uint32_t>& u : unpacked_)
+    if (u.size() < longest) u.resize(longest + longest / 8 + kLanes);
   staged_for_build_ = list_builds_;
 }
 
@@ -797,8 +816,6 @@ void FluidSystem::fluid_rates_impl() {
   const Real* mass = ps_.mass.data();
   const Kind* kind = ps_.kind.data();
   const std::int32_t* group = ps_.group.data();
-  const std::uint64_t* start = list_.start.data();
-  const std::uint64_t* stop = list_.end.data();
   const bool tension = settings_.wall_tension;
 
   stage_for_build();
@@ -806,7 +823,10 @@ void FluidSystem::fluid_rates_impl() {
   {
     // Per-thread staging: the neighbours' data gathered into contiguous arrays, padded to a
     // whole block of lanes with entries that contribute exactly zero (mass 0, separation 0).
-    std::vector<Real>& buf = staging_[omp_get_thread_num()];
+    const int me = omp_get_thread_num();
+    std::vector<Real>& buf = staging_[me];
+    std::uint32_t* unpacked = unpacked_[me].data();
+    NeighborGrid::RunCache cache;
     enum { DX, DY, DZ, VX, VY, VZ, RHO, PR, M, kFields };
     static_assert(kFields <= kStagedFields);
 #pragma omp for schedule(dynamic, 256)
@@ -815,24 +835,23 @@ void FluidSystem::fluid_rates_impl() {
       const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
       const Real ui = vvis[3 * i], vi = vvis[3 * i + 1], wi = vvis[3 * i + 2];  // = vel (fluid)
       const Real rhoi = rho[i], pri = pr[i], pri_wall = tension ? pri : std::max(pri, 0.0);
-      const std::uint64_t b = start[i];
-      const std::size_t nn = stop[i] - b;
-      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
-      if (buf.size() < padded * kFields) buf.resize(2 * padded * kFields);
-      Real* __restrict sx = buf.data() + DX * padded;
-      Real* __restrict sy = buf.data() + DY * padded;
-      Real* __restrict sz = buf.data() + DZ * padded;
-      Real* __restrict su = buf.data() + VX * padded;
-      Real* __restrict sv = buf.data() + VY * padded;
-      Real* __restrict sw = buf.data() + VZ * padded;
-      Real* __restrict sr = buf.data() + RHO * padded;
-      Real* __restrict sp = buf.data() + PR * padded;
-      Real* __restrict sm = buf.data() + M * padded;
+      // Each staged field's stride: the list's entries (a packed list's count bytes included)
+      // in whole blocks of lanes, at least its neighbours'.
+      const std::size_t room = (list_.count(i) + kLanes - 1) / kLanes * kLanes;
+      if (buf.size() < room * kFields) buf.resize(2 * room * kFields);
+      Real* __restrict sx = buf.data() + DX * room;
+      Real* __restrict sy = buf.data() + DY * room;
+      Real* __restrict sz = buf.data() + DZ * room;
+      Real* __restrict su = buf.data() + VX * room;
+      Real* __restrict sv = buf.data() + VY * room;
+      Real* __restrict sw = buf.data() + VZ * room;
+      Real* __restrict sr = buf.data() + RHO * room;
+      Real* __restrict sp = buf.data() + PR * room;
+      Real* __restrict sm = buf.data() + M * room;
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
       // kind does not), once per form of the list's entries.
-      with_entries(list_, [&](const auto* entries, auto decode) {
-        const auto* __restrict nb = entries + b;
+      const std::size_t nn = with_fluid_entries(list_, *grid_, ii, cache, unpacked, [&](const auto* __restrict nb, std::size_t nn, auto decode) {
 #pragma omp simd
         for (std::size_t k = 0; k < nn; ++k) {
           const std::uint32_t j = decode(ii, nb[k]);
@@ -851,7 +870,9 @@ void FluidSystem::fluid_rates_impl() {
           sp[k] = own + pr[j];
           sm[k] = mass[j];
         }
+        return nn;
       });
+      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
         sr[k] = rhoi;
@@ -894,13 +915,19 @@ void FluidSystem::compute_xsph() {
   const Real support2 = kernel_.support() * kernel_.support();
   const Real zeta = settings_.xsph;
   xsph_.resize(ps_.size());
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  stage_for_build();
+#pragma omp parallel num_threads(threads_)
+  {
+  std::uint32_t* nb = unpacked_[omp_get_thread_num()].data();
+  NeighborGrid::RunCache cache;
+#pragma omp for schedule(dynamic, 256)
   for (std::int64_t i = 0; i < n; ++i) {
     xsph_[i].setZero();
     if (ps_.kind[i] != Kind::Fluid) continue;
     Vec3 xs = Vec3::Zero();
-    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
-      const std::uint32_t j = list_.at(i, k);
+    const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
+    for (std::size_t k = 0; k < nn; ++k) {
+      const std::uint32_t j = nb[k];
       if (ps_.kind[j] != Kind::Fluid) continue;
       const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
       if (!(r2 < support2)) continue;
@@ -908,6 +935,7 @@ void FluidSystem::compute_xsph() {
             (ps_.vel[j] - ps_.vel[i]);
     }
     xsph_[i] = zeta * xs;
+  }
   }
 }
 
@@ -969,38 +997,36 @@ void FluidSystem::continuity_impl(Real dt) {
   const Real* rho = ps_.rho.data();
   const Kind* kind = ps_.kind.data();
   const std::int32_t* group = ps_.group.data();  // < 0: fluid (an int32 gathers, a Kind does not)
-  const std::uint64_t* start = list_.start.data();
-  const std::uint64_t* stop = list_.end.data();
   stage_for_build();
 #pragma omp parallel num_threads(threads_)
   {
     // The neighbours' data staged as in the momentum loop (fluid_rates_impl): a vectorised
     // gather into contiguous arrays, then the pair terms over whole blocks of lanes.
-    std::vector<Real>& buf = staging_[omp_get_thread_num()];
+    const int me = omp_get_thread_num();
+    std::vector<Real>& buf = staging_[me];
+    std::uint32_t* unpacked = unpacked_[me].data();
+    NeighborGrid::RunCache cache;
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
       if (kind[i] != Kind::Fluid) continue;
       const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
       const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
       const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
-      const std::uint64_t b = start[i];
-      const std::size_t nn = stop[i] - b;
-      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
-      if (buf.size() < padded * kStagedFields) buf.resize(2 * padded * kStagedFields);
+      const std::size_t room = (list_.count(i) + kLanes - 1) / kLanes * kLanes;  // as in the momentum loop
+      if (buf.size() < room * kStagedFields) buf.resize(2 * room * kStagedFields);
       Real* __restrict sx = buf.data();
-      Real* __restrict sy = sx + padded;
-      Real* __restrict sz = sy + padded;
-      Real* __restrict su = sz + padded;
-      Real* __restrict sv = su + padded;
-      Real* __restrict sw = sv + padded;
-      Real* __restrict svol = sw + padded;
-      Real* __restrict sdr = svol + padded;   // rho_a - rho_b
-      Real* __restrict ssl = sdr + padded;    // s_a + s_b
-      Real* __restrict svf = ssl + padded;    // V_b of fluid, 0 for markers
+      Real* __restrict sy = sx + room;
+      Real* __restrict sz = sy + room;
+      Real* __restrict su = sz + room;
+      Real* __restrict sv = su + room;
+      Real* __restrict sw = sv + room;
+      Real* __restrict svol = sw + room;
+      Real* __restrict sdr = svol + room;   // rho_a - rho_b
+      Real* __restrict ssl = sdr + room;    // s_a + s_b
+      Real* __restrict svf = ssl + room;    // V_b of fluid, 0 for markers
       static_assert(kStagedFields >= 10);
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
-      with_entries(list_, [&](const auto* entries, auto decode) {
-        const auto* __restrict nb = entries + b;
+      const std::size_t nn = with_fluid_entries(list_, *grid_, ii, cache, unpacked, [&](const auto* __restrict nb, std::size_t nn, auto decode) {
 #pragma omp simd
         for (std::size_t k = 0; k < nn; ++k) {
           const std::uint32_t j = decode(ii, nb[k]);
@@ -1017,7 +1043,9 @@ void FluidSystem::continuity_impl(Real dt) {
             svf[k] = group[j] < 0 ? vol[j] : 0.0;  // markers do not diffuse
           }
         }
+        return nn;
       });
+      const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = svol[k] = 0.0;
@@ -1216,17 +1244,24 @@ void FluidSystem::shepard_filter() {
   std::vector<Real>& out = shepard_scratch_;
   out.resize(ps_.size());
   const Real w0 = kernel_.W(0.0);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] != Kind::Fluid) continue;
-    Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
-    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
-      const std::uint32_t j = list_.at(i, k);
-      const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
-      num += ps_.mass[j] * W;
-      den += ps_.mass[j] / ps_.rho[j] * W;
+  stage_for_build();
+#pragma omp parallel num_threads(threads_)
+  {
+    std::uint32_t* nb = unpacked_[omp_get_thread_num()].data();
+    NeighborGrid::RunCache cache;
+#pragma omp for schedule(dynamic, 256)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (ps_.kind[i] != Kind::Fluid) continue;
+      Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
+      const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
+      for (std::size_t k = 0; k < nn; ++k) {
+        const std::uint32_t j = nb[k];
+        const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
+        num += ps_.mass[j] * W;
+        den += ps_.mass[j] / ps_.rho[j] * W;
+      }
+      out[i] = num / den;
     }
-    out[i] = num / den;
   }
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -1398,6 +1433,14 @@ void FluidSystem::restored() {
       throw InputError(concat("restored ", name, " is compact, so ", name, "/index must be empty, got ",
                               l.index.size(), " entries"));
     for (std::size_t i = 0; i < n; ++i) {
+      if (l.packed && ps_.kind[i] == Kind::Fluid) {
+        if (!(l.start[i] < l.end[i] && l.end[i] <= l.packed_entries.size()))
+          throw InputError(concat("restored ", name, " range of fluid particle ", i, " must lie within the ",
+                                  l.packed_entries.size(), " entries of ", name, "/packed_entries, got ", l.start[i],
+                                  " to ", l.end[i]));
+        grid_->check_packed(l, static_cast<std::uint32_t>(i));
+        continue;
+      }
       if (!(l.start[i] <= l.end[i] && l.end[i] <= l.entries()))
         throw InputError(concat("restored ", name, " range of particle ", i, " must lie within the ",
                                 l.entries(), " entries of ", name, entries, ", got ", l.start[i], " to ",
@@ -1425,6 +1468,7 @@ void FluidSystem::restored() {
         if (proj_list_.index[e] >= n)
           throw InputError(concat("restored projections/index entries must be < ", n, ", got ", proj_list_.index[e]));
     }
+    if (list_.packed) grid_->check_cells(n);
     check_list("neighbors", list_);
     for (int k = 0; k < 3; ++k) same(kStagedNames[k], grid_->staged(k).size(), n);
     if (!contact_.index.empty()) check_list("contacts", contact_);

@@ -63,6 +63,7 @@ std::size_t NeighborGrid::scratch_bytes() const {
                       sizeof(std::uint32_t) +
                   (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(float);
   for (const auto& s : fill_) b += s.capacity() * sizeof(std::uint32_t);
+  for (const auto& s : unpacked_) b += s.capacity() * sizeof(std::uint32_t);
   return b;
 }
 
@@ -155,6 +156,99 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
     order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
+int NeighborGrid::runs_of(const std::array<int, 3>& c, std::uint32_t* j0, std::uint32_t* j1) const {
+  std::array<int, 3> nb[3];
+  std::array<int, 3> cnt{};
+  for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
+  // Cells adjacent along the fast axis are adjacent in memory: merged into runs (at most 3
+  // cells, sorted by insertion).
+  const int fa = axis_[0], ma = axis_[1], sa = axis_[2];
+  int xs[3];
+  for (int a = 0; a < cnt[fa]; ++a) {
+    int v = nb[fa][a], p = a;
+    while (p > 0 && xs[p - 1] > v) {
+      xs[p] = xs[p - 1];
+      --p;
+    }
+    xs[p] = v;
+  }
+  int run_lo[3], run_hi[3], runs = 0;
+  for (int a = 0; a < cnt[fa]; ++a) {
+    if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
+      run_hi[runs - 1] = xs[a];
+    } else {
+      run_lo[runs] = run_hi[runs] = xs[a];
+      ++runs;
+    }
+  }
+  int m = 0;
+  for (int sc = 0; sc < cnt[sa]; ++sc)
+    for (int mc = 0; mc < cnt[ma]; ++mc)
+      for (int r = 0; r < runs; ++r) {
+        const std::size_t cell0 = nb[sa][sc] * stride_[sa] + nb[ma][mc] * stride_[ma];
+        j0[m] = cell_start_[cell0 + run_lo[r]];
+        j1[m] = cell_start_[cell0 + run_hi[r] + 1];
+        ++m;
+      }
+  return m;
+}
+
+void NeighborGrid::check_cells(std::size_t n) const {
+  const std::size_t cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  if (cell_start_.size() != cells + 1)
+    throw InputError(concat("restored neighbors/cell_start must have ", cells + 1, " entries (the grid's cells + 1), got ",
+                            cell_start_.size()));
+  if (cell_start_.front() != 0 || cell_start_.back() != n)
+    throw InputError(concat("restored neighbors/cell_start must run from 0 to ", n, ", got ", cell_start_.front(),
+                            " to ", cell_start_.back()));
+  for (std::size_t c = 0; c < cells; ++c)
+    if (cell_start_[c + 1] < cell_start_[c])
+      throw InputError(concat("restored neighbors/cell_start must not decrease, got ", cell_start_[c], " then ",
+                              cell_start_[c + 1], " at cell ", c));
+}
+
+void NeighborGrid::check_packed(const NeighborList& l, std::uint32_t i) const {
+  RunCache cache;
+  find_runs(i, cache);
+  std::uint64_t at = l.start[i];
+  const std::uint64_t end = l.end[i];
+  int r = 0;
+  while (r < cache.runs && at < end) {
+    const unsigned c = l.packed_entries[at++];
+    if (at + c > end)
+      throw InputError(concat("restored neighbors/packed_entries of particle ", i, " must hold its runs within ",
+                              l.start[i], " to ", end, ", got a run of ", c, " at ", at - 1));
+    for (unsigned k = 0; k < c; ++k)
+      if (cache.base[r] + l.packed_entries[at + k] >= cell_start_.back())
+        throw InputError(concat("restored neighbors/packed_entries of particle ", i, " must give particles < ",
+                                cell_start_.back(), ", got ", cache.base[r] + l.packed_entries[at + k]));
+    at += c;
+    ++r;
+  }
+  if (r != cache.runs || at != end)
+    throw InputError(concat("restored neighbors/packed_entries of particle ", i, " must hold one count per run of ",
+                            "its cell (", cache.runs, ") and end at ", end, ", got ", r, " runs ending at ", at));
+}
+
+void NeighborGrid::find_runs(std::uint32_t i, RunCache& cache) const {
+  // The last cell whose range starts at or before i (cell_start_ does not decrease; the cell
+  // after it starts beyond i, so i is in it).
+  const auto it = std::upper_bound(cell_start_.begin(), cell_start_.end(), i);
+  std::size_t flat_cell = static_cast<std::size_t>(it - cell_start_.begin()) - 1;
+  cache.lo = cell_start_[flat_cell];
+  cache.hi = cell_start_[flat_cell + 1];
+  std::array<int, 3> c;
+  c[axis_[2]] = static_cast<int>(flat_cell / stride_[axis_[2]]);
+  flat_cell %= stride_[axis_[2]];
+  c[axis_[1]] = static_cast<int>(flat_cell / stride_[axis_[1]]);
+  c[axis_[0]] = static_cast<int>(flat_cell % stride_[axis_[1]]);
+  std::uint32_t j0[kMaxRuns], j1[kMaxRuns];
+  const int m = runs_of(c, j0, j1);
+  cache.runs = 0;
+  for (int r = 0; r < m; ++r)
+    if (j1[r] > j0[r]) cache.base[cache.runs++] = j0[r];
+}
+
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
                               int threads) {
@@ -163,7 +257,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // symmetric), so they do not scan at all: walls are often half of all particles.
   //
   // The fluid's lists are written in place, one segment per thread (below), and the markers'
-  // lists follow them: the list holds each entry once, with no copy of it built on the side.
+  // lists follow them (or stand in their own array, beside packed fluid lists): the list holds
+  // each entry once, with no copy of it built on the side.
   const std::size_t n = pos.size();
   const int nt = std::max(1, threads);
   list.start.resize(n);  // every entry is written below
@@ -203,15 +298,17 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               Hz = static_cast<float>(half_period_[2]);
 
   // One scan of the fluid's lists. Thread t scans its contiguous chunk of particles into its
-  // own segment of the list, index[seg_begin_[t] .. seg_begin_[t] + seg_cap_[t]), sized from
-  // the last build's count with an eighth more: no copy of the list is made on the side, and
-  // the static chunks need no hand-off between threads. A thread whose segment is too small
-  // goes on counting without writing. The segments' layout depends on the thread count; each
-  // particle's list does not. Returns whether every segment held its chunk.
+  // own segment of the list, [seg_begin_[t], seg_begin_[t] + seg_cap_[t]) of the fluid's
+  // array, sized from the last build's count with an eighth more: no copy of the list is made
+  // on the side, and the static chunks need no hand-off between threads. A thread whose
+  // segment is too small goes on counting without writing. The segments' layout depends on the
+  // thread count; each particle's list does not. Returns whether every segment held its chunk.
   //
-  // The entries are written compact (16-bit offsets from the particle, NeighborList) while
-  // every run of candidate cells lies within NeighborList::kBias - 1 places of the particle;
-  // a scan that meets one that does not marks the build wide, and the list is built plain.
+  // The fluid's entries are written packed (NeighborList) while no run of candidate cells holds
+  // more than 255 particles, else compact (16-bit offsets from the particle) while every run
+  // lies within NeighborList::kBias - 1 places of the particle, else plain; the markers' lists
+  // are compact or plain by the same reach. A scan that meets a run too long or too far marks
+  // the build so, and the list is laid out again in the form that fits.
   const std::size_t segs = static_cast<std::size_t>(nt);
   if (seg_cap_.size() != segs) {
     seg_cap_.assign(segs, 0);
@@ -219,22 +316,23 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   }
   seg_used_.assign(segs, 0);
   std::uint64_t to_markers = 0;
-  bool compact = !wide_;
+  bool compact = !wide_, packed = !long_;
   constexpr std::uint32_t bias = NeighborList::kBias;
   bool narrow_all = true;  // every run of candidates within the offsets' reach (last scan)
+  bool short_all = true;   // every run of at most 255 candidates (last scan)
   const auto scan = [&](bool write) {
-    bool fits = true, narrow = true;
+    bool fits = true, narrow = true, short_runs = true;
     to_markers = 0;
-#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits, narrow) reduction(+ : to_markers)
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits, narrow, short_runs) reduction(+ : to_markers)
     for (int t = 0; t < nt; ++t) {
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
       const std::uint64_t base = seg_begin_[t];
       std::uint64_t cap = write ? seg_cap_[t] : 0;
-      std::uint32_t* o32 = compact ? nullptr : list.index.data() + base;
-      std::uint16_t* o16 = compact ? list.offset.data() + base : nullptr;
+      std::uint8_t* o8 = packed ? list.packed_entries.data() + base : nullptr;
+      std::uint16_t* o16 = !packed && compact ? list.offset.data() + base : nullptr;
+      std::uint32_t* o32 = !packed && !compact ? list.index.data() + base : nullptr;
       std::uint64_t used = 0;
-      std::array<int, 3> nb[3];
-      std::array<int, 3> cnt{};
+      std::uint32_t run0[kMaxRuns], run1[kMaxRuns];
       for (std::size_t i = b; i < e; ++i) {
         list.start[i] = base + used;
         if (is_marker && is_marker[i]) {
@@ -242,92 +340,98 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           continue;
         }
         const float xi = X[i], yi = Y[i], zi = Z[i];
-        const auto c = cell_of(pos[i]);
-        for (int k = 0; k < 3; ++k) cnt[k] = neighbor_cells(k, c[k], nb[k]);
-        // Cells adjacent along the fast axis are adjacent in memory: merge them into runs (at
-        // most 3 cells, sorted by insertion).
-        const int fa = axis_[0], ma = axis_[1], sa = axis_[2];
-        int xs[3];
-        for (int a = 0; a < cnt[fa]; ++a) {
-          int v = nb[fa][a], p = a;
-          while (p > 0 && xs[p - 1] > v) {
-            xs[p] = xs[p - 1];
-            --p;
-          }
-          xs[p] = v;
-        }
-        int run_lo[3], run_hi[3], runs = 0;
-        for (int a = 0; a < cnt[fa]; ++a) {
-          if (runs > 0 && xs[a] == run_hi[runs - 1] + 1) {
-            run_hi[runs - 1] = xs[a];
-          } else {
-            run_lo[runs] = run_hi[runs] = xs[a];
-            ++runs;
-          }
-        }
+        const int runs = runs_of(cell_of(pos[i]), run0, run1);
         const std::uint32_t ii = static_cast<std::uint32_t>(i);
-        for (int sc = 0; sc < cnt[sa]; ++sc)
-          for (int mc = 0; mc < cnt[ma]; ++mc)
-            for (int r = 0; r < runs; ++r) {
-              const std::size_t cell0 = nb[sa][sc] * stride_[sa] + nb[ma][mc] * stride_[ma];
-              const std::uint32_t j0 = cell_start_[cell0 + run_lo[r]];
-              const std::uint32_t j1 = cell_start_[cell0 + run_hi[r] + 1];
-              // Whether candidate j is a neighbour of i (minimum image, within the radius).
-              const auto near = [&](std::uint32_t j) {
-                float dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-                dx -= Lx * (float(dx > Hx) - float(dx < -Hx));
-                dy -= Ly * (float(dy > Hy) - float(dy < -Hy));
-                dz -= Lz * (float(dz > Hz) - float(dz < -Hz));
-                return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
-              };
-              if (j1 > j0 && (j0 + bias < ii + 1 || j1 > ii + bias)) narrow = false;
-              if (used + (j1 - j0) > cap || (compact && !narrow)) {
-                // Counting only (a sizing scan, a segment that is full, or a compact build
-                // that met a run out of the offsets' reach).
-                cap = 0;
-                for (std::uint32_t j = j0; j < j1; ++j) {
-                  const bool in = near(j);
-                  used += in;
-                  to_markers += in & (is_marker ? is_marker[j] != 0 : false);
-                }
-                continue;
-              }
-              // Branch-free: write every candidate, advance past the ones within the radius.
-              if (compact) {
-                for (std::uint32_t j = j0; j < j1; ++j) {
-                  o16[used] = static_cast<std::uint16_t>(j + bias - ii);
-                  used += near(j);
-                }
-              } else {
-                for (std::uint32_t j = j0; j < j1; ++j) {
-                  o32[used] = j;
-                  used += near(j);
-                }
-              }
+        // Whether candidate j is a neighbour of i (minimum image, within the radius).
+        const auto near = [&](std::uint32_t j) {
+          float dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+          dx -= Lx * (float(dx > Hx) - float(dx < -Hx));
+          dy -= Ly * (float(dy > Hy) - float(dy < -Hy));
+          dz -= Lz * (float(dz > Hz) - float(dz < -Hz));
+          return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+        };
+        for (int r = 0; r < runs; ++r) {
+          const std::uint32_t j0 = run0[r], j1 = run1[r];
+          if (j1 == j0) continue;  // no candidates: no count byte either (find_runs skips it)
+          if (j0 + bias < ii + 1 || j1 > ii + bias) narrow = false;
+          if (j1 - j0 > 255) short_runs = false;
+          const std::uint64_t head = packed ? 1 : 0;  // the run's count byte
+          if (used + head + (j1 - j0) > cap || (packed ? !short_runs : compact && !narrow)) {
+            // Counting only (a sizing scan, a segment that is full, or a build whose form
+            // met a run it cannot hold).
+            cap = 0;
+            used += head;
+            for (std::uint32_t j = j0; j < j1; ++j) {
+              const bool in = near(j);
+              used += in;
+              to_markers += in & (is_marker ? is_marker[j] != 0 : false);
             }
+            continue;
+          }
+          // Branch-free: write every candidate, advance past the ones within the radius.
+          if (packed) {
+            const std::uint64_t at = used++;
+            for (std::uint32_t j = j0; j < j1; ++j) {
+              o8[used] = static_cast<std::uint8_t>(j - j0);
+              used += near(j);
+            }
+            o8[at] = static_cast<std::uint8_t>(used - at - 1);
+          } else if (compact) {
+            for (std::uint32_t j = j0; j < j1; ++j) {
+              o16[used] = static_cast<std::uint16_t>(j + bias - ii);
+              used += near(j);
+            }
+          } else {
+            for (std::uint32_t j = j0; j < j1; ++j) {
+              o32[used] = j;
+              used += near(j);
+            }
+          }
+        }
         list.end[i] = base + used;
       }
       seg_used_[t] = used;
       fits = fits && write && cap > 0 && used <= seg_cap_[t];
     }
     narrow_all = narrow;
+    short_all = short_runs;
     if (!narrow) compact = false;
+    if (!short_runs) packed = false;
     return fits;
   };
-  // The list's whole allocation is usable: earlier builds left its size at their own need.
-  const auto storage = [&]() -> std::size_t {
+  // The lists' whole allocations are usable: earlier builds left their sizes at their own need.
+  // The fluid's array, and the markers' (the same one unless the fluid's is packed).
+  const auto marker_storage = [&]() -> std::size_t {
     return compact ? list.offset.size() : list.index.size();
   };
-  if (compact) {
-    list.offset.resize(list.offset.capacity());
-    std::vector<std::uint32_t>().swap(list.index);
-  } else {
-    list.index.resize(list.index.capacity());
+  const auto fluid_storage = [&]() -> std::size_t {
+    return packed ? list.packed_entries.size() : marker_storage();
+  };
+  const auto free_all = [&] {
+    std::vector<std::uint8_t>().swap(list.packed_entries);
     std::vector<std::uint16_t>().swap(list.offset);
+    std::vector<std::uint32_t>().swap(list.index);
+  };
+  {
+    // Keep the arrays of this build's forms (at their capacity), free the others.
+    std::vector<std::uint8_t> p8;
+    std::vector<std::uint16_t> p16;
+    std::vector<std::uint32_t> p32;
+    if (packed) p8.swap(list.packed_entries);
+    if (compact) p16.swap(list.offset);
+    else p32.swap(list.index);
+    free_all();
+    list.packed_entries.swap(p8);
+    list.offset.swap(p16);
+    list.index.swap(p32);
+    list.packed_entries.resize(list.packed_entries.capacity());
+    list.offset.resize(list.offset.capacity());
+    list.index.resize(list.index.capacity());
   }
   const auto lay_out = [&](std::uint64_t markers) {
     // Segments of the measured sizes with an eighth more (and room for a few runs of
-    // candidates), the markers' lists after them; a fresh allocation (nothing is kept).
+    // candidates), the markers' lists after them or in their own array; fresh allocations
+    // (nothing is kept).
     std::uint64_t at = 0;
     for (std::size_t t = 0; t < segs; ++t) {
       seg_begin_[t] = at;
@@ -335,30 +439,40 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       at += seg_cap_[t];
     }
     markers_cap_ = markers + markers / 8;
-    std::vector<std::uint32_t>().swap(list.index);
-    std::vector<std::uint16_t>().swap(list.offset);
+    free_all();
+    const std::uint64_t marker_room = (packed ? 0 : at) + markers_cap_ + NeighborList::kPadding;
+    if (packed) list.packed_entries.resize(at + NeighborList::kPadding);
     if (compact)
-      list.offset.resize(at + markers_cap_ + NeighborList::kPadding);
+      list.offset.resize(marker_room);
     else
-      list.index.resize(at + markers_cap_ + NeighborList::kPadding);
+      list.index.resize(marker_room);
   };
-  const bool laid_out = seg_begin_.back() + seg_cap_.back() + markers_cap_ + NeighborList::kPadding <= storage() &&
-                        seg_cap_.back() > 0;
+  const auto fluid_end = [&] { return seg_begin_.back() + seg_cap_.back(); };
+  const bool laid_out =
+      seg_cap_.back() > 0 &&
+      (packed ? fluid_end() + NeighborList::kPadding <= fluid_storage() &&
+                    markers_cap_ + NeighborList::kPadding <= marker_storage()
+              : fluid_end() + markers_cap_ + NeighborList::kPadding <= marker_storage());
   if (!laid_out || !scan(true)) {
-    // The first build, a new thread count, a chunk grown past its segment, or a compact build
-    // that does not fit the offsets: count (the fluid's entries per chunk, and those that are
-    // markers, which the markers' lists will take; a count also finds whether the build can be
-    // compact), lay the list out afresh, and scan again.
-    compact = true;  // tried afresh with each layout: the count finds whether it fits
+    // The first build, a new thread count, a chunk grown past its segment, or a build whose
+    // form does not fit: count (the fluid's entries per chunk, and those that are markers,
+    // which the markers' lists will take; a count also finds which forms fit), lay the list
+    // out afresh, and scan again. (A count in the packed form counts a byte per run too: a
+    // form that is not packed gets that much more room.)
+    compact = packed = true;  // tried afresh with each layout: the count finds whether they fit
     scan(false);
     compact = narrow_all;
+    packed = short_all;
     lay_out(to_markers);
     scan(true);
   }
   wide_ = !compact;
+  long_ = !packed;
   list.compact = compact;
+  list.packed = packed;
 
-  std::uint64_t total = seg_begin_.back() + seg_cap_.back();  // the markers' lists follow the fluid's
+  // Where the markers' lists begin: after the fluid's, or at the start of their own array.
+  std::uint64_t total = packed ? 0 : fluid_end();
   if (is_marker) {
     // Marker lists, the transpose of the fluid's marker entries, in ascending fluid order. The
     // fluid is split into one contiguous chunk per thread; each thread counts its chunk's
@@ -368,19 +482,25 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     // The pairs are those of the fluid's lists, so a compact list's markers fit it too.
     std::vector<std::vector<std::uint32_t>>& tcount = fill_;
     tcount.resize(std::max<std::size_t>(tcount.size(), nt));
+    unpacked_.resize(std::max<std::size_t>(unpacked_.size(), nt));
+    std::size_t longest = 0;
+    for (std::size_t i = 0; i < n; ++i) longest = std::max<std::size_t>(longest, list.count(i));
+    for (auto& u : unpacked_)
+      if (u.size() < longest) u.resize(longest + longest / 8 + 64);
     const int team = nt;  // chunks; a loop over them, so any number of threads does them all
     const NeighborList& l = list;
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
       std::vector<std::uint32_t>& c = tcount[t];
+      std::uint32_t* nb = unpacked_[t].data();
+      RunCache cache;
       c.assign(n, 0);
       const std::size_t b = n * t / team, e = n * (t + 1) / team;
       for (std::size_t i = b; i < e; ++i) {
         if (is_marker[i]) continue;
-        for (std::uint64_t k = l.start[i]; k < l.end[i]; ++k) {
-          const std::uint32_t j = l.at(i, k);
-          if (is_marker[j]) ++c[j];
-        }
+        const std::size_t m = neighbours(l, static_cast<std::uint32_t>(i), true, nb, cache);
+        for (std::size_t k = 0; k < m; ++k)
+          if (is_marker[nb[k]]) ++c[nb[k]];
       }
     }
     // The markers' entries outgrew the room the last layout left them (the fluid spreads over
@@ -391,11 +511,11 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
       if (is_marker[i])
         for (int t = 0; t < team; ++t) marker_entries += tcount[t][i];
-    if (total + marker_entries + NeighborList::kPadding > storage()) {
+    if (total + marker_entries + NeighborList::kPadding > marker_storage()) {
       lay_out(marker_entries);
-      if (!scan(true) || compact != list.compact)
+      if (!scan(true) || compact != list.compact || packed != list.packed)
         throw std::logic_error("neighbour list: a rescan of the same positions must fit its layout");
-      total = seg_begin_.back() + seg_cap_.back();
+      total = packed ? 0 : fluid_end();
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (!is_marker[i]) continue;
@@ -410,11 +530,14 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
       std::vector<std::uint32_t>& at = tcount[t];
+      std::uint32_t* nb = unpacked_[t].data();
+      RunCache cache;
       const std::size_t b = n * t / team, e = n * (t + 1) / team;
       for (std::size_t i = b; i < e; ++i) {
         if (is_marker[i]) continue;
-        for (std::uint64_t k = list.start[i]; k < list.end[i]; ++k) {
-          const std::uint32_t j = list.at(i, k);
+        const std::size_t m = neighbours(list, static_cast<std::uint32_t>(i), true, nb, cache);
+        for (std::size_t k = 0; k < m; ++k) {
+          const std::uint32_t j = nb[k];
           if (!is_marker[j]) continue;
           const std::uint64_t slot = list.start[j] + at[j]++;
           if (compact)
@@ -426,6 +549,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     }
   }
   // Padded so that vectorised loops may read a whole block of lanes past a particle's end.
+  if (packed) {
+    list.packed_entries.resize(fluid_end() + NeighborList::kPadding);
+    std::fill(list.packed_entries.end() - NeighborList::kPadding, list.packed_entries.end(), std::uint8_t(0));
+  }
   if (compact) {
     list.offset.resize(total + NeighborList::kPadding);
     std::fill(list.offset.end() - NeighborList::kPadding, list.offset.end(), std::uint16_t(0));

@@ -197,6 +197,16 @@ class FluidSystem {
   const TaitEos& eos() const { return eos_; }
   const NeighborGrid& grid() const { return *grid_; }
   const NeighborList& neighbors() const { return list_; }
+  // Particle i's neighbours in the list (within the list's radius, in the list's order) into
+  // out, whatever the list's form; returns their count.
+  std::size_t neighbors_of(std::size_t i, std::vector<std::uint32_t>& out) const {
+    out.resize(list_.count(i));
+    NeighborGrid::RunCache cache;
+    const std::size_t m = grid_->neighbours(list_, static_cast<std::uint32_t>(i), ps_.kind[i] == Kind::Fluid,
+                                            out.data(), cache);
+    out.resize(m);
+    return m;
+  }
   // Mutable access counts as a change of the state: the next step checks it again before it
   // starts (a NaN put in is then named before the pair loops spread it). A change written
   // through a reference kept from before the last step() is only seen by the check at the end
@@ -344,6 +354,7 @@ class FluidSystem {
   // Per thread (omp_get_thread_num): the pair loops' staging of a particle's neighbours,
   // kept across steps at the largest size needed so far.
   std::vector<std::vector<Real>> staging_;
+  std::vector<std::vector<std::uint32_t>> unpacked_;  // per thread: a packed list, unpacked
   std::int64_t staged_for_build_ = -1;  // the list build the staging was last sized for
   int list_age_ = -1;               // steps since the list was built; -1: none yet
   std::int64_t list_builds_ = 0;
@@ -411,6 +422,10 @@ void FluidSystem::visit_state(V& v) {
   // The neighbour lists (reused across steps until a rebuild) and what decides the rebuild.
   v.array("neighbors/start", list_.start, "index into neighbors/index");
   v.array("neighbors/end", list_.end, "index into neighbors/index");
+  v.value("neighbors/packed", list_.packed, "bool: the fluid's lists in neighbors/packed_entries");
+  v.array("neighbors/packed_entries", list_.packed_entries,
+          "per run of candidate cells: a count, then each neighbour's place in the run (packed lists)");
+  v.array("neighbors/cell_start", grid_->cell_starts(), "first particle of each cell in the sort order");
   v.value("neighbors/compact", list_.compact, "bool: entries in neighbors/offset, else neighbors/index");
   v.array("neighbors/offset", list_.offset, "neighbour of particle i: i + offset - 32768 (compact lists)");
   v.array("neighbors/index", list_.index, "particle index (plain lists)");

@@ -36,10 +36,16 @@ struct Domain {
 
 // Neighbours of particle i: entries start[i] .. end[i]). The ranges do not overlap and need not
 // be in particle order (the list build puts the fluid's lists first and the markers' after them).
-// The entries are held in one of two forms:
-//  - compact (the neighbour list, when every pair lies within 32767 places of the sort order,
-//    as a grid sorted along its longest axis gives): neighbour k of i is
-//    i + offset[k] - kBias, 2 bytes per entry;
+// The entries are held in one of three forms:
+//  - packed (the fluid's lists, when no run of candidate cells holds more than 255 particles):
+//    the neighbours of a fluid particle lie in the runs of cells around its cell (a run is up
+//    to three cells adjacent along the grid's fastest axis, contiguous in the sort order), and
+//    its list holds, for each run with candidates in the fixed order of NeighborGrid::runs_of,
+//    a byte with the count of its neighbours in the run and a byte per neighbour with its place
+//    in the run; 1 byte per entry, and NeighborGrid::unpack turns it into indices. The markers'
+//    lists are then in one of the two forms below, in their own ranges of offset or index;
+//  - compact (when every pair lies within 32767 places of the sort order, as a grid sorted
+//    along its longest axis gives): neighbour k of i is i + offset[k] - kBias, 2 bytes per entry;
 //  - plain: index[k], 4 bytes per entry (the other lists, and a neighbour list that does not
 //    fit, for example across a periodic axis).
 struct NeighborList {
@@ -47,19 +53,24 @@ struct NeighborList {
   static constexpr std::uint32_t kBias = 32768;
   std::vector<std::uint64_t> start;
   std::vector<std::uint64_t> end;
-  bool compact = false;
+  bool packed = false;                // the fluid's lists are in packed_entries
+  bool compact = false;               // the other lists are in offset, else in index
+  std::vector<std::uint8_t> packed_entries;
   std::vector<std::uint16_t> offset;  // compact form
   std::vector<std::uint32_t> index;   // plain form
+  // Entries held for particle i (packed: bytes, counts included, so at least its neighbours).
   std::size_t count(std::size_t i) const { return end[i] - start[i]; }
   std::size_t entries() const { return compact ? offset.size() : index.size(); }
-  // Neighbour k (start[i] <= k < end[i]) of particle i.
+  // Neighbour k (start[i] <= k < end[i]) of particle i, when i's list is not packed (a marker's,
+  // or any of a list that is not).
   std::uint32_t at(std::size_t i, std::uint64_t k) const {
     return compact ? static_cast<std::uint32_t>(i + offset[k] - kBias) : index[k];
   }
 };
 
 // Calls f(entries, decode) with the list's entry array and a functor decode(i, e) that turns
-// particle i's entry e into the neighbour's index, so that a pair loop is compiled once per form.
+// particle i's entry e into the neighbour's index, so that a pair loop is compiled once per form;
+// for lists that are not packed (the markers', or all of a list that is not).
 template <class F>
 decltype(auto) with_entries(const NeighborList& l, F&& f) {
   if (l.compact)
@@ -115,6 +126,47 @@ class NeighborGrid {
   std::vector<float>& staged(int axis) { return axis == 0 ? px_ : axis == 1 ? py_ : pz_; }
   std::size_t staged_count() const { return px_.size(); }
 
+  // The packed lists' decoder keeps the runs of the cell it met last: particles sorted by cell
+  // share them (a pair loop over consecutive particles finds each cell's runs once).
+  static constexpr int kMaxRuns = 27;
+  struct RunCache {
+    std::uint32_t lo = 1, hi = 0;  // the cell's particles, [lo, hi)
+    int runs = 0;                  // its runs with candidates, and where each begins
+    std::array<std::uint32_t, kMaxRuns> base{};
+  };
+  // Particle i's neighbours (from a list this grid built last, or its checkpoint) as particle
+  // indices, in the list's order, into out (room for l.count(i) of them); returns their count.
+  // scanned: i is not a marker (build_list's marker_flags), so its list is packed if l is.
+  std::size_t neighbours(const NeighborList& l, std::uint32_t i, bool scanned, std::uint32_t* out,
+                         RunCache& cache) const {
+    const std::uint64_t b = l.start[i], e = l.end[i];
+    if (l.packed && scanned) return unpack(l, i, out, cache);
+    std::size_t m = 0;
+    for (std::uint64_t k = b; k < e; ++k) out[m++] = l.at(i, k);
+    return m;
+  }
+  // The packed list of particle i as indices; returns their count.
+  std::size_t unpack(const NeighborList& l, std::uint32_t i, std::uint32_t* out, RunCache& cache) const {
+    if (!(i >= cache.lo && i < cache.hi)) find_runs(i, cache);
+    const std::uint8_t* p = l.packed_entries.data() + l.start[i];
+    std::size_t m = 0;
+    for (int r = 0; r < cache.runs; ++r) {
+      const unsigned c = *p++;
+      const std::uint32_t b = cache.base[r];
+      for (unsigned k = 0; k < c; ++k) out[m + k] = b + p[k];
+      m += c;
+      p += c;
+    }
+    return m;
+  }
+  // The cells' ranges in the sort order (cells + 1 entries; a checkpoint saves them with a
+  // packed list, which needs them to unpack).
+  std::vector<std::uint32_t>& cell_starts() { return cell_start_; }
+  // For a restored list of n particles: throws InputError unless the cells' ranges cover them
+  // in order, and (check_packed) particle i's packed list reads within its range and its runs.
+  void check_cells(std::size_t n) const;
+  void check_packed(const NeighborList& l, std::uint32_t i) const;
+
   // Calls f(j, d) for every particle j within the radius of point x (d = x - pos[j]).
   template <class F>
   void for_each_near(const Vec3& x, const std::vector<Vec3>& pos, F&& f) const {
@@ -146,6 +198,11 @@ class NeighborGrid {
   }
   // The distinct cells next to (and including) cell c along axis k; returns their count.
   int neighbor_cells(int k, int c, std::array<int, 3>& out) const;
+  // The runs of candidate cells around cell c, in the list's fixed order: run m is particles
+  // j0[m] .. j1[m]) (up to three cells adjacent along the fastest axis). Returns their count.
+  int runs_of(const std::array<int, 3>& c, std::uint32_t* j0, std::uint32_t* j1) const;
+  // The cell holding particle i in the sort order, and its runs with candidates, into cache.
+  void find_runs(std::uint32_t i, RunCache& cache) const;
 
   Domain domain_;
   Real radius_;
@@ -165,12 +222,14 @@ class NeighborGrid {
   std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
   std::uint64_t markers_cap_ = 0;
   bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
+  bool long_ = false;  // the last build met a run of over 255 candidates (no packed list)
   // Positions staged for the list build's distance filter: single precision, from the domain's
   // lower corner (the filter's radius carries the rounding, so no pair within it is missed).
   // Kept until the next build: they tell how far the particles have moved since.
   std::vector<float> px_, py_, pz_;
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;
+  std::vector<std::vector<std::uint32_t>> unpacked_;  // per thread: a fluid list, unpacked
 };
 
 }  // namespace sph
