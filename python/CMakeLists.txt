@@ -5,6 +5,9 @@
 # the simulation runs the same code either way.
 pybind11_add_module(sphfsi NO_EXTRAS sphfsi.cpp defs.cpp world.cpp scene.cpp)
 target_link_libraries(sphfsi PRIVATE fsi sphfsi_warnings)
+# The bindings only convert arguments and arrays (the simulation runs in the libraries): -O1
+# compiles defs.cpp in 15.1 s of CPU instead of 19.5.
+target_compile_options(sphfsi PRIVATE -O1)
 set_target_properties(sphfsi PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # Debian's interpreter searches <prefix>/lib/python3.X/dist-packages for /usr/local (and

@@ -4,6 +4,9 @@ include(Catch)
 
 add_library(test_main OBJECT test_main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2)
+# Catch2's runner (the whole of test_main) runs no physics: -O1 compiles it in 12.9 s of CPU
+# instead of 19.7.
+target_compile_options(test_main PRIVATE -O1)
 # One precompiled header for the test programs, built once (test_pch) and reused by each:
 # Catch2's single header and the engine's (with Eigen's and Bullet's) are most of a test
 # file's compile time (test_floating.cpp: 5.2 s of CPU without it, 1.8 s with it). test_main

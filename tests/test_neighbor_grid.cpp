@@ -70,7 +70,7 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   NeighborGrid::RunCache cache;
   for (int i = 0; i < n; i += every) {
     std::multiset<std::uint32_t> got;
-    nb.resize(list.count(i));
+    nb.resize(list.count(i) + NeighborGrid::kUnpackSlack);
     const std::size_t m = grid.neighbours(list, static_cast<std::uint32_t>(i), true, nb.data(), cache);
     got.insert(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m));
     // Every particle within r, each once; the build's single-precision filter may add some

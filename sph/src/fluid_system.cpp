@@ -754,19 +754,25 @@ constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, a
 
 using internal::min_image;
 
-// Calls f(entries, nn, decode) with fluid particle i's nn list entries and their decoder, as
-// with_entries does; a packed list is unpacked into buf first (room for l.count(i) indices),
-// and its entries are then plain indices.
-template <class F>
-decltype(auto) with_fluid_entries(const NeighborList& l, const NeighborGrid& g, std::uint32_t i,
-                                  NeighborGrid::RunCache& cache, std::uint32_t* buf, F&& f) {
+// Fluid particle i's neighbours as indices into buf (room for l.count(i) + kUnpackSlack),
+// whatever the list's form, then i itself up to a whole block of lanes (entries the pair loops
+// gather and then overwrite with zeros), so that the gathers run in whole blocks. Returns the
+// neighbours' count.
+inline std::size_t fluid_neighbours(const NeighborList& l, const NeighborGrid& g, std::uint32_t i,
+                                    NeighborGrid::RunCache& cache, std::uint32_t* __restrict buf) {
+  std::size_t nn;
   if (l.packed) {
-    const std::size_t nn = g.unpack(l, i, buf, cache);
-    return f(static_cast<const std::uint32_t*>(buf), nn, [](std::uint32_t, std::uint32_t e) { return e; });
+    nn = g.unpack(l, i, buf, cache);
+  } else {
+    nn = with_entries(l, [&](const auto* entries, auto decode) {
+      const auto* __restrict nb = entries + l.start[i];
+      const std::size_t m = l.end[i] - l.start[i];
+      for (std::size_t k = 0; k < m; ++k) buf[k] = decode(i, nb[k]);
+      return m;
+    });
   }
-  const std::uint64_t b = l.start[i];
-  const std::size_t nn = l.end[i] - b;
-  return with_entries(l, [&](const auto* entries, auto decode) { return f(entries + b, nn, decode); });
+  for (std::size_t k = nn; k % kLanes != 0; ++k) buf[k] = i;
+  return nn;
 }
 
 }  // namespace
@@ -784,7 +790,7 @@ void FluidSystem::stage_for_build() {
     if (b.size() < need) b.resize(need + need / 8);
   unpacked_.resize(staging_.size());
   for (std::vector<std::uint32_t>& u : unpacked_)
-    if (u.size() < longest) u.resize(longest + longest / 8 + kLanes);
+    if (u.size() < longest + NeighborGrid::kUnpackSlack) u.resize(longest + longest / 8 + NeighborGrid::kUnpackSlack);
   staged_for_build_ = list_builds_;
 }
 
@@ -850,11 +856,14 @@ void FluidSystem::fluid_rates_impl() {
       Real* __restrict sm = buf.data() + M * room;
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
-      // kind does not), once per form of the list's entries.
-      const std::size_t nn = with_fluid_entries(list_, *grid_, ii, cache, unpacked, [&](const auto* __restrict nb, std::size_t nn, auto decode) {
+      // kind does not), in whole blocks of lanes.
+      const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
+      const std::uint32_t* __restrict nb = unpacked;
+      for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
 #pragma omp simd
-        for (std::size_t k = 0; k < nn; ++k) {
-          const std::uint32_t j = decode(ii, nb[k]);
+        for (int l = 0; l < kLanes; ++l) {
+          const std::size_t k = k0 + l;
+          const std::uint32_t j = nb[k];
           sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
           sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
           sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
@@ -870,8 +879,7 @@ void FluidSystem::fluid_rates_impl() {
           sp[k] = own + pr[j];
           sm[k] = mass[j];
         }
-        return nn;
-      });
+      }
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
@@ -1026,10 +1034,13 @@ void FluidSystem::continuity_impl(Real dt) {
       Real* __restrict svf = ssl + room;    // V_b of fluid, 0 for markers
       static_assert(kStagedFields >= 10);
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
-      const std::size_t nn = with_fluid_entries(list_, *grid_, ii, cache, unpacked, [&](const auto* __restrict nb, std::size_t nn, auto decode) {
+      const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
+      const std::uint32_t* __restrict nb = unpacked;
+      for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
 #pragma omp simd
-        for (std::size_t k = 0; k < nn; ++k) {
-          const std::uint32_t j = decode(ii, nb[k]);
+        for (int l = 0; l < kLanes; ++l) {
+          const std::size_t k = k0 + l;
+          const std::uint32_t j = nb[k];
           sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
           sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
           sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
@@ -1043,8 +1054,7 @@ void FluidSystem::continuity_impl(Real dt) {
             svf[k] = group[j] < 0 ? vol[j] : 0.0;  // markers do not diffuse
           }
         }
-        return nn;
-      });
+      }
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {

@@ -486,7 +486,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     std::size_t longest = 0;
     for (std::size_t i = 0; i < n; ++i) longest = std::max<std::size_t>(longest, list.count(i));
     for (auto& u : unpacked_)
-      if (u.size() < longest) u.resize(longest + longest / 8 + 64);
+      if (u.size() < longest + kUnpackSlack) u.resize(longest + longest / 8 + kUnpackSlack);
     const int team = nt;  // chunks; a loop over them, so any number of threads does them all
     const NeighborList& l = list;
 #pragma omp parallel for schedule(static, 1) num_threads(nt)

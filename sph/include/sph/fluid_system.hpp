@@ -200,7 +200,7 @@ class FluidSystem {
   // Particle i's neighbours in the list (within the list's radius, in the list's order) into
   // out, whatever the list's form; returns their count.
   std::size_t neighbors_of(std::size_t i, std::vector<std::uint32_t>& out) const {
-    out.resize(list_.count(i));
+    out.resize(list_.count(i) + NeighborGrid::kUnpackSlack);
     NeighborGrid::RunCache cache;
     const std::size_t m = grid_->neighbours(list_, static_cast<std::uint32_t>(i), ps_.kind[i] == Kind::Fluid,
                                             out.data(), cache);

@@ -135,7 +135,8 @@ class NeighborGrid {
     std::array<std::uint32_t, kMaxRuns> base{};
   };
   // Particle i's neighbours (from a list this grid built last, or its checkpoint) as particle
-  // indices, in the list's order, into out (room for l.count(i) of them); returns their count.
+  // indices, in the list's order, into out (room for l.count(i) + kUnpackSlack of them);
+  // returns their count.
   // scanned: i is not a marker (build_list's marker_flags), so its list is packed if l is.
   std::size_t neighbours(const NeighborList& l, std::uint32_t i, bool scanned, std::uint32_t* out,
                          RunCache& cache) const {
@@ -145,19 +146,24 @@ class NeighborGrid {
     for (std::uint64_t k = b; k < e; ++k) out[m++] = l.at(i, k);
     return m;
   }
-  // The packed list of particle i as indices; returns their count.
-  std::size_t unpack(const NeighborList& l, std::uint32_t i, std::uint32_t* out, RunCache& cache) const {
+  // The packed list of particle i as indices; returns their count. Runs are unpacked sixteen
+  // entries at a time (one vector), so out needs kUnpackSlack places past the list's count, and
+  // the list's bytes may be read up to 15 past a run's end (NeighborList::kPadding).
+  static constexpr std::size_t kUnpackSlack = 16;
+  std::size_t unpack(const NeighborList& l, std::uint32_t i, std::uint32_t* __restrict out,
+                     RunCache& cache) const {
     if (!(i >= cache.lo && i < cache.hi)) find_runs(i, cache);
-    const std::uint8_t* p = l.packed_entries.data() + l.start[i];
-    std::size_t m = 0;
+    const std::uint8_t* __restrict p = l.packed_entries.data() + l.start[i];
+    std::uint32_t* __restrict o = out;
     for (int r = 0; r < cache.runs; ++r) {
       const unsigned c = *p++;
       const std::uint32_t b = cache.base[r];
-      for (unsigned k = 0; k < c; ++k) out[m + k] = b + p[k];
-      m += c;
+      for (unsigned k = 0; k < c; k += 16)
+        for (unsigned e = 0; e < 16; ++e) o[k + e] = b + p[k + e];
+      o += c;
       p += c;
     }
-    return m;
+    return static_cast<std::size_t>(o - out);
   }
   // The cells' ranges in the sort order (cells + 1 entries; a checkpoint saves them with a
   // packed list, which needs them to unpack).
