@@ -992,11 +992,10 @@ void FluidSystem::continuity_impl(Real dt) {
   // evaluation's compute_pair_inputs on, which writes it first (one array fewer per particle).
   std::vector<Real>& hydro_slope = p_over_rho2_;
   if constexpr (kDiffuse) hydro_slope.resize(ps_.size());
-  const Real slope0 = fluid_.rho0 / (eos_.c0() * eos_.c0()), gm2 = eos_.gamma() - 2.0;
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) ps_.vel_half[i] = ps_.vel[i];
-    if constexpr (kDiffuse) hydro_slope[i] = slope0 * std::pow(fluid_.rho0 / ps_.rho[i], gm2);
+    if constexpr (kDiffuse) hydro_slope[i] = eos_.hydrostatic_slope(ps_.rho[i]);
   }
   const Real* slope = hydro_slope.data();
   const Real* pos = ps_.pos.data()->data();
