@@ -917,23 +917,30 @@ void FluidSystem::fluid_rates_impl() {
   }
 }
 
-void FluidSystem::compute_xsph() {
-  // TR-2015-09 Eq. (8), over fluid neighbours.
-  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
-  const Real support2 = kernel_.support() * kernel_.support();
-  const Real zeta = settings_.xsph;
-  xsph_.resize(ps_.size());
+template <class F>
+void FluidSystem::for_each_fluid_list(F&& f) {
   stage_for_build();
 #pragma omp parallel num_threads(threads_)
   {
-  std::uint32_t* nb = unpacked_[omp_get_thread_num()].data();
-  NeighborGrid::RunCache cache;
+    std::uint32_t* nb = unpacked_[omp_get_thread_num()].data();
+    NeighborGrid::RunCache cache;
+    const std::int64_t n = static_cast<std::int64_t>(ps_.size());
 #pragma omp for schedule(dynamic, 256)
-  for (std::int64_t i = 0; i < n; ++i) {
-    xsph_[i].setZero();
-    if (ps_.kind[i] != Kind::Fluid) continue;
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (ps_.kind[i] != Kind::Fluid) continue;
+      const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
+      f(static_cast<std::size_t>(i), static_cast<const std::uint32_t*>(nb), nn);
+    }
+  }
+}
+
+void FluidSystem::compute_xsph() {
+  // TR-2015-09 Eq. (8), over fluid neighbours.
+  const Real support2 = kernel_.support() * kernel_.support();
+  const Real zeta = settings_.xsph;
+  xsph_.assign(ps_.size(), Vec3::Zero());
+  for_each_fluid_list([&](std::size_t i, const std::uint32_t* nb, std::size_t nn) {
     Vec3 xs = Vec3::Zero();
-    const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
     for (std::size_t k = 0; k < nn; ++k) {
       const std::uint32_t j = nb[k];
       if (ps_.kind[j] != Kind::Fluid) continue;
@@ -943,8 +950,7 @@ void FluidSystem::compute_xsph() {
             (ps_.vel[j] - ps_.vel[i]);
     }
     xsph_[i] = zeta * xs;
-  }
-  }
+  });
 }
 
 void FluidSystem::compute_continuity(Real dt) {
@@ -1253,25 +1259,16 @@ void FluidSystem::shepard_filter() {
   std::vector<Real>& out = shepard_scratch_;
   out.resize(ps_.size());
   const Real w0 = kernel_.W(0.0);
-  stage_for_build();
-#pragma omp parallel num_threads(threads_)
-  {
-    std::uint32_t* nb = unpacked_[omp_get_thread_num()].data();
-    NeighborGrid::RunCache cache;
-#pragma omp for schedule(dynamic, 256)
-    for (std::int64_t i = 0; i < n; ++i) {
-      if (ps_.kind[i] != Kind::Fluid) continue;
-      Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
-      const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
-      for (std::size_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = nb[k];
-        const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
-        num += ps_.mass[j] * W;
-        den += ps_.mass[j] / ps_.rho[j] * W;
-      }
-      out[i] = num / den;
+  for_each_fluid_list([&](std::size_t i, const std::uint32_t* nb, std::size_t nn) {
+    Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
+    for (std::size_t k = 0; k < nn; ++k) {
+      const std::uint32_t j = nb[k];
+      const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
+      num += ps_.mass[j] * W;
+      den += ps_.mass[j] / ps_.rho[j] * W;
     }
-  }
+    out[i] = num / den;
+  });
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) continue;

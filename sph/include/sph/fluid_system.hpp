@@ -275,6 +275,10 @@ class FluidSystem {
   template <KernelType KT>
   void fluid_rates_impl();
   void compute_xsph();
+  // Calls f(i, nb, nn) for every fluid particle i with its nn neighbours' indices nb, in
+  // parallel (dynamic chunks), whatever the list's form.
+  template <class F>
+  void for_each_fluid_list(F&& f);
   void compute_continuity(Real dt);
   template <KernelType KT, bool kDiffuse>
   void continuity_impl(Real dt);
