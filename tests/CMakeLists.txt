@@ -117,9 +117,9 @@ add_test(NAME "fsi-run: a 20-digit index is an error, not a crash"
 set_tests_properties("fsi-run: a 20-digit index is an error, not a crash" PROPERTIES LABELS fast
   PASS_REGULAR_EXPRESSION "the index in bodies\\[99999999999999999999\\]\\.x must be below 1000000000")
 add_test(NAME "fsi-run: a scene that would not fit in memory is refused with its counts"
-         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json --set solver.spacing=0.001)
+         COMMAND fsi-run ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json --set solver.spacing=0.0005)
 set_tests_properties("fsi-run: a scene that would not fit in memory is refused with its counts" PROPERTIES LABELS fast
-  PASS_REGULAR_EXPRESSION "solver.spacing 0.001 gives [0-9.e+]+ fluid particles and [0-9.e+]+ markers \\(about [0-9.]+ GB\\). this machine has [0-9.]+ GB")
+  PASS_REGULAR_EXPRESSION "solver.spacing 0.0005 gives [0-9.e+]+ fluid particles and [0-9.e+]+ markers \\(about [0-9.]+ GB\\). this machine has [0-9.]+ GB")
 add_test(NAME "fsi-run: --print-scene resolves overrides"
          COMMAND fsi-run --print-scene --end-time 0.25 --threads 1 --set bodies[0].density=600)
 set_tests_properties("fsi-run: --print-scene resolves overrides" PROPERTIES LABELS fast

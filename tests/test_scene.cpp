@@ -115,9 +115,9 @@ TEST_CASE("a scene that would not fit is refused before anything is filled", "[s
   const fsi::World w = fsi::build_world(small);
   CHECK(e.fluid == static_cast<double>(w.fluid_count()));
   CHECK(e.markers == Approx(static_cast<double>(w.marker_count())).epsilon(0.2));
-  // 500 bytes plus 6 per neighbour within the support 2 h per particle (h = 1.2 dx: 58).
+  // 350 bytes plus 2.5 per neighbour within the support 2 h per particle (h = 1.2 dx: 58).
   REQUIRE(small.solver.h_over_dx == 1.2);
-  CHECK(e.bytes == Approx((e.fluid + e.markers) * (500.0 + 6.0 * 4.0 / 3.0 * M_PI * 2.4 * 2.4 * 2.4)).epsilon(1e-9));
+  CHECK(e.bytes == Approx((e.fluid + e.markers) * (350.0 + 2.5 * 4.0 / 3.0 * M_PI * 2.4 * 2.4 * 2.4)).epsilon(1e-9));
 
   // A spacing with a zero too many: refused with the counts, at once, not filled.
   j["solver"]["spacing"] = 0.0002;
@@ -125,10 +125,10 @@ TEST_CASE("a scene that would not fit is refused before anything is filled", "[s
   REQUIRE_THROWS_WITH(fsi::build_world(big, 1e9),
                       StartsWith("solver.spacing 0.0002 gives 6.25e+10 fluid particles and ") &&
                           Contains("must be at most 4294967295 (32-bit indices)"));
-  j["solver"]["spacing"] = 0.004;  // 7.8 million fluid particles and 1 million markers: 7.5 GB
+  j["solver"]["spacing"] = 0.004;  // 7.8 million fluid particles and 1 million markers: 4.4 GB
   REQUIRE_THROWS_WITH(fsi::build_world(fsi::parse_scene(j), 1e9),
                       StartsWith("solver.spacing 0.004 gives 7.81e+06 fluid particles and ") &&
-                          Contains("(about 7.5 GB)") && EndsWith("GB); --max-memory is 1.0 GB"));
+                          Contains("(about 4.4 GB)") && EndsWith("GB); --max-memory is 1.0 GB"));
 }
 
 TEST_CASE("the base scene of these tests is valid", "[scene]") {

@@ -97,11 +97,13 @@ ResourceEstimate estimate_resources(const Scene& s) {
       case rigid::ShapeKind::Mesh: break;  // not counted: the mesh is read when the body is built
     }
   }
-  // Per particle, fluid or marker, measured (docs/PERFORMANCE.md, the dam break at h = 1.3 and
-  // 1.73 dx, two threads): about 500 bytes of arrays, reorder buffers and cell data, and 6 bytes
-  // per neighbour within the support (the list's 4-byte entries with its skin and headroom).
+  // Per particle, fluid or marker, from the peaks measured (docs/PERFORMANCE.md, issue #11's
+  // fourth part: 412 bytes at h = 1.3 dx, 476 at 1.73 dx, 357 at a million particles): about
+  // 350 bytes of arrays, scratch and cell data, and 2.5 bytes per neighbour within the support
+  // (the entries of a 16-bit list with its skin and headroom; a packed list, the usual form,
+  // takes about half that), so the estimate stays above the peak when the list is not packed.
   const double neighbours = 4.0 / 3.0 * kPi * support * support * support;
-  r.bytes = (r.fluid + r.markers) * (500.0 + 6.0 * neighbours);
+  r.bytes = (r.fluid + r.markers) * (350.0 + 2.5 * neighbours);
   return r;
 }
 
