@@ -58,6 +58,14 @@ find_package(tinyobjloader REQUIRED CONFIG)
 # FindHDF5 compiles a C test program.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# MPI (Debian libopenmpi-dev): mpirun -np N fsi-run runs one scene over N processes
+# (docs/SCALE_OUT.md). On by default where it is found; the build without it is the same engine
+# on one process.
+find_package(MPI QUIET COMPONENTS C)
+option(SPHFSI_MPI "Build the MPI domain decomposition (needs MPI)" ${MPI_C_FOUND})
+if(SPHFSI_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "SPHFSI_MPI needs MPI (Debian: libopenmpi-dev openmpi-bin; scripts/install-deps.sh)")
+endif()
 
 # Warnings for our own code only.
 add_library(sphfsi_warnings INTERFACE)

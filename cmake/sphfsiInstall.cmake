@@ -57,6 +57,10 @@ set(SPHFSI_PC_PRIVATE_LIBS "-lfcl -ltinyobjloader_double ${OpenMP_CXX_FLAGS}")
 # HDF5 (checkpoints): Debian keeps it outside the linker's default path; its full paths.
 string(REPLACE ";" " " SPHFSI_PC_HDF5_LIBS "${HDF5_C_LIBRARIES}")
 string(APPEND SPHFSI_PC_PRIVATE_LIBS " ${SPHFSI_PC_HDF5_LIBS}")
+if(SPHFSI_MPI)  # MPI (the domain decomposition): its full paths too
+  string(REPLACE ";" " " SPHFSI_PC_MPI_LIBS "${MPI_C_LIBRARIES}")
+  string(APPEND SPHFSI_PC_PRIVATE_LIBS " ${SPHFSI_PC_MPI_LIBS}")
+endif()
 if(SPHFSI_STATIC_LIBS)
   string(APPEND SPHFSI_PC_LIBS " ${SPHFSI_PC_PRIVATE_LIBS}")
   set(SPHFSI_PC_PRIVATE_LIBS "")

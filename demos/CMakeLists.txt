@@ -29,3 +29,9 @@ target_link_libraries(leak_study PRIVATE sphcases sphfsi_warnings)
 # Resolution studies: submerged cube and sphere, floating box, 3D (docs/VALIDATION.md).
 add_executable(resolution_study resolution_study.cpp)
 target_link_libraries(resolution_study PRIVATE fsicases sphfsi_warnings)
+
+# The MPI domain decomposition's scaling (docs/SCALE_OUT.md): mpirun -np P bench_mpi.
+if(SPHFSI_MPI)
+  add_executable(bench_mpi bench_mpi.cpp)
+  target_link_libraries(bench_mpi PRIVATE sphcases fsi sphfsi_warnings)
+endif()

@@ -23,10 +23,15 @@ add_library(fsi
   src/output_files.cpp
   src/run_loop.cpp
   src/checkpoint.cpp
+  src/mpi_partition.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl HDF5::HDF5 $<BUILD_INTERFACE:sphfsi_warnings>)
+if(SPHFSI_MPI)
+  target_link_libraries(fsi PRIVATE MPI::MPI_C)
+  target_compile_definitions(fsi PRIVATE SPHFSI_HAVE_MPI=1)
+endif()
 set_source_files_properties(src/output_files.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
 # Exact orientation predicates: every product and sum rounded on its own (no contraction to FMA).
 set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -5,9 +5,11 @@ set -euo pipefail
 pkgs=(build-essential cmake libbullet-dev libeigen3-dev libfcl-dev catch2 libomp-dev
       libtinyobjloader-dev nlohmann-json3-dev pkgconf python3 python3-matplotlib python3-numpy
       python3-dev pybind11-dev python3-pybind11 python3-pytest libhdf5-dev
+      libopenmpi-dev openmpi-bin
       clang libclang-rt-14-dev)
 # clang and its runtimes (libclang-rt-14-dev: libFuzzer, ASan, UBSan for Debian's clang 14) are
 # for the sanitizer and fuzzing stage (scripts/sanitize.sh); libomp-dev is clang's OpenMP.
+# OpenMPI: the MPI domain decomposition (SPHFSI_MPI, docs/SCALE_OUT.md).
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -169,3 +169,23 @@ catch_discover_tests(alloc_tests EXTRA_ARGS --warn NoTests PROPERTIES LABELS fas
 if(SPHFSI_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# MPI (issue #12): the same scene on 1-4 processes, and on 2 processes of 2 threads, ends in the
+# same bytes as one process alone (tests/mpi_identical.sh).
+if(SPHFSI_MPI)
+  add_executable(mpi_state mpi_state.cpp)
+  target_link_libraries(mpi_state PRIVATE fsi sphfsi_warnings)
+  find_program(SPHFSI_MPIRUN NAMES mpirun mpiexec)
+  if(SPHFSI_MPIRUN)
+    add_test(NAME "mpi: a dam break with a floating box ends bitwise identical on 1, 2, 3 and 4 processes"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.sh $<TARGET_FILE:mpi_state>
+                     ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json 150 ${CMAKE_CURRENT_BINARY_DIR}/mpi_dam
+                     --set solver.spacing=0.02)
+    add_test(NAME "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.sh $<TARGET_FILE:mpi_state>
+                     ${PROJECT_SOURCE_DIR}/demos/scenes/poiseuille_channel.json 300 ${CMAKE_CURRENT_BINARY_DIR}/mpi_channel)
+    set_tests_properties("mpi: a dam break with a floating box ends bitwise identical on 1, 2, 3 and 4 processes"
+                         "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
+                         PROPERTIES LABELS fast)
+  endif()
+endif()

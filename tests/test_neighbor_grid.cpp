@@ -51,14 +51,23 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
     for (int k = 0; k < 3; ++k)
       p[k] = std::uniform_real_distribution<double>(dom.lo[k], dom.hi[k])(rng);
   NeighborGrid grid(dom, r, r);
+  // Ids in a random order, so that the sort's order within a cell (by id) differs from the
+  // particles' order.
+  std::vector<std::int64_t> id(n);
+  for (int i = 0; i < n; ++i) id[i] = 7 * i;
+  std::shuffle(id.begin(), id.end(), rng);
   std::vector<std::uint32_t> order;
-  grid.sort(x, order, 2);
+  grid.sort(x, id, order, 2);
   std::vector<Vec3> sorted(n);
   for (int i = 0; i < n; ++i) sorted[i] = x[order[i]];
-  // The order is a permutation that groups cells.
+  // The order is a permutation that groups cells, ascending in id within a cell.
   std::vector<std::uint32_t> check = order;
   std::sort(check.begin(), check.end());
   for (int i = 0; i < n; ++i) REQUIRE(check[i] == std::uint32_t(i));
+  for (int i = 1; i < n; ++i) {
+    const auto a = grid.cell_of(sorted[i - 1]), b = grid.cell_of(sorted[i]);
+    if (a == b) REQUIRE(id[order[i - 1]] < id[order[i]]);
+  }
   NeighborList list;
   grid.build_list(sorted, nullptr, list, 2);
   if (form != Form::Any) {

@@ -5,6 +5,7 @@
 //   fsi-run --restart DIR/checkpoint_NNNNNN.h5 [--end-time T] [--threads N]
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <memory>
@@ -13,10 +14,12 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "fsi/checkpoint.hpp"
+#include "fsi/mpi.hpp"
 #include "fsi/output.hpp"
 #include "fsi/scene.hpp"
 
@@ -80,6 +83,10 @@ std::string format_duration(double s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun: one process of a domain decomposition (docs/SCALE_OUT.md). Process 0 prints
+  // the progress; every process prints the errors that are its own.
+  fsi::MpiSession mpi(argc, argv);
+  if (mpi.rank() != 0 && !std::freopen("/dev/null", "w", stdout)) return 1;
   std::string scene_path, out_dir, restart;
   std::vector<std::string> sets;
   bool print_scene = false;
@@ -124,7 +131,7 @@ int main(int argc, char** argv) {
       }
     }
   } catch (const std::exception& e) {
-    std::cerr << "fsi-run: " << e.what() << "\n" << kUsage;
+    if (mpi.rank() == 0) std::cerr << "fsi-run: " << e.what() << "\n" << kUsage;
     return 2;
   }
 
@@ -144,7 +151,7 @@ int main(int argc, char** argv) {
       const std::filesystem::path dir = std::filesystem::path(restart).parent_path();
       scene.output.directory = !out_dir.empty() ? out_dir : dir.empty() ? std::string(".") : dir.string();
     } catch (const std::exception& e) {
-      std::cerr << "fsi-run: " << e.what() << "\n";
+      if (mpi.rank() == 0) std::cerr << "fsi-run: " << e.what() << "\n";
       return 2;
     }
   } else {
@@ -157,9 +164,16 @@ int main(int argc, char** argv) {
       scene = fsi::parse_scene(raw, scene_path.empty() ? "" : std::filesystem::path(scene_path).parent_path().string());
       if (!out_dir.empty()) scene.output.directory = out_dir;
     } catch (const std::exception& e) {  // fsi::InputError, or anything else the input caused
-      std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
+      if (mpi.rank() == 0) std::cerr << "fsi-run: " << (scene_path.empty() ? "" : scene_path + ": ") << e.what() << "\n";
       return 2;
     }
+  }
+  if (mpi.ranks() > 1 && (!restart.empty() || scene.output.checkpoint_interval > 0.0)) {
+    if (mpi.rank() == 0)
+      std::cerr << "fsi-run: checkpoints and restarts are not supported over several processes yet (mpirun -np "
+                << mpi.ranks() << "): run without " << (restart.empty() ? "--checkpoint-every / output.checkpoint_interval" : "--restart")
+                << ", or on one process\n";
+    return 2;
   }
   if (print_scene) {
     std::cout << fsi::to_json(scene).dump(2) << "\n";
@@ -175,7 +189,9 @@ int main(int argc, char** argv) {
                              : scene_path.empty() ? "the default scene (dam break hitting a floating box)" : scene_path;
     std::printf("fsi-run %s: %s\n", fsi::engine_version(), what.c_str());
     std::fflush(stdout);
-    fsi::World sim = fsi::build_world(scene, max_memory);
+    std::unique_ptr<sph::Partition> partition;
+    if (mpi.ranks() > 1) partition = fsi::make_mpi_partition();
+    fsi::World sim = fsi::build_world(scene, max_memory, partition.get());
     std::unique_ptr<fsi::OutputWriter> writer;
     if (!restart.empty()) {
       try {
@@ -191,9 +207,10 @@ int main(int argc, char** argv) {
       writer = std::make_unique<fsi::OutputWriter>(sim, scene.output, scene.output.directory, &scene);
     }
     fsi::OutputWriter& out = *writer;
-    std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads; output in %s every %g s\n",
-                sim.fluid_count(), sim.marker_count(), sim.body_count(),
-                sim.fluid_system().threads(), scene.output.directory.c_str(), scene.output.interval);
+    std::printf("%zu fluid particles, %zu markers, %d bodies, %d threads%s; output in %s every %g s\n",
+                sim.fluid_count(), sim.marker_count(), sim.body_count(), sim.fluid_system().threads(),
+                mpi.ranks() > 1 ? (" x " + std::to_string(mpi.ranks()) + " processes").c_str() : "",
+                scene.output.directory.c_str(), scene.output.interval);
     std::fflush(stdout);
     auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
     int last_frames = 0;
@@ -255,18 +272,39 @@ int main(int argc, char** argv) {
                 sim.time(), static_cast<long long>(sim.steps()), r.wall_seconds, out.frames(),
                 out.directory().c_str());
     if (r.status == "failed") {
-      std::fprintf(stderr, "fsi-run: %s\n", r.error.c_str());
+      if (mpi.ranks() > 1 && !r.on_every_process) {
+        // Only this process failed: the others wait for it in an exchange. Its message, then stop all.
+        std::fprintf(stderr, "fsi-run (process %d of %d): %s\n", mpi.rank(), mpi.ranks(), r.error.c_str());
+        fsi::MpiSession::abort_all(1);
+      }
+      if (mpi.rank() == 0) std::fprintf(stderr, "fsi-run: %s\n", r.error.c_str());
       return 1;
     }
     if (r.status != "interrupted") return 0;
     return sig == SIGTERM ? 143 : sig == SIGHUP ? 129 : 130;
   } catch (const fsi::InputError& e) {  // the scene, refused while building its world
+    // Every process of a decomposition gets here (build_world agrees first): process 0 prints
+    // each distinct message once.
     if (tty) std::printf("\n");
-    std::fprintf(stderr, "fsi-run: %s\n", e.what());
+    const std::string all = mpi.ranks() > 1 ? fsi::MpiSession::gather(std::string(e.what()) + '\n') : "";
+    if (mpi.ranks() == 1) {
+      std::fprintf(stderr, "fsi-run: %s\n", e.what());
+    } else if (mpi.rank() == 0) {
+      std::vector<std::string> seen;
+      std::istringstream lines(all);
+      for (std::string line; std::getline(lines, line);)
+        if (line.find("could not be built on another process") == std::string::npos &&
+            std::find(seen.begin(), seen.end(), line) == seen.end()) {
+          seen.push_back(line);
+          std::fprintf(stderr, "fsi-run: %s\n", line.c_str());
+        }
+    }
     return 2;
   } catch (const std::exception& e) {
     if (tty) std::printf("\n");
-    std::fprintf(stderr, "fsi-run: %s\n", e.what());
+    std::fprintf(stderr, "fsi-run%s: %s\n",
+                 mpi.ranks() > 1 ? (" (process " + std::to_string(mpi.rank()) + ")").c_str() : "", e.what());
+    if (mpi.ranks() > 1) fsi::MpiSession::abort_all(1);
     return 1;
   }
 }

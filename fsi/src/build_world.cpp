@@ -1,4 +1,7 @@
 // A World from a Scene: the scene's definitions added in order, errors named by scene entry.
+#include <exception>
+#include <optional>
+
 #include "fsi/scene.hpp"
 
 namespace fsi {
@@ -20,7 +23,10 @@ std::string item(const char* key, std::size_t i) { return std::string(key) + "["
 
 }  // namespace
 
-World build_world(const Scene& s, double max_memory_bytes) {
+namespace {
+
+// The world of the scene, filled but not initialised.
+World fill_world(const Scene& s, double max_memory_bytes) {
   check_resources(s, max_memory_bytes);
   WorldDef def;
   def.fluid = s.fluid;
@@ -52,11 +58,40 @@ World build_world(const Scene& s, double max_memory_bytes) {
   }
   for (std::size_t i = 0; i < s.probes.size(); ++i)
     at(item("probes", i), [&] { return world.add_probe(s.probes[i]); });
+  return world;
+}
+
+}  // namespace
+
+World build_world(const Scene& s, double max_memory_bytes, sph::Partition* partition) {
+  if (!partition) {
+    World world = fill_world(s, max_memory_bytes);
+    at("the scene", [&] {
+      world.initialize();
+      return 0;
+    });
+    return world;
+  }
+  // Every process builds the whole scene. One that fails (a mesh file it cannot read) must not
+  // leave the others waiting in the first step's exchanges: they agree first, and all stop.
+  std::optional<World> made;
+  std::exception_ptr failed;
+  try {
+    made.emplace(fill_world(s, max_memory_bytes));
+  } catch (...) {
+    failed = std::current_exception();
+  }
+  if (partition->any(failed != nullptr)) {
+    if (failed) std::rethrow_exception(failed);
+    throw InputError("the scene could not be built on another process (of " + std::to_string(partition->ranks()) +
+                     "), which names the cause");
+  }
+  made->fluid_system().set_partition(partition);
   at("the scene", [&] {
-    world.initialize();
+    made->initialize();
     return 0;
   });
-  return world;
+  return std::move(*made);
 }
 
 }  // namespace fsi

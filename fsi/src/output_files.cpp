@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fsi/checkpoint.hpp"
+#include "fsi/mpi.hpp"
 #include "fsi/output.hpp"
 #include "output_internal.hpp"
 
@@ -56,6 +57,8 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory,
                            const Scene* scene, bool resumed)
     : world_(world),
+      rank_(world.fluid_system().partition() ? world.fluid_system().partition()->rank() : 0),
+      ranks_(world.fluid_system().partition() ? world.fluid_system().partition()->ranks() : 1),
       spec_(spec),
       scene_(scene),
       dir_(directory),
@@ -72,6 +75,7 @@ OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std
   fs::create_directories(dir_, ec);
   if (!fs::is_directory(dir_)) throw IoError("the output directory " + dir_ + " must be creatable, got an error: " + ec.message());
   const OutputSpec& o = spec_;
+  if (!lead()) return;  // the CSV files are process 0's
   if (o.bodies_csv) {
     bodies_csv_.open(dir_ + "/bodies.csv", std::ios::trunc);
     bodies_csv_ << kBodiesHeader << "\n" << std::flush;
@@ -140,6 +144,7 @@ OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std
   }
   restarts_.push_back({{"checkpoint", checkpoint_path}, {"time", t}, {"steps", world_.steps()}});
   const OutputSpec& o = spec_;
+  if (!lead()) return;
   if (o.bodies_csv) {
     const std::string f = dir_ + "/bodies.csv";
     if (fs::exists(f)) drop_rows_after(f, t);
@@ -168,6 +173,9 @@ Json OutputWriter::state() const {
 }
 
 std::string OutputWriter::write_checkpoint() {
+  if (ranks_ > 1)
+    throw IoError("checkpoints are not written by a run over several processes yet (" + std::to_string(ranks_) +
+                  " here): run without output.checkpoint_interval, or on one process");
   if (!scene_) throw InputError("a checkpoint needs the run's scene, got a writer without one");
   char name[40];
   std::snprintf(name, sizeof name, "checkpoint_%06d.h5", checkpoints_);
@@ -196,15 +204,40 @@ void OutputWriter::write_frame() {
     std::snprintf(name, sizeof name, "%s_%06d.%s", stem, frames_, ext);
     return std::string(name);
   };
-  if (o.fluid) {
-    const std::string f = file("fluid", "vtu");
-    write_vtu(dir_ + "/" + f, fluid_vtk(world_), encoding_);
-    fluid_pvd_.add(t, f);
-  }
-  if (o.markers && world_.marker_count() > 0) {
-    const std::string f = file("markers", "vtu");
-    write_vtu(dir_ + "/" + f, markers_vtk(world_), encoding_);
-    markers_pvd_.add(t, f);
+  // Particles: one file, or with a decomposition one piece per process and process 0's index.
+  const auto particles = [&](const char* stem, const VtkData& d, PvdSeries& pvd) {
+    if (ranks_ == 1) {
+      const std::string f = file(stem, "vtu");
+      write_vtu(dir_ + "/" + f, d, encoding_);
+      pvd.add(t, f);
+      return;
+    }
+    const auto piece = [&](int r) {
+      char p[48];
+      std::snprintf(p, sizeof p, "%s_%06d_r%04d.vtu", stem, frames_, r);
+      return std::string(p);
+    };
+    write_vtu(dir_ + "/" + piece(rank_), d, encoding_);
+    // Every piece is in place before the index names it.
+    world_.fluid_system().partition()->any(false);
+    if (!lead()) return;
+    std::vector<std::string> pieces;
+    for (int r = 0; r < ranks_; ++r) pieces.push_back(piece(r));
+    const std::string f = file(stem, "pvtu");
+    write_pvtu(dir_ + "/" + f, d, pieces);
+    pvd.add(t, f);
+  };
+  if (o.fluid) particles("fluid", fluid_vtk(world_), fluid_pvd_);
+  if (o.markers && world_.marker_count() > 0) particles("markers", markers_vtk(world_), markers_pvd_);
+  // The probes read from every process; everything below is process 0's.
+  std::vector<std::vector<ProbeReading>> readings;
+  if (o.probes_csv)
+    for (int i = 0; i < world_.probe_count(); ++i) readings.push_back(world_.read_probe(world_.probe(i)));
+  if (ranks_ > 1) gather_stats();
+  if (!lead()) {
+    ++frames_;
+    last_time_ = t;
+    return;
   }
   if (o.surfaces && world_.body_count() > 0) {
     const std::string f = file("bodies", "vtp");
@@ -230,7 +263,7 @@ void OutputWriter::write_frame() {
   if (o.probes_csv) {
     for (int i = 0; i < world_.probe_count(); ++i) {
       const ProbeId p = world_.probe(i);
-      for (const ProbeReading& r : world_.read_probe(p))
+      for (const ProbeReading& r : readings[i])
         probes_csv_ << shortest_text(t) << "," << csv_field(world_.name(p)) << "," << r.quantity << "," << shortest_text(r.value) << "\n";
     }
     probes_csv_.flush();
@@ -240,7 +273,25 @@ void OutputWriter::write_frame() {
   last_time_ = t;
 }
 
+void OutputWriter::gather_stats() {
+  const PartitionStats st = partition_stats(*world_.fluid_system().partition());
+  partition_info_ = {{"processes", st.ranks},
+                     {"owned", st.owned},
+                     {"ghosts", st.ghosts},
+                     {"load_imbalance", st.imbalance},
+                     {"rebalances", st.rebalances},
+                     {"redistributions", st.redistributions},
+                     {"process0_seconds",
+                      {{"halo", st.halo_seconds},
+                       {"migration", st.migration_seconds},
+                       {"rebalance", st.rebalance_seconds},
+                       {"collectives", st.reduce_seconds}}},
+                     {"process0_halo_bytes", st.halo_bytes},
+                     {"process0_halo_messages", st.halo_messages}};
+}
+
 void OutputWriter::write_run_info(const std::string& status, const std::string& error, double wall) {
+  if (!lead()) return;
   const sph::FluidSystem& f = world_.fluid_system();
   Json j;
   j["engine"] = {{"name", "sphfsi"}, {"version", engine_version()}};
@@ -270,6 +321,7 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
     walls.push_back({{"name", g.name()}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
   }
   j["wall_forces"] = walls;
+  if (!partition_info_.is_null()) j["partition"] = partition_info_;
   if (!restarts_.empty()) {
     j["restart"] = restarts_.back();  // this run continues from it
     j["restarts"] = restarts_;

@@ -23,7 +23,11 @@ RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<
     if (!out.resumed()) out.write_frame();  // a restart: the run before wrote this time's frame
     out.write_run_info("running", "", wall());
     while (sim.time() < end_time * (1.0 - 1e-12)) {
-      if (stop && stop->load()) {
+      // With a domain decomposition every process stops at the same step (a signal reaches
+      // them at different times).
+      bool stopping = stop && stop->load();
+      if (sph::Partition* part = sim.fluid_system().partition()) stopping = part->any(stopping);
+      if (stopping) {
         r.status = "interrupted";
         break;
       }
@@ -51,7 +55,11 @@ RunResult run(World& sim, OutputWriter& out, double end_time, const std::atomic<
       if (after_step) after_step();
     }
     if (out.last_frame_time() != sim.time()) out.write_frame();
-  } catch (const Error& e) {  // a state gone bad, an input the run met, a file it could not write
+  } catch (const StateError& e) {  // a state gone bad (found on every process alike)
+    r.status = "failed";
+    r.error = e.what();
+    r.on_every_process = true;
+  } catch (const Error& e) {  // an input the run met, a file it could not write
     r.status = "failed";
     r.error = e.what();
   } catch (const std::bad_alloc&) {

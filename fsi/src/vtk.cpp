@@ -208,6 +208,21 @@ const VtkArray* VtkData::cell_array(const std::string& name) const {
 }
 
 void write_vtu(const std::string& path, const VtkData& d, VtkEncoding e) { write_vtk(path, d, e, false); }
+
+void write_pvtu(const std::string& path, const VtkData& like, const std::vector<std::string>& pieces) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+    << "  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData>\n";
+  for (const VtkArray& a : like.point_data)
+    x << "      <PDataArray type=\"" << a.type << "\" Name=\"" << a.name << "\" NumberOfComponents=\""
+      << a.components << "\"/>\n";
+  x << "    </PPointData>\n    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
+    << "    </PPoints>\n";
+  for (const std::string& p : pieces) x << "    <Piece Source=\"" << p << "\"/>\n";
+  x << "  </PUnstructuredGrid>\n</VTKFile>\n";
+  write_file_atomically(path, x.str());
+}
 void write_vtp(const std::string& path, const VtkData& d, VtkEncoding e) { write_vtk(path, d, e, true); }
 
 VtkData read_vtk(const std::string& path) {
@@ -279,8 +294,9 @@ VtkData particles_vtk(const World& world, bool markers) {
   VtkData d;
   VtkArray vel = real_array("velocity", 3), p = real_array("pressure", 1), rho = real_array("density", 1);
   VtkArray id = int_array("id", "Int64"), group = int_array("group", "Int32"), body = int_array("body", "Int32");
+  const sph::FluidSystem& fl = world.fluid_system();
   for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (sph::is_marker(ps.kind[i]) != markers) continue;
+    if (sph::is_marker(ps.kind[i]) != markers || !fl.owned(i)) continue;  // ghosts: their owner writes them
     d.points.push_back(ps.pos[i]);
     vel.real.insert(vel.real.end(), {ps.vel[i].x(), ps.vel[i].y(), ps.vel[i].z()});
     p.real.push_back(ps.p[i]);

@@ -88,7 +88,10 @@ void FluidSystem::compute_bce() {
   const bool tension = settings_.wall_tension;
   // Marker contacts (build_contact_list): the last evaluation's marker pressures and wetness,
   // read while this one overwrites them.
-  const bool contacts = !contact_.index.empty();
+  // On whenever marker contacts can occur (a scene setting, the same on every process of a
+  // decomposition): then every marker's wetness is written each evaluation, so none is read
+  // from an evaluation in which it was not computed.
+  const bool contacts = marker_contacts_on();
   if (contacts) {
     p_prev_.resize(ps_.size());
     wet_.resize(ps_.size(), 0.0);
@@ -201,7 +204,15 @@ void FluidSystem::compute_bce() {
         }
       }
     }
-    if (contacts && contact_.end[i] > contact_.start[i]) {
+    if (contacts && contact_.end[i] == contact_.start[i]) {
+      // No marker of another group near: wet where the fluid reaches the marker.
+      if (sw_fluid < 0.0) {
+        sw_fluid = 0.0;
+        for (std::uint64_t k = b; k < e; ++k)
+          sw_fluid += K.W(grid.separation(xi, ps_.pos[list_.at(i, k)]).norm());
+      }
+      wet_[i] = sw_fluid > w_min ? 1.0 : 0.0;
+    } else if (contacts) {
       // A marker with no fluid in its support (under a body resting on a wall, or on the
       // body's face against it) takes the pressure across the contact: the Shepard mean over
       // the other groups' markers of p_b + rho0 (g - a_w) . (x_a - x_b), Eq. (11)'s hydrostatic

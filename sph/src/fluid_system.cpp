@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <omp.h>
@@ -326,6 +327,11 @@ void FluidSystem::initialize() {
   for (int g = 0; g < group_count(); ++g)
     if (groups_[g].moving()) update_group_markers(g);
   if (steps_ == 0) n_fluid_initial_ = n_fluid_;
+  index_group_slots();
+  if (partition_) {
+    n_fluid_global_ = n_fluid_;
+    n_markers_global_ = ps_.size() - n_fluid_;
+  }
   ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
   keep_.reserve(ps_.size());
   evaluate();
@@ -436,6 +442,7 @@ Real FluidSystem::step_limited(Real dt_max) {
   {
     StageTimer t(times_, kFluid);
     compute_continuity(dt);
+    if (partition_) partition_->refresh({{ps_.drho.data(), sizeof(Real)}});
   }
   {
     StageTimer t(times_, kIntegrate);
@@ -503,11 +510,25 @@ void FluidSystem::evaluate() {
     StageTimer t(times_, kEosBce);
     compute_pressure();
     compute_bce();
+    if (partition_) {
+      if (!marker_contacts_on())
+        partition_->refresh({{ps_.p.data(), sizeof(Real)}, {ps_.rho.data(), sizeof(Real)},
+                             {ps_.vvis.data(), sizeof(Vec3)}});
+      else
+        partition_->refresh({{ps_.p.data(), sizeof(Real)}, {ps_.rho.data(), sizeof(Real)},
+                             {ps_.vvis.data(), sizeof(Vec3)}, {wet_.data(), sizeof(Real)}});
+    }
     compute_pair_inputs();
   }
   {
     StageTimer t(times_, kFluid);
     compute_fluid_rates();
+    if (partition_) {
+      if (xsph_.empty())
+        partition_->refresh({{ps_.acc.data(), sizeof(Vec3)}});
+      else
+        partition_->refresh({{ps_.acc.data(), sizeof(Vec3)}, {xsph_.data(), sizeof(Vec3)}});
+    }
   }
   {
     StageTimer t(times_, kMarker);
@@ -523,6 +544,8 @@ void FluidSystem::sort_and_search() {
   const std::size_t n = ps_.size();
   bool rebuild = list_age_ < 0 || list_age_ + 1 >= settings_.max_list_age ||
                  grid_->staged_count() != n;
+  // With a partition every process rebuilds when any one must (its lists and ghosts would
+  // otherwise differ from those of one process holding everything).
   if (!rebuild) {
     StageTimer t(times_, kSort);
     // Largest displacement since the build, from the positions the build staged;
@@ -538,15 +561,18 @@ void FluidSystem::sort_and_search() {
       d2 = std::max(d2, grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]).squaredNorm());
     rebuild = rebuild || d2 > half_skin * half_skin;
   }
+  if (partition_) rebuild = partition_->any(rebuild);
   if (!rebuild) {
     ++list_age_;
     return;
   }
   {
     StageTimer t(times_, kSort);
-    grid_->sort(ps_.pos, order_, threads_);
+    if (partition_) redistribute();
+    grid_->sort(ps_.pos, ps_.id, order_, threads_);
     ps_.permute(order_, threads_, &ps_.acc);  // acc is written before it is read again
     carry_marker_state(order_);
+    if (partition_) partition_->plan(ps_, *grid_, owner_);
   }
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
@@ -558,7 +584,51 @@ void FluidSystem::sort_and_search() {
   ++list_builds_;
 }
 
+void FluidSystem::set_partition(Partition* p) {
+  if (initialized_)
+    throw std::logic_error("FluidSystem::set_partition must be called before initialize()");
+  partition_ = p;
+  rank_ = p ? p->rank() : 0;
+}
+
+void FluidSystem::redistribute() {
+  // The ghosts must hold every particle that an owned particle's lists reach: the list radius,
+  // and for Approach 1 markers also the distance to their projection points.
+  Real reach = 0.0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.row[i] >= 0) {
+      const Vec3& y = ps_.proj[ps_.row[i]];
+      if (finite(y)) reach = std::max(reach, grid_->separation(y, ps_.pos[i]).norm());
+    }
+  reach = partition_->max(reach);
+  // The list build's filter may list pairs a little beyond the radius (its rounding): they
+  // are listed on every process alike only if the ghosts reach as far.
+  const Real halo = (grid_->filter_radius() + reach) * (1.0 + 1e-9);
+  std::vector<std::vector<Real>*> carried;
+  if (marker_contacts_on()) {
+    wet_.resize(ps_.size(), 0.0);
+    carried.push_back(&wet_);
+  }
+  partition_->redistribute(ps_, *grid_, halo, carried, owner_, threads_);
+  n_fluid_ = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i) n_fluid_ += ps_.kind[i] == Kind::Fluid;
+  count_global();
+}
+
+void FluidSystem::count_global() {
+  std::int64_t f = 0, m = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (owned(i)) (ps_.kind[i] == Kind::Fluid ? f : m) += 1;
+  n_fluid_global_ = static_cast<std::size_t>(partition_->sum(f));
+  n_markers_global_ = static_cast<std::size_t>(partition_->sum(m));
+}
+
 void FluidSystem::carry_marker_state(const std::vector<std::uint32_t>& order) {
+  if (!owner_.empty()) {
+    std::vector<std::int32_t> o(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) o[i] = owner_[order[i]];
+    owner_.swap(o);
+  }
   // wet_ is per particle, as ParticleSet's fields are, but kept here: it follows the particles
   // through the same reorder (before, a rebuild left each marker with the wetness of whichever
   // particle had its index before the sort, for the next evaluation's contact pressures).
@@ -613,11 +683,15 @@ void FluidSystem::build_projection_list() {
   }
 }
 
-void FluidSystem::build_contact_list() {
-  const std::size_t n = ps_.size();
+bool FluidSystem::marker_contacts_on() const {
   bool bodies = false;
   for (const BoundaryGroup& g : groups_) bodies = bodies || g.is_body();
-  if (!settings_.marker_contact || !bodies) {
+  return settings_.marker_contact && bodies;
+}
+
+void FluidSystem::build_contact_list() {
+  const std::size_t n = ps_.size();
+  if (!marker_contacts_on()) {
     contact_ = NeighborList{};  // no contacts: no ranges either (16 bytes a particle)
     return;
   }
@@ -1226,10 +1300,18 @@ void FluidSystem::reduce_group_forces() {
     g.force.setZero();
     g.torque.setZero();
   }
-  // Serial, in particle order: the sum does not depend on the thread count.
+  // Each owned marker's force and torque terms go to its slot (its place in its group by id),
+  // and each group's slots are summed in order: the sum depends neither on the thread count nor
+  // on the particles' order, nor (through sum_disjoint) on how processes share them.
+  std::vector<std::size_t>& base = reduce_base_;  // kept: a step allocates nothing
+  base.assign(groups_.size() + 1, 0);
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+    base[g + 1] = base[g] + (groups_[g].track_force() ? 6 * groups_[g].markers : 0);
+  if (base.back() == 0) return;
+  reduce_terms_.assign(base.back(), 0.0);
   const std::size_t n = ps_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] == Kind::Fluid) continue;
+    if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;
     BoundaryGroup& g = groups_[ps_.group[i]];
     if (!g.track_force()) continue;
     Vec3 F = ps_.mass[i] * ps_.acc[i];
@@ -1243,14 +1325,50 @@ void FluidSystem::reduce_group_forces() {
         F += (contact_scale_ * ps_.mass[j] * ps_.mass[i] * (p_over_rho2_[j] + p_over_rho2_[i]) *
               kernel_.F(std::sqrt(r2))) * d;
       }
-    g.force += F;
+    Real* slot = reduce_terms_.data() + base[ps_.group[i]] + 6 * group_slot(ps_.group[i], ps_.id[i]);
+    for (int k = 0; k < 3; ++k) slot[k] = F[k];
     // Each pair force acts at the pair's midpoint, (x_a + x_b)/2 = x_a - x_ab/2: the viscous
     // pair force (along v_ab) is not central, and on average over the pairs across a wall the
     // midpoint is on the wall surface, where the traction acts. Taken at the markers, which lie
     // about a spacing inside, the torque on a cylinder of radius R came out ~dx/R too small.
     // (The pressure pair forces are central: their moment x_ab x a_ab is zero.)
-    g.torque += grid_->separation(ps_.pos[i], g.state.p_WG).cross(F) - ps_.mass[i] * pair_moment_[ps_.row[i]];
+    const Vec3 T = grid_->separation(ps_.pos[i], g.state.p_WG).cross(F) - ps_.mass[i] * pair_moment_[ps_.row[i]];
+    for (int k = 0; k < 3; ++k) slot[3 + k] = T[k];
   }
+  if (partition_) partition_->sum_disjoint(reduce_terms_);
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+    for (std::size_t k = base[g]; k < base[g + 1]; k += 6) {
+      groups_[g].force += Vec3(reduce_terms_[k], reduce_terms_[k + 1], reduce_terms_[k + 2]);
+      groups_[g].torque += Vec3(reduce_terms_[k + 3], reduce_terms_[k + 4], reduce_terms_[k + 5]);
+    }
+}
+
+void FluidSystem::index_group_slots() {
+  // The markers' slots in their groups (reduce_group_forces), from the scene as built or restored.
+  group_id_lo_.assign(groups_.size(), std::numeric_limits<std::int64_t>::max());
+  group_ids_.assign(groups_.size(), {});
+  {
+    std::vector<std::int64_t> hi(groups_.size(), std::numeric_limits<std::int64_t>::min());
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (ps_.kind[i] != Kind::Fluid) {
+        const int g = ps_.group[i];
+        group_id_lo_[g] = std::min(group_id_lo_[g], ps_.id[i]);
+        hi[g] = std::max(hi[g], ps_.id[i]);
+      }
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      if (groups_[g].markers == 0 || hi[g] - group_id_lo_[g] + 1 == static_cast<std::int64_t>(groups_[g].markers))
+        continue;
+      for (std::size_t i = 0; i < ps_.size(); ++i)
+        if (ps_.kind[i] != Kind::Fluid && ps_.group[i] == static_cast<int>(g)) group_ids_[g].push_back(ps_.id[i]);
+      std::sort(group_ids_[g].begin(), group_ids_[g].end());
+    }
+  }
+}
+
+std::size_t FluidSystem::group_slot(int g, std::int64_t id) const {
+  const std::vector<std::int64_t>& ids = group_ids_[g];
+  if (ids.empty()) return static_cast<std::size_t>(id - group_id_lo_[g]);
+  return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
 
 void FluidSystem::shepard_filter() {
@@ -1269,6 +1387,7 @@ void FluidSystem::shepard_filter() {
     }
     out[i] = num / den;
   });
+  if (partition_) partition_->refresh({{out.data(), sizeof(Real)}});
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] != Kind::Fluid) continue;
@@ -1290,44 +1409,59 @@ void FluidSystem::remove_outflow() {
   removed_last_ = 0;
   if (settings_.out_of_domain != OutflowPolicy::Remove) return;
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
-  std::int64_t out = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : out)
+  std::int64_t out = 0, out_owned = 0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : out, out_owned)
   for (std::int64_t i = 0; i < n; ++i)
-    if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i) >= 0) ++out;
-  if (out == 0) return;
+    if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i) >= 0) {
+      ++out;
+      out_owned += owned(i);
+    }
+  // With a partition, ghosts leave with their owners (the same state, the same test), and the
+  // counts are the owners' summed over the processes.
+  const std::int64_t out_all = partition_ ? partition_->sum(out_owned) : out;
+  if (out_all == 0) return;
   // Survivors keep their order, so the run stays independent of the thread count. (keep_ has
   // the capacity of the whole set since initialize(): a removal allocates nothing.)
   keep_.clear();
+  std::array<std::int64_t, 3> by_reason{};
   std::size_t first = ps_.size();
   for (std::size_t i = 0; i < ps_.size(); ++i) {
     const int reason = ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) ? outflow_reason(i) : -1;
     if (reason >= 0) {
-      ++removed_by_reason_[reason];
+      if (owned(i)) ++by_reason[reason];
       if (first == ps_.size()) first = i;
       continue;
     }
     keep_.push_back(static_cast<std::uint32_t>(i));
   }
+  for (int r = 0; r < 3; ++r)
+    removed_by_reason_[r] += static_cast<std::size_t>(partition_ ? partition_->sum(by_reason[r]) : by_reason[r]);
   // What the error below would name, taken before the reorder; formatted only if it is thrown.
-  const std::int64_t first_id = ps_.id[first];
-  const int first_reason = outflow_reason(first);
-  const Vec3 first_pos = ps_.pos[first];
-  const Real first_speed = ps_.vel[first].norm(), first_rho = ps_.rho[first];
-  ps_.permute(keep_, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
-  carry_marker_state(keep_);
-  removed_last_ = static_cast<std::size_t>(out);
+  // (A process with no particle leaving names none.)
+  const bool named = first < ps_.size();
+  const std::int64_t first_id = named ? ps_.id[first] : -1;
+  const int first_reason = named ? outflow_reason(first) : 0;
+  const Vec3 first_pos = named ? ps_.pos[first] : Vec3::Zero();
+  const Real first_speed = named ? ps_.vel[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;
+  if (out > 0) {
+    ps_.permute(keep_, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
+    carry_marker_state(keep_);
+  }
+  removed_last_ = static_cast<std::size_t>(out_all);
   removed_total_ += removed_last_;
-  n_fluid_ -= removed_last_;
+  n_fluid_ -= static_cast<std::size_t>(out);
+  if (partition_) n_fluid_global_ -= removed_last_;
   list_age_ = -1;  // the lists index the old order
   if (static_cast<Real>(removed_total_) >
       settings_.max_lost_fraction * static_cast<Real>(n_fluid_initial_))
     throw StateError(concat("step ", steps_, " (t = ", time_, " s): ", removed_total_,
                             " fluid particles have been removed (", 100.0 * removed_total_ / n_fluid_initial_,
                             "% of ", n_fluid_initial_, "), more than solver.max_lost_fraction = ",
-                            settings_.max_lost_fraction, "; the last: fluid particle ", first_id,
-                            " (", kOutflowReasons[first_reason], ", at ", fmt(first_pos), ", ",
-                            first_speed, " m/s, ", first_rho, " kg/m^3)"));
-  if (n_fluid_ == 0)
+                            settings_.max_lost_fraction,
+                            named ? concat("; the last: fluid particle ", first_id, " (", kOutflowReasons[first_reason],
+                                           ", at ", fmt(first_pos), ", ", first_speed, " m/s, ", first_rho, " kg/m^3)")
+                                  : std::string(" (on other processes)")));
+  if (fluid_count() == 0)
     throw StateError(concat("step ", steps_, " (t = ", time_, " s): every fluid particle has left"));
 }
 
@@ -1348,15 +1482,29 @@ FluidSystem::StateScan FluidSystem::scan_state() const {
       v2 = std::max(v2, ps_.vel[i].squaredNorm());
       a2 = std::max(a2, ps_.acc[i].squaredNorm());
     }
-    if (!ok) bad = std::min(bad, i);
+    if (!ok && owned(i)) bad = std::min(bad, i);  // a ghost's owner names it
   }
   return StateScan{bad == n ? -1 : bad, v2, a2};
 }
 
 Real FluidSystem::check_state(std::int64_t step) const {
   const StateScan s = scan_state();
+  if (partition_) {
+    // Every process learns whether one failed, so none waits for a failed one, and all stop
+    // with the message of the lowest-ranked process that failed.
+    if (!partition_->any(s.bad >= 0)) return partition_->min(free_dt(s.v2, s.a2));
+    std::string mine;
+    if (s.bad >= 0) mine = describe_bad(step, static_cast<std::size_t>(s.bad)) + '\0';
+    std::vector<std::byte> all(mine.size());
+    std::memcpy(all.data(), mine.data(), mine.size());
+    partition_->gather_all(all);
+    throw StateError(std::string(reinterpret_cast<const char*>(all.data())));
+  }
   if (s.bad < 0) return free_dt(s.v2, s.a2);
-  const std::size_t i = static_cast<std::size_t>(s.bad);
+  throw StateError(describe_bad(step, static_cast<std::size_t>(s.bad)));
+}
+
+std::string FluidSystem::describe_bad(std::int64_t step, std::size_t i) const {
   const Domain& dom = settings_.domain;
   std::string what;
   if (!finite(ps_.pos[i])) what = concat("has a non-finite position ", fmt(ps_.pos[i]));
@@ -1372,28 +1520,28 @@ Real FluidSystem::check_state(std::int64_t step) const {
   else
     what = concat("has a density ", ps_.rho[i], " kg/m^3 outside the band [",
                   settings_.density_min, ", ", settings_.density_max, "] x rho0");
-  throw StateError(concat("step ", step, " (t = ", time_, " s): ", kind_name(ps_.kind[i]), " ",
-                          ps_.id[i], " ", what));
+  return concat("step ", step, " (t = ", time_, " s): ", kind_name(ps_.kind[i]), " ", ps_.id[i], " ", what,
+                partition_ ? concat(" (on process ", rank_, " of ", partition_->ranks(), ")") : std::string());
 }
 
 Vec3 FluidSystem::fluid_momentum() const {
   Vec3 m = Vec3::Zero();
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.kind[i] == Kind::Fluid) m += ps_.mass[i] * ps_.vel[i];
+    if (ps_.kind[i] == Kind::Fluid && owned(i)) m += ps_.mass[i] * ps_.vel[i];
   return m;
 }
 
 Real FluidSystem::fluid_mass() const {
   Real m = 0.0;
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.kind[i] == Kind::Fluid) m += ps_.mass[i];
+    if (ps_.kind[i] == Kind::Fluid && owned(i)) m += ps_.mass[i];
   return m;
 }
 
 Real FluidSystem::max_fluid_speed() const {
   Real v2 = 0.0;
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.kind[i] == Kind::Fluid) v2 = std::max(v2, ps_.vel[i].squaredNorm());
+    if (ps_.kind[i] == Kind::Fluid && owned(i)) v2 = std::max(v2, ps_.vel[i].squaredNorm());
   return std::sqrt(v2);
 }
 
@@ -1480,6 +1628,7 @@ void FluidSystem::restored() {
     if (!contact_.index.empty()) check_list("contacts", contact_);
   }
   keep_.reserve(n);
+  index_group_slots();
   initialized_ = true;
 }
 

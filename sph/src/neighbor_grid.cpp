@@ -98,6 +98,20 @@ Vec3 NeighborGrid::wrap(Vec3 x) const {
   return x;
 }
 
+Real NeighborGrid::filter_radius(Real extent) const {
+  extent = std::max(extent, domain_.length().maxCoeff());
+  for (int k = 0; k < 3; ++k)
+    if (domain_.periodic[k]) extent = std::max(extent, period_[k]);
+  // Rounding: each staged coordinate and period is within extent 2^-24 of its value, the
+  // differences and the minimum image add as much again per term, the squares and sums a few
+  // units of the radius's last place: 8 extent 2^-24 per component (sqrt(3) of that in the
+  // distance) plus 2^-20 of the radius bounds the float distance's error. The filter's radius
+  // is widened by it, so every pair within radius_ is listed, and a few beyond it (as the skin
+  // lists pairs beyond the support, whose terms vanish).
+  const double ulp = std::ldexp(1.0, -24);
+  return radius_ * (1.0 + 16.0 * ulp) + 14.0 * extent * ulp;
+}
+
 std::array<int, 3> NeighborGrid::cell_of(const Vec3& x) const {
   std::array<int, 3> c;
   for (int k = 0; k < 3; ++k) {
@@ -136,8 +150,8 @@ int NeighborGrid::neighbor_cells(int k, int c, std::array<int, 3>& out) const {
   return m;
 }
 
-void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>& order,
-                        int threads) {
+void NeighborGrid::sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
+                        std::vector<std::uint32_t>& order, int threads) {
   const std::size_t n = pos.size();
   cell_of_particle_.resize(n);
   const std::int64_t ni = static_cast<std::int64_t>(n);
@@ -154,6 +168,24 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>
   cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
     order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
+  // Within each cell, by id: an insertion sort, as a cell holds a few particles and most of
+  // them kept their order since the last sort.
+  const std::int64_t cells = static_cast<std::int64_t>(cell_start_.size()) - 1;
+#pragma omp parallel for schedule(dynamic, 4096) num_threads(threads)
+  for (std::int64_t c = 0; c < cells; ++c) {
+    std::uint32_t* o = order.data();
+    const std::uint32_t b = cell_start_[c], e = cell_start_[c + 1];
+    for (std::uint32_t k = b + 1; k < e; ++k) {
+      const std::uint32_t v = o[k];
+      const std::int64_t key = id[v];
+      std::uint32_t q = k;
+      while (q > b && id[o[q - 1]] > key) {
+        o[q] = o[q - 1];
+        --q;
+      }
+      o[q] = v;
+    }
+  }
 }
 
 int NeighborGrid::runs_of(const std::array<int, 3>& c, std::uint32_t* j0, std::uint32_t* j1) const {
@@ -279,16 +311,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     pz_[i] = static_cast<float>(d.z());
     extent = std::max(extent, d.cwiseAbs().maxCoeff());
   }
-  for (int k = 0; k < 3; ++k)
-    if (domain_.periodic[k]) extent = std::max(extent, period_[k]);
-  // Rounding: each staged coordinate and period is within extent 2^-24 of its value, the
-  // differences and the minimum image add as much again per term, the squares and sums a few
-  // units of the radius's last place: 8 extent 2^-24 per component (sqrt(3) of that in the
-  // distance) plus 2^-20 of the radius bounds the float distance's error. The filter's radius
-  // is widened by it, so every pair within radius_ is listed, and a few beyond it (as the skin
-  // lists pairs beyond the support, whose terms vanish).
-  const double ulp = std::ldexp(1.0, -24);
-  const float r2 = static_cast<float>(std::pow(radius_ * (1.0 + 16.0 * ulp) + 14.0 * extent * ulp, 2));
+  // The filter's radius follows from the domain's size, the same for any subset of the
+  // particles (the processes of a domain decomposition list the same pairs); only particles
+  // beyond the domain (a body's markers that left it) widen it.
+  const float r2 = static_cast<float>(std::pow(filter_radius(extent), 2));
   const float* X = px_.data();
   const float* Y = py_.data();
   const float* Z = pz_.data();

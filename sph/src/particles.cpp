@@ -25,6 +25,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
 #pragma omp parallel for schedule(static) num_threads(threads)
             for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
             std::copy(out, out + n, field->data());
+            field->resize(order.size());  // a selection's order may be shorter
             return;
           }
           // Gathered into the buffer, which then becomes the field; the buffer keeps the
@@ -44,7 +45,8 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
         }
       },
       [field] { return field->capacity() * sizeof(T); },
-      [field] { field->shrink_to_fit(); }, field});
+      [field] { field->shrink_to_fit(); }, field, sizeof(T),
+      [field] { return reinterpret_cast<std::byte*>(field->data()); }});
 }
 
 void ParticleSet::register_all() {
@@ -136,7 +138,70 @@ void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads, 
   }
 }
 
-void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip) {
+void ParticleSet::select(const std::vector<std::uint32_t>& keep, int threads) {
+  permute_fields(keep, threads, nullptr, true);
+}
+
+std::size_t ParticleSet::record_bytes() const {
+  std::size_t b = 0;
+  for (const Field& f : fields_) b += f.elem;
+  for (const Field& f : marker_fields_) b += f.elem;
+  return b;
+}
+
+void ParticleSet::pack(const std::vector<std::uint32_t>& which, std::vector<std::byte>& out) const {
+  const std::size_t rb = record_bytes();
+  const std::size_t at = out.size();
+  out.resize(at + which.size() * rb);
+  std::byte* o = out.data() + at;
+  for (const std::uint32_t i : which) {
+    for (const Field& f : fields_) {
+      std::memcpy(o, f.data() + i * f.elem, f.elem);
+      o += f.elem;
+    }
+    for (const Field& f : marker_fields_) {
+      if (row[i] >= 0)
+        std::memcpy(o, f.data() + static_cast<std::size_t>(row[i]) * f.elem, f.elem);
+      else
+        std::memset(o, 0, f.elem);
+      o += f.elem;
+    }
+  }
+}
+
+void ParticleSet::append(const std::byte* in, std::size_t count) {
+  const std::size_t n0 = size(), m0 = markers();
+  // Markers among the records: kind is read from its place in each record.
+  std::size_t kind_at = 0;
+  for (const Field& f : fields_) {
+    if (f.array == &kind) break;
+    kind_at += f.elem;
+  }
+  const std::size_t rb = record_bytes();
+  std::size_t new_markers = 0;
+  for (std::size_t r = 0; r < count; ++r)
+    if (static_cast<Kind>(in[r * rb + kind_at]) != Kind::Fluid) ++new_markers;
+  for (const Field& f : fields_) f.resize(n0 + count);
+  for (const Field& f : marker_fields_) f.resize(m0 + new_markers);
+  std::size_t m = m0;
+  for (std::size_t r = 0; r < count; ++r) {
+    const std::byte* p = in + r * rb;
+    const std::size_t i = n0 + r;
+    for (const Field& f : fields_) {
+      std::memcpy(f.data() + i * f.elem, p, f.elem);
+      p += f.elem;
+    }
+    const bool marker = kind[i] != Kind::Fluid;
+    for (const Field& f : marker_fields_) {
+      if (marker) std::memcpy(f.data() + m * f.elem, p, f.elem);
+      p += f.elem;
+    }
+    row[i] = marker ? static_cast<std::int32_t>(m++) : -1;
+  }
+}
+
+void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip,
+                                 bool drop_markers) {
   for (const Field& f : fields_)
     if (f.array != skip) f.permute(order, threads);
   // row[] moved with the particles: it lists the markers' old rows in their new order. A
@@ -148,10 +213,10 @@ void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int th
       same = same && row[i] == static_cast<std::int32_t>(row_order_.size());
       row_order_.push_back(static_cast<std::uint32_t>(row[i]));
     }
-  if (row_order_.size() != markers())
+  if (row_order_.size() != markers() && !drop_markers)
     throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ",
                                             row_order_.size(), " kept"));
-  if (same) return;
+  if (same && row_order_.size() == markers()) return;
   for (const Field& f : marker_fields_) f.permute(row_order_, threads);
   renumber_rows();
 }

@@ -52,6 +52,9 @@ struct VtkData {
 // (PolyData with polygons). The file is written under a temporary name, then renamed.
 void write_vtu(const std::string& path, const VtkData& d, VtkEncoding e);
 void write_vtp(const std::string& path, const VtkData& d, VtkEncoding e);
+// A parallel index (.pvtu) of the pieces (files relative to its directory) that the processes
+// of a domain decomposition wrote, each a .vtu with the point arrays of `like`.
+void write_pvtu(const std::string& path, const VtkData& like, const std::vector<std::string>& pieces);
 // Reads back a .vtu or .vtp in the layout written above (either encoding). Throws IoError on
 // anything else.
 VtkData read_vtk(const std::string& path);
@@ -132,7 +135,15 @@ class OutputWriter {
   OutputWriter(const World& world, const OutputSpec& spec, const std::string& directory, const Scene* scene,
                bool resumed);
 
+  // A domain decomposition (World::fluid_system().partition()): every process writes its
+  // piece of each particle frame (fluid_NNNNNN_rRRRR.vtu) and process 0 the rest (.pvtu, .pvd,
+  // CSV, run.json). write_frame() is then collective; write_run_info() is not.
+  bool lead() const { return rank_ == 0; }
+  void gather_stats();  // collective: the partition's figures for run.json
+
   const World& world_;
+  int rank_ = 0, ranks_ = 1;
+  Json partition_info_;  // the partition's figures at the last frame (null without one)
   OutputSpec spec_;
   const Scene* scene_;
   std::string dir_;
@@ -161,6 +172,9 @@ struct Progress {
 struct RunResult {
   std::string status;  // "completed", "interrupted" or "failed"
   std::string error;   // the StateError or InputError message when failed
+  // The failure is one every process of a domain decomposition met at the same step (a state
+  // gone bad, which the fluid's collective check reports on all of them).
+  bool on_every_process = false;
   double wall_seconds = 0.0;
 };
 

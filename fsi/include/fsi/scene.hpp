@@ -80,7 +80,9 @@ struct Scene {
 // InputErrors naming the scene entry ("bodies[1]: ..."). The scene's names find the ids:
 // world.find_body("crate"); its bodies, walls, probes and joints are the world's in order.
 // Refuses a scene that would not fit (check_resources) before it allocates anything.
-World build_world(const Scene& scene, double max_memory_bytes = 0.0);
+// partition: the fluid's domain decomposition over processes (fsi/mpi.hpp), set before the
+// world is initialised; nullptr: one process.
+World build_world(const Scene& scene, double max_memory_bytes = 0.0, sph::Partition* partition = nullptr);
 
 // What a scene will create, counted from its definitions before anything is filled: fluid
 // particles of its box blocks, markers of its walls and primitive bodies (mesh blocks and mesh

@@ -18,6 +18,7 @@
 #include "sph/kernels.hpp"
 #include "sph/neighbor_grid.hpp"
 #include "sph/particles.hpp"
+#include "sph/partition.hpp"
 
 namespace sph {
 
@@ -180,6 +181,17 @@ class FluidSystem {
   // Validates the scene and computes the first rates. Called by the first step() if needed.
   void initialize();
 
+  // Shares the domain with other processes (every one of them builds the same scene and sets
+  // its partition before initialize()); not owned, must outlive the system. nullptr: this
+  // process owns every particle.
+  void set_partition(Partition* p);
+  // The partition is not part of the system's state: its collectives may be called through
+  // a const system (output and probes do, on every process alike).
+  Partition* partition() const { return partition_; }
+  // Whether this process owns particle i (else it is a ghost: a copy of another process's
+  // particle within the halo, which neither output nor sums count).
+  bool owned(std::size_t i) const { return owner_.empty() || owner_[i] == rank_; }
+
   // --- running ---
   Real step();                  // one step; returns its dt, s
   Real step(Real dt_max);       // one step of at most dt_max, s (the coupling fixes the step)
@@ -226,8 +238,9 @@ class FluidSystem {
   Real last_dt() const { return last_dt_; }
   Real h() const { return kernel_.h(); }
   Real dx() const { return settings_.dx; }
-  std::size_t fluid_count() const { return n_fluid_; }
-  std::size_t marker_count() const { return ps_.size() - n_fluid_; }
+  // Over all processes (with a partition; particles() holds this process's and its ghosts).
+  std::size_t fluid_count() const { return partition_ ? n_fluid_global_ : n_fluid_; }
+  std::size_t marker_count() const { return partition_ ? n_markers_global_ : ps_.size() - n_fluid_; }
   // Fluid particles removed by the outflow policy: in the last step, and in all.
   std::size_t removed_last_step() const { return removed_last_; }
   std::size_t removed_total() const { return removed_total_; }
@@ -257,7 +270,8 @@ class FluidSystem {
   // step() continues exactly where the saved run stood.
   void restored();
 
-  // Total linear momentum of the fluid, kg m/s, and the fluid's mass, kg.
+  // Total linear momentum of the fluid, kg m/s, and the fluid's mass, kg (of the particles this
+  // process owns).
   Vec3 fluid_momentum() const;
   Real fluid_mass() const;
   // Kinetic energy-free diagnostic: largest fluid speed, m/s.
@@ -286,6 +300,8 @@ class FluidSystem {
   template <KernelType KT>
   void marker_forces_impl();
   void build_contact_list();  // body markers <-> markers of other groups, within the list radius
+  // Whether marker contacts are computed (SolverSettings::marker_contact and a body group).
+  bool marker_contacts_on() const;
   // Approach 1 markers' fluid within the list radius of their projection points, built with
   // the neighbour list, so that compute_bce does not search the grid for them every step.
   void build_projection_list();
@@ -293,6 +309,14 @@ class FluidSystem {
   // new[i] = old[order[i]].
   void carry_marker_state(const std::vector<std::uint32_t>& order);
   void reduce_group_forces();
+  // The place of each marker in its group, by id (for sums in an order that no decomposition or
+  // sort changes): slot = id - group_id_lo_[g] where the group's ids are contiguous, else the
+  // rank of its id in group_ids_[g].
+  std::size_t group_slot(int g, std::int64_t id) const;
+  void index_group_slots();
+  // With a partition: the rebuild's migration and ghosts, before the sort.
+  void redistribute();
+  void count_global();  // n_fluid_global_, n_markers_global_ (collective)
   // The separation x_i - x_j of body marker i from another group's marker j across a contact,
   // with the gap between their surfaces closed where neither marker sees fluid.
   Vec3 contact_separation(std::uint32_t i, std::uint32_t j) const;
@@ -307,9 +331,19 @@ class FluidSystem {
   Real free_dt(Real v2, Real a2) const;  // the adaptive step for those maxima, s
   // Throws StateError naming `step` if the state is bad; else returns the free step.
   Real check_state(std::int64_t step) const;
+  std::string describe_bad(std::int64_t step, std::size_t i) const;  // check_state's message for particle i
   // Why fluid particle i must leave the run (an index of kOutflowReasons); -1 if it may stay.
   int outflow_reason(std::size_t i) const;
   void remove_outflow();  // applies the outflow policy after the drift
+
+  Partition* partition_ = nullptr;
+  int rank_ = 0;
+  std::vector<std::int32_t> owner_;  // with a partition: each particle's rank; else empty
+  std::size_t n_fluid_global_ = 0, n_markers_global_ = 0;
+  std::vector<std::int64_t> group_id_lo_;            // per group: its smallest marker id
+  std::vector<std::vector<std::int64_t>> group_ids_;  // per group: sorted ids (if not contiguous)
+  std::vector<Real> reduce_terms_;                    // per tracked marker: force, torque terms
+  std::vector<std::size_t> reduce_base_;              // per group: its first term in reduce_terms_
 
   FluidParams fluid_;
   SolverSettings settings_;

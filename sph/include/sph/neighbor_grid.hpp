@@ -91,6 +91,10 @@ class NeighborGrid {
   // Bytes allocated for the sort's and the list build's scratch (kept between builds).
   std::size_t scratch_bytes() const;
   Real radius() const { return radius_; }
+  // The radius of the list build's single-precision distance filter (radius() widened by its
+  // rounding) for staged coordinates up to `extent` from the domain's lower corner (at least
+  // the domain's size): the list holds every pair within radius() and may hold pairs up to this.
+  Real filter_radius(Real extent = 0.0) const;
   std::array<int, 3> cells() const { return n_; }
 
   // Minimum-image separation a - b of two points inside the (wrapped) domain; exact for
@@ -107,9 +111,13 @@ class NeighborGrid {
   // Wraps x into the domain along periodic axes.
   Vec3 wrap(Vec3 x) const;
 
-  // Stable order of the particles by cell: after permuting by it, each cell's particles are
-  // contiguous. Also records the cell ranges for that order.
-  void sort(const std::vector<Vec3>& pos, std::vector<std::uint32_t>& order, int threads);
+  // Order of the particles by cell and, within a cell, by id: after permuting by it, each
+  // cell's particles are contiguous and ascending in id. Also records the cell ranges for that
+  // order. The order depends only on the positions and ids, not on the order the particles
+  // came in, so that a domain decomposition (whose processes hold the same particles in other
+  // orders) lists every particle's neighbours in the same order.
+  void sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
+            std::vector<std::uint32_t>& order, int threads);
 
   // Neighbours within the radius (excluding i itself), visiting cells in a fixed order, for
   // positions already in the order of the last sort(). Where marker_flags is given, a particle
@@ -192,8 +200,11 @@ class NeighborGrid {
         }
   }
 
- private:
+  // The cell holding point x (clamped into the grid along open axes, wrapped along periodic ones).
   std::array<int, 3> cell_of(const Vec3& x) const;
+  const Vec3& cell_size() const { return cell_size_; }
+
+ private:
   // The cell's index in the sort: axes ordered fast_ (stride 1), then the middle one, then the
   // slowest, which is the axis with the most cells, so that the three slabs of cells around a
   // particle hold as few particles as the grid allows (the list stores neighbours as 16-bit

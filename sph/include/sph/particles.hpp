@@ -6,6 +6,7 @@
 // and the rows stand in the markers' particle order (a sort or a removal keeps them so).
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -61,6 +62,8 @@ class ParticleSet {
     std::function<std::size_t()> bytes;  // the array's allocation (capacity), bytes
     std::function<void()> shrink;        // frees the allocation beyond the array's size
     const void* array;                   // the member array itself
+    std::size_t elem;                    // bytes per element (trivially copyable)
+    std::function<std::byte*()> data;    // the array's first element
   };
   const std::vector<Field>& fields() const { return fields_; }
   const std::vector<Field>& marker_fields() const { return marker_fields_; }
@@ -88,6 +91,18 @@ class ParticleSet {
   // evaluation writes for every particle before reading it).
   void permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch = nullptr);
 
+  // Like permute, but `keep` may leave markers out (a domain decomposition hands them to another
+  // process): their rows go with them. keep must be ascending.
+  void select(const std::vector<std::uint32_t>& keep, int threads);
+
+  // Whole particles as bytes, for sending to another process: record_bytes() per particle, its
+  // per-particle fields in fields() order, then (markers) its marker row, zeros for fluid.
+  std::size_t record_bytes() const;
+  void pack(const std::vector<std::uint32_t>& which, std::vector<std::byte>& out) const;
+  // Appends `count` particles packed by pack() (of a set built from the same scene); markers get
+  // new rows at the end.
+  void append(const std::byte* in, std::size_t count);
+
   ParticleSet();
   // The registry holds pointers to the member arrays: a set is neither copied nor moved.
   ParticleSet(const ParticleSet&) = delete;
@@ -97,7 +112,8 @@ class ParticleSet {
   template <class T>
   void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
-  void permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip);
+  void permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip,
+                      bool drop_markers = false);
 
   std::vector<Field> fields_;
   std::vector<Field> marker_fields_;
