@@ -184,8 +184,18 @@ if(SPHFSI_MPI)
     add_test(NAME "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.sh $<TARGET_FILE:mpi_state>
                      ${PROJECT_SOURCE_DIR}/demos/scenes/poiseuille_channel.json 300 ${CMAKE_CURRENT_BINARY_DIR}/mpi_channel)
+    add_test(NAME "mpi: a checkpoint of 2 processes continues bitwise on 3 processes and on one"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_restart.sh $<TARGET_FILE:fsi-run>
+                     ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json ${CMAKE_CURRENT_BINARY_DIR}/mpi_restart 0.04
+                     --set solver.spacing=0.02 --set output.interval=0.004)
+    # Every demo scene runs on 3 processes and writes the bodies.csv and probes.csv of one.
+    add_test(NAME "mpi: every demo scene runs on 3 processes with the output of one"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_scenes.sh $<TARGET_FILE:fsi-run>
+                     ${PROJECT_SOURCE_DIR}/demos/scenes ${CMAKE_CURRENT_BINARY_DIR}/mpi_scenes)
     set_tests_properties("mpi: a dam break with a floating box ends bitwise identical on 1, 2, 3 and 4 processes"
                          "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
+                         "mpi: a checkpoint of 2 processes continues bitwise on 3 processes and on one"
+                         "mpi: every demo scene runs on 3 processes with the output of one"
                          PROPERTIES LABELS fast)
   endif()
 endif()

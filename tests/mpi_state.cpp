@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
       else if (a == "--set") fsi::apply_override(raw, argv[i + 1]);
       else throw fsi::InputError("unknown option " + a);
     }
-    fsi::Scene scene = fsi::parse_scene(raw, "");
+    fsi::Scene scene = fsi::parse_scene(raw, std::filesystem::path(scene_path).parent_path().string());
     std::unique_ptr<sph::Partition> partition;
     if (mpi.ranks() > 1 || std::getenv("OMPI_COMM_WORLD_SIZE")) partition = fsi::make_mpi_partition();
     fsi::World sim = fsi::build_world(scene, 0.0, partition.get());

@@ -168,13 +168,6 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (mpi.ranks() > 1 && (!restart.empty() || scene.output.checkpoint_interval > 0.0)) {
-    if (mpi.rank() == 0)
-      std::cerr << "fsi-run: checkpoints and restarts are not supported over several processes yet (mpirun -np "
-                << mpi.ranks() << "): run without " << (restart.empty() ? "--checkpoint-every / output.checkpoint_interval" : "--restart")
-                << ", or on one process\n";
-    return 2;
-  }
   if (print_scene) {
     std::cout << fsi::to_json(scene).dump(2) << "\n";
     return 0;
@@ -199,6 +192,12 @@ int main(int argc, char** argv) {
         writer = std::make_unique<fsi::OutputWriter>(sim, scene.output, scene.output.directory, &scene,
                                                      fsi::parse_json(checkpoint.output, restart), restart);
       } catch (const fsi::IoError& e) {  // a damaged checkpoint is the input's fault here
+        if (mpi.ranks() > 1) {
+          // Maybe this process's alone (a file its node cannot read): the others may be past
+          // the read already, so all stop here.
+          std::fprintf(stderr, "fsi-run (process %d of %d): %s\n", mpi.rank(), mpi.ranks(), e.what());
+          fsi::MpiSession::abort_all(2);
+        }
         throw fsi::InputError(e.what());
       }
       std::printf("restarted from %s at t = %.9g s, step %lld\n", restart.c_str(), sim.time(),

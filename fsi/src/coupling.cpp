@@ -188,7 +188,7 @@ void FsiSystem::set_group_state(Body& b, double dt) {
 }
 
 double FsiSystem::step(double dt_max) {
-  if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
+  if (!fluid_.initialized()) fluid_.initialize();
   const double dt = std::min(fluid_.next_dt(), dt_max);
   const auto start = std::chrono::steady_clock::now();
   // Kick of (dt_prev + dt)/2 with the force at the current time (dt/2 on the first step).
@@ -208,7 +208,7 @@ double FsiSystem::step(double dt_max) {
 }
 
 void FsiSystem::advance_to(double t_end) {
-  if (fluid_.step_count() == 0 && fluid_.last_dt() == 0.0) fluid_.initialize();
+  if (!fluid_.initialized()) fluid_.initialize();
   while (fluid_.time() < t_end - 1e-12 * std::abs(t_end)) {
     const double left = t_end - fluid_.time(), dt = fluid_.next_dt();
     step(left <= dt ? left : left < 2.0 * dt ? 0.5 * left : dt);

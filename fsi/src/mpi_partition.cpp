@@ -174,6 +174,27 @@ class MpiPartition final : public sph::Partition {
     stats_.reduce_seconds += since(t0);
   }
 
+  void gather_first(std::vector<std::byte>& v) override {
+    const auto t0 = Clock::now();
+    if (v.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error("a gather of more than 2 GB from one process: use more processes");
+    int len = static_cast<int>(v.size());
+    std::vector<int> lens(ranks_), at(ranks_, 0);
+    MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::size_t total = 0;
+    for (int r = 0; r < ranks_; ++r) {
+      at[r] = static_cast<int>(total);
+      total += lens[r];
+    }
+    if (rank_ == 0 && total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error("a gather of more than 2 GB at process 0");
+    std::vector<std::byte> all(rank_ == 0 ? total : 0);
+    MPI_Gatherv(v.data(), len, MPI_BYTE, all.data(), lens.data(), at.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
+    v.swap(all);
+    stats_.reduce_seconds += since(t0);
+  }
+  void reset() override { first_ = true; }
+
   PartitionStats stats() {
     PartitionStats s = stats_;
     s.owned.assign(ranks_, 0);

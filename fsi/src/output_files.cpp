@@ -173,9 +173,6 @@ Json OutputWriter::state() const {
 }
 
 std::string OutputWriter::write_checkpoint() {
-  if (ranks_ > 1)
-    throw IoError("checkpoints are not written by a run over several processes yet (" + std::to_string(ranks_) +
-                  " here): run without output.checkpoint_interval, or on one process");
   if (!scene_) throw InputError("a checkpoint needs the run's scene, got a writer without one");
   char name[40];
   std::snprintf(name, sizeof name, "checkpoint_%06d.h5", checkpoints_);
@@ -187,8 +184,13 @@ std::string OutputWriter::write_checkpoint() {
     old.push_back(checkpoint_files_.front());
     checkpoint_files_.erase(checkpoint_files_.begin());
   }
-  // The new one complete on disk before the oldest goes.
-  fsi::write_checkpoint(world_, path, to_json(*scene_).dump(), state().dump());
+  // The new one complete on disk before the oldest goes. With a domain decomposition process 0
+  // writes the whole state, gathered (collective; the fluid's own state is back afterwards, its
+  // lists rebuilt: sph::FluidSystem::with_whole_state), and the file is the same on any number
+  // of processes.
+  auto& fluid = const_cast<sph::FluidSystem&>(world_.fluid_system());
+  fluid.with_whole_state([&] { fsi::write_checkpoint(world_, path, to_json(*scene_).dump(), state().dump()); });
+  if (!lead()) return path;
   for (const std::string& f : old) {
     std::error_code ec;
     fs::remove(dir_ + "/" + f, ec);

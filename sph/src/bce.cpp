@@ -107,7 +107,7 @@ void FluidSystem::compute_bce() {
   const Real* pf = ps_.p.data();
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] == Kind::Fluid) continue;
+    if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;  // a ghost's owner sends its state
     const BoundaryGroup& grp = groups_[ps_.group[i]];
     const std::int32_t row = ps_.row[i];  // the marker's row in the marker fields
     const bool spin = grp.state.w_WG.squaredNorm() > 0.0;  // a rotating wall (or body)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <numbers>
 #include <omp.h>
@@ -566,12 +567,41 @@ void FluidSystem::sort_and_search() {
     ++list_age_;
     return;
   }
+  rebuild_lists(false);
+}
+
+void FluidSystem::rebuild_lists(bool step_state) {
+  std::vector<std::vector<Real>*> extra;
+  if (step_state) {
+    extra.push_back(&volume_);
+    if (!xsph_.empty()) {
+      // Vec3 entries travel as three reals each: split, carried, joined.
+      xsph_split_.resize(3);
+      for (int k = 0; k < 3; ++k) {
+        xsph_split_[k].resize(xsph_.size());
+        for (std::size_t i = 0; i < xsph_.size(); ++i) xsph_split_[k][i] = xsph_[i][k];
+        extra.push_back(&xsph_split_[k]);
+      }
+    }
+  }
   {
     StageTimer t(times_, kSort);
-    if (partition_) redistribute();
+    if (partition_) redistribute(extra);
     grid_->sort(ps_.pos, ps_.id, order_, threads_);
-    ps_.permute(order_, threads_, &ps_.acc);  // acc is written before it is read again
+    // acc is written before it is read again (but for a rebuild outside the evaluation).
+    ps_.permute(order_, threads_, step_state ? nullptr : &ps_.acc);
     carry_marker_state(order_);
+    for (std::vector<Real>* a : extra) {
+      std::vector<Real> o(order_.size());
+      for (std::size_t i = 0; i < order_.size(); ++i) o[i] = (*a)[order_[i]];
+      a->swap(o);
+    }
+    if (step_state && !xsph_.empty()) {
+      xsph_.resize(order_.size());
+      for (std::size_t i = 0; i < order_.size(); ++i)
+        xsph_[i] = Vec3(xsph_split_[0][i], xsph_split_[1][i], xsph_split_[2][i]);
+      xsph_split_.clear();
+    }
     if (partition_) partition_->plan(ps_, *grid_, owner_);
   }
   StageTimer t(times_, kNeighbours);
@@ -591,7 +621,7 @@ void FluidSystem::set_partition(Partition* p) {
   rank_ = p ? p->rank() : 0;
 }
 
-void FluidSystem::redistribute() {
+void FluidSystem::redistribute(const std::vector<std::vector<Real>*>& extra) {
   // The ghosts must hold every particle that an owned particle's lists reach: the list radius,
   // and for Approach 1 markers also the distance to their projection points.
   Real reach = 0.0;
@@ -609,6 +639,7 @@ void FluidSystem::redistribute() {
     wet_.resize(ps_.size(), 0.0);
     carried.push_back(&wet_);
   }
+  carried.insert(carried.end(), extra.begin(), extra.end());
   partition_->redistribute(ps_, *grid_, halo, carried, owner_, threads_);
   n_fluid_ = 0;
   for (std::size_t i = 0; i < ps_.size(); ++i) n_fluid_ += ps_.kind[i] == Kind::Fluid;
@@ -911,7 +942,7 @@ void FluidSystem::fluid_rates_impl() {
     static_assert(kFields <= kStagedFields);
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
-      if (kind[i] != Kind::Fluid) continue;
+      if (kind[i] != Kind::Fluid || !owned(i)) continue;  // a ghost's owner sends its sums
       const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
       const Real ui = vvis[3 * i], vi = vvis[3 * i + 1], wi = vvis[3 * i + 2];  // = vel (fluid)
       const Real rhoi = rho[i], pri = pr[i], pri_wall = tension ? pri : std::max(pri, 0.0);
@@ -1001,7 +1032,7 @@ void FluidSystem::for_each_fluid_list(F&& f) {
     const std::int64_t n = static_cast<std::int64_t>(ps_.size());
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
-      if (ps_.kind[i] != Kind::Fluid) continue;
+      if (ps_.kind[i] != Kind::Fluid || !owned(i)) continue;
       const std::size_t nn = grid_->neighbours(list_, static_cast<std::uint32_t>(i), true, nb, cache);
       f(static_cast<std::size_t>(i), static_cast<const std::uint32_t*>(nb), nn);
     }
@@ -1095,7 +1126,7 @@ void FluidSystem::continuity_impl(Real dt) {
     NeighborGrid::RunCache cache;
 #pragma omp for schedule(dynamic, 256)
     for (std::int64_t i = 0; i < n; ++i) {
-      if (kind[i] != Kind::Fluid) continue;
+      if (kind[i] != Kind::Fluid || !owned(i)) continue;  // a ghost's owner sends its sums
       const Real xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
       const Real ui = vh[3 * i], vi = vh[3 * i + 1], wi = vh[3 * i + 2];
       const Real rhoi = rho[i], slopei = kDiffuse ? slope[i] : 0.0;  // slope is null without diffusion
@@ -1203,7 +1234,7 @@ void FluidSystem::marker_forces_impl() {
   pair_moment_.resize(ps_.markers());  // one row per marker (ParticleSet::row)
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] == Kind::Fluid) continue;
+    if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;  // ghosts' forces are their owners'
     if (!groups_[ps_.group[i]].track_force()) {
       ps_.acc[i].setZero();
       continue;
@@ -1630,6 +1661,139 @@ void FluidSystem::restored() {
   keep_.reserve(n);
   index_group_slots();
   initialized_ = true;
+  if (partition_ || list_age_ < 0) {
+    // Every process holds the whole restored state: the lists are built as the run that wrote
+    // it built them when it wrote it (with_whole_state).
+    owner_.clear();
+    if (partition_) {
+      partition_->reset();
+      n_fluid_global_ = n_fluid_;
+      n_markers_global_ = n - n_fluid_;
+    }
+    const std::array<int, 3> c = grid_->cells();
+    grid_->cell_starts().assign(static_cast<std::size_t>(c[0]) * c[1] * c[2] + 1, 0);
+    // The writer counted this build before it wrote: counted once.
+    if (list_age_ < 0 && list_builds_ > 0) --list_builds_;
+    rebuild_lists(true);
+  }
+}
+
+void FluidSystem::with_whole_state(const std::function<void()>& write) {
+  if (!partition_) {
+    write();
+    return;
+  }
+  rebuild_lists(true);
+  // Every owned particle as a record, with the arrays the next step reads.
+  std::vector<std::vector<Real>*> arrays{&volume_};
+  if (marker_contacts_on()) arrays.push_back(&wet_);
+  const bool xs = !xsph_.empty();
+  std::vector<std::uint32_t> mine, all_local;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (owned(i)) mine.push_back(static_cast<std::uint32_t>(i));
+    all_local.push_back(static_cast<std::uint32_t>(i));
+  }
+  const std::size_t per = ps_.record_bytes() + (arrays.size() + (xs ? 3 : 0)) * sizeof(Real);
+  const auto pack = [&](const std::vector<std::uint32_t>& which, std::vector<std::byte>& out) {
+    out.clear();
+    std::vector<std::byte> rec;
+    for (const std::uint32_t i : which) {
+      rec.clear();
+      ps_.pack({i}, rec);
+      out.insert(out.end(), rec.begin(), rec.end());
+      for (const std::vector<Real>* a : arrays) {
+        const Real v = (*a)[i];
+        const auto* b = reinterpret_cast<const std::byte*>(&v);
+        out.insert(out.end(), b, b + sizeof(Real));
+      }
+      if (xs)
+        for (int k = 0; k < 3; ++k) {
+          const Real v = xsph_[i][k];
+          const auto* b = reinterpret_cast<const std::byte*>(&v);
+          out.insert(out.end(), b, b + sizeof(Real));
+        }
+    }
+  };
+  const auto unpack = [&](const std::vector<std::byte>& in) {
+    const std::size_t count = in.size() / per;
+    ps_.select({}, threads_);
+    for (std::vector<Real>* a : arrays) a->clear();
+    xsph_.clear();
+    for (std::size_t r = 0; r < count; ++r) {
+      const std::byte* p = in.data() + r * per;
+      ps_.append(p, 1);
+      p += ps_.record_bytes();
+      for (std::vector<Real>* a : arrays) {
+        Real v;
+        std::memcpy(&v, p, sizeof(Real));
+        a->push_back(v);
+        p += sizeof(Real);
+      }
+      if (xs) {
+        Vec3 v;
+        std::memcpy(v.data(), p, 3 * sizeof(Real));
+        xsph_.push_back(v);
+      }
+    }
+    n_fluid_ = 0;
+    for (std::size_t i = 0; i < ps_.size(); ++i) n_fluid_ += ps_.kind[i] == Kind::Fluid;
+  };
+  std::vector<std::byte> whole;
+  pack(mine, whole);
+  partition_->gather_first(whole);
+  if (rank_ == 0) {
+    // Process 0's own state aside; the whole one in its place, without lists.
+    std::vector<std::byte> saved;
+    pack(all_local, saved);
+    std::vector<std::int32_t> owner;
+    owner.swap(owner_);
+    NeighborList list, contact, proj;
+    std::swap(list, list_);
+    std::swap(contact, contact_);
+    std::swap(proj, proj_list_);
+    std::vector<std::uint32_t> proj_markers, cells;
+    std::vector<std::int32_t> proj_slot;
+    std::vector<Vec3> proj_at;
+    std::vector<Real> p_prev, wet_prev, p_over;
+    std::array<std::vector<float>, 3> staged;
+    proj_markers.swap(proj_markers_);
+    proj_slot.swap(proj_slot_);
+    proj_at.swap(proj_at_build_);
+    cells.swap(grid_->cell_starts());
+    for (int k = 0; k < 3; ++k) staged[k].swap(grid_->staged(k));
+    p_prev.swap(p_prev_);
+    wet_prev.swap(wet_prev_);
+    p_over.swap(p_over_rho2_);
+    const int age = list_age_;
+    list_age_ = -1;
+    unpack(whole);
+    p_over_rho2_.assign(ps_.size(), 0.0);  // recomputed by the next step before it is read
+    std::exception_ptr failed;
+    try {
+      write();
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    unpack(saved);
+    list_age_ = age;
+    owner.swap(owner_);
+    std::swap(list, list_);
+    std::swap(contact, contact_);
+    std::swap(proj, proj_list_);
+    proj_markers.swap(proj_markers_);
+    proj_slot.swap(proj_slot_);
+    proj_at.swap(proj_at_build_);
+    cells.swap(grid_->cell_starts());
+    for (int k = 0; k < 3; ++k) staged[k].swap(grid_->staged(k));
+    p_prev.swap(p_prev_);
+    wet_prev.swap(wet_prev_);
+    p_over.swap(p_over_rho2_);
+    // A failed write is process 0's alone: the others learn of it below and all throw.
+    const bool bad = partition_->any(failed != nullptr);
+    if (bad) std::rethrow_exception(failed);
+  } else if (partition_->any(false)) {
+    throw StateError("the checkpoint could not be written by process 0, which names the cause");
+  }
 }
 
 }  // namespace sph

@@ -180,6 +180,7 @@ class FluidSystem {
 
   // Validates the scene and computes the first rates. Called by the first step() if needed.
   void initialize();
+  bool initialized() const { return initialized_; }
 
   // Shares the domain with other processes (every one of them builds the same scene and sets
   // its partition before initialize()); not owned, must outlive the system. nullptr: this
@@ -267,8 +268,17 @@ class FluidSystem {
   template <class V>
   void visit_state(V& v);
   // After visit_state filled the state: the system is initialised at it, so that the next
-  // step() continues exactly where the saved run stood.
+  // step() continues exactly where the saved run stood. A state without neighbour lists
+  // (neighbors/age -1: a checkpoint of a domain decomposition), or any state restored on a
+  // decomposition, gets its lists built here from the restored positions, as the run that
+  // wrote it built them when it wrote it (with_whole_state).
   void restored();
+  // For a checkpoint of a domain decomposition (collective): rebuilds the lists now (on one
+  // process too, the run that continues from the checkpoint does the same), then calls
+  // write() on process 0 with the whole state in this system: every process's particles
+  // (in no particular order), without lists (neighbors/age -1). The process's own state is
+  // back when it returns. Without a partition: calls write() with the state as it is.
+  void with_whole_state(const std::function<void()>& write);
 
   // Total linear momentum of the fluid, kg m/s, and the fluid's mass, kg (of the particles this
   // process owns).
@@ -315,7 +325,11 @@ class FluidSystem {
   std::size_t group_slot(int g, std::int64_t id) const;
   void index_group_slots();
   // With a partition: the rebuild's migration and ghosts, before the sort.
-  void redistribute();
+  void redistribute(const std::vector<std::vector<Real>*>& extra = {});
+  // The rebuild of sort_and_search: migration and ghosts, the sort, the lists. With
+  // step_state, also the arrays the next step reads before its evaluation (volume_, xsph_),
+  // for a rebuild outside the evaluation.
+  void rebuild_lists(bool step_state);
   void count_global();  // n_fluid_global_, n_markers_global_ (collective)
   // The separation x_i - x_j of body marker i from another group's marker j across a contact,
   // with the gap between their surfaces closed where neither marker sees fluid.
@@ -344,6 +358,7 @@ class FluidSystem {
   std::vector<std::vector<std::int64_t>> group_ids_;  // per group: sorted ids (if not contiguous)
   std::vector<Real> reduce_terms_;                    // per tracked marker: force, torque terms
   std::vector<std::size_t> reduce_base_;              // per group: its first term in reduce_terms_
+  std::vector<std::vector<Real>> xsph_split_;         // rebuild_lists: xsph_ as three arrays
 
   FluidParams fluid_;
   SolverSettings settings_;

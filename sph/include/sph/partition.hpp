@@ -61,8 +61,13 @@ class Partition {
   // Element-wise sum over the processes in place. Exact where at most one process holds a
   // non-zero value in each element (the per-marker terms of the body force reduction).
   virtual void sum_disjoint(std::vector<Real>& v) = 0;
-  // Replaces v by the concatenation of every process's v, in rank order, on every process.
+  // Replaces v by the concatenation of every process's v, in rank order, on every process
+  // (gather_all) or on process 0 alone (gather_first; the others' v is left empty).
   virtual void gather_all(std::vector<std::byte>& v) = 0;
+  virtual void gather_first(std::vector<std::byte>& v) = 0;
+  // The next redistribute() starts again from a set that every process holds whole (a
+  // checkpoint restored on every process).
+  virtual void reset() = 0;
 };
 
 }  // namespace sph
