@@ -70,11 +70,15 @@ int main(int argc, char** argv) {
   if (mpi.rank() != 0) return 0;
   double most[7] = {0, 0, 0, 0, 0, 0, 0}, sum[7] = {0, 0, 0, 0, 0, 0, 0};
   std::size_t at = 0;
+  std::string compute = "  compute per process (step - communication):";
   for (int r = 0; r < mpi.ranks(); ++r) {
     double v[7];
     int used = 0;
     std::sscanf(all.c_str() + at, "%lf %lf %lf %lf %lf %lf %lf%n", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &used);
     at += used + 1;
+    char c[32];
+    std::snprintf(c, sizeof c, " %.4f s", v[0] - v[1] - v[2] - v[3] - v[4]);
+    compute += c;
     for (int k = 0; k < 7; ++k) {
       most[k] = std::max(most[k], v[k]);
       sum[k] += v[k];
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
   std::printf("  per step, slowest process: halo %.4f s, migration %.4f s, bisection %.4f s, collectives %.4f s"
               " (communication %.1f%% of the step); compute %.4f s\n",
               most[1], most[2], most[3], most[4], 100.0 * comm / most[0], most[0] - comm);
+  std::printf("%s\n", compute.c_str());
   std::printf("  halo per step: %.0f bytes and %.1f messages sent per process (mean)\n", sum[5] / mpi.ranks(),
               sum[6] / mpi.ranks());
   return 0;

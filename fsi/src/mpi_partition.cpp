@@ -97,6 +97,14 @@ std::string MpiSession::gather(const std::string& s) {
 
 namespace {
 
+// The bisection balances cost, not count: a fluid particle's pair loops (continuity and
+// momentum, ~50-100 neighbours each) cost several times a marker's (the BCE sums over its fluid,
+// none for the markers deep in a wall). Weights in integer units, measured on the dam break
+// (docs/SCALE_OUT.md): a marker counts an eighth of a fluid particle (with a quarter, the
+// process holding the water column computed 33% longer than the other; with an eighth, 5%).
+constexpr std::int64_t kFluidWeight = 8, kMarkerWeight = 1;
+std::int64_t weight_of(sph::Kind k) { return k == sph::Kind::Fluid ? kFluidWeight : kMarkerWeight; }
+
 using sph::Real;
 using sph::Vec3;
 using Clock = std::chrono::steady_clock;
@@ -201,7 +209,9 @@ class MpiPartition final : public sph::Partition {
     s.ghosts.assign(ranks_, 0);
     MPI_Allgather(&owned_now_, 1, MPI_INT64_T, s.owned.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
     MPI_Allgather(&ghosts_now_, 1, MPI_INT64_T, s.ghosts.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
-    s.imbalance = imbalance_of(s.owned);
+    std::vector<std::int64_t> load(ranks_);
+    MPI_Allgather(&load_now_, 1, MPI_INT64_T, load.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+    s.imbalance = imbalance_of(load);
     return s;
   }
 
@@ -228,7 +238,8 @@ class MpiPartition final : public sph::Partition {
   // Whether x lies within halo of box b (minimum image along periodic axes; the boxes at the
   // ends of an open axis reach to infinity, since the grid clamps particles beyond it there).
   bool near_box(const Vec3& x, const Box& b, const sph::NeighborGrid& grid) const;
-  void bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells, bool collective);
+  void bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
+              const std::vector<std::int64_t>& weights, bool collective);
   // Sends out[r] to every rank r and receives what each sent into in (by source, in rank order).
   void exchange(const std::vector<std::vector<std::byte>>& out, std::vector<std::byte>& in,
                 std::vector<std::size_t>& from);
@@ -248,6 +259,7 @@ class MpiPartition final : public sph::Partition {
   std::vector<std::vector<std::byte>> sb_, rb_;         // per rank: refresh buffers
   std::vector<std::int64_t> ghosts_from_;                // per rank: ghosts it sent at the rebuild
   std::int64_t owned_now_ = 0, ghosts_now_ = 0;
+  std::int64_t load_now_ = 0;  // the owned particles' weights
   PartitionStats stats_;
 };
 
@@ -274,7 +286,7 @@ bool MpiPartition::near_box(const Vec3& x, const Box& b, const sph::NeighborGrid
 }
 
 void MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
-                          bool collective) {
+                          const std::vector<std::int64_t>& weights, bool collective) {
   if (r1 - r0 == 1) {
     boxes_[r0] = box;
     return;
@@ -289,8 +301,8 @@ void MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std:
                              std::to_string(r1 - r0) + " processes: use fewer processes (mpirun -np)");
   const int len = box.hi[axis] - box.lo[axis];
   std::vector<std::int64_t> h(len, 0);
-  for (const auto& c : cells)
-    if (box.holds(c)) ++h[c[axis] - box.lo[axis]];
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (box.holds(cells[i])) h[cells[i][axis] - box.lo[axis]] += weights[i];
   if (collective) MPI_Allreduce(MPI_IN_PLACE, h.data(), len, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
   std::int64_t total = 0;
   for (const std::int64_t v : h) total += v;
@@ -309,8 +321,8 @@ void MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std:
   }
   Box left = box, right = box;
   left.hi[axis] = right.lo[axis] = box.lo[axis] + cut;
-  bisect(left, r0, r0 + nl, cells, collective);
-  bisect(right, r0 + nl, r1, cells, collective);
+  bisect(left, r0, r0 + nl, cells, weights, collective);
+  bisect(right, r0 + nl, r1, cells, weights, collective);
 }
 
 void MpiPartition::pack(const sph::ParticleSet& ps, const std::vector<std::vector<Real>*>& carried,
@@ -391,11 +403,16 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     for (std::size_t k = 0; k < keep.size(); ++k) o[k] = owner.empty() ? rank_ : owner[keep[k]];
     owner.swap(o);
   };
+  std::vector<std::int64_t> weights;
   const auto cells_of = [&](bool owned_only) {
     std::vector<std::array<int, 3>> cells;
     cells.reserve(ps.size());
+    weights.clear();
     for (std::size_t i = 0; i < ps.size(); ++i)
-      if (!owned_only || owner[i] == rank_) cells.push_back(grid.cell_of(ps.pos[i]));
+      if (!owned_only || owner[i] == rank_) {
+        cells.push_back(grid.cell_of(ps.pos[i]));
+        weights.push_back(weight_of(ps.kind[i]));
+      }
     return cells;
   };
   const Box whole{{0, 0, 0}, grid.cells()};
@@ -406,7 +423,7 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     const auto tb = Clock::now();
     boxes_.resize(ranks_);
     const std::vector<std::array<int, 3>> cells = cells_of(false);
-    bisect(whole, 0, ranks_, cells, false);
+    bisect(whole, 0, ranks_, cells, weights, false);
     stats_.rebalance_seconds += since(tb);
     std::vector<std::int32_t> o;
     std::fill(ghosts_from_.begin(), ghosts_from_.end(), 0);
@@ -427,12 +444,14 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     for (std::size_t i = 0; i < ps.size(); ++i)
       if (owner[i] == rank_) keep.push_back(static_cast<std::uint32_t>(i));
     select(keep);
-    std::int64_t mine = static_cast<std::int64_t>(ps.size());
+    std::int64_t mine = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) mine += weight_of(ps.kind[i]);
     std::vector<std::int64_t> counts(ranks_);
     MPI_Allgather(&mine, 1, MPI_INT64_T, counts.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
     if (imbalance_of(counts) > imbalance_) {
       const auto tb = Clock::now();
-      bisect(whole, 0, ranks_, cells_of(true), true);
+      const std::vector<std::array<int, 3>> cells = cells_of(true);
+      bisect(whole, 0, ranks_, cells, weights, true);
       ++stats_.rebalances;
       stats_.rebalance_seconds += since(tb);
     }
@@ -463,7 +482,12 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     append(ps, carried, in, from, owner, true);
   }
   owned_now_ = 0;
-  for (const std::int32_t o : owner) owned_now_ += o == rank_;
+  load_now_ = 0;
+  for (std::size_t i = 0; i < owner.size(); ++i)
+    if (owner[i] == rank_) {
+      ++owned_now_;
+      load_now_ += weight_of(ps.kind[i]);
+    }
   ghosts_now_ = static_cast<std::int64_t>(ps.size()) - owned_now_;
   stats_.migration_seconds += since(t0);
 }

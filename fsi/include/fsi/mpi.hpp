@@ -46,7 +46,7 @@ struct PartitionStats {
   int ranks = 1;
   std::vector<std::int64_t> owned;  // particles (fluid and markers) per process, at the last rebuild
   std::vector<std::int64_t> ghosts;  // ghosts per process, at the last rebuild
-  double imbalance = 0.0;            // max owned / mean owned - 1
+  double imbalance = 0.0;            // of the load (fluid 1, markers 1/8): max / mean - 1
   std::int64_t rebalances = 0;       // bisections after the first
   std::int64_t redistributions = 0;  // list rebuilds (migrations)
   double halo_seconds = 0.0;         // this process: in refresh(), wall s
@@ -58,7 +58,8 @@ struct PartitionStats {
 };
 
 // The fluid's partition over MPI_COMM_WORLD; `imbalance`: rebalance at a rebuild once the
-// most loaded process holds more than (1 + imbalance) x the mean. Throws std::runtime_error
+// most loaded process holds more than (1 + imbalance) x the mean load (a fluid particle counts
+// 1, a marker 1/8: their costs per step). Throws std::runtime_error
 // where MPI is not built.
 std::unique_ptr<sph::Partition> make_mpi_partition(double imbalance = 0.10);
 // The statistics of a partition made by make_mpi_partition (collective: gathers the counts).
