@@ -33,6 +33,14 @@ export OMP_WAIT_POLICY=PASSIVE
 # One short coupled scene: a dam break hitting a floating box, through the whole run loop.
 "$build"/fsi/fsi-run demos/scenes/dam_break_box.json --end-time 0.02 --set solver.spacing=0.02 \
       --out "$build"/sanitize_run
+# The same scene over 3 MPI processes (the decomposition's exchanges, migration and output).
+# Leak checking is off for it: OpenMPI keeps its own allocations to the end of the process.
+if command -v mpirun >/dev/null && grep -q "SPHFSI_MPI:BOOL=ON" "$build"/CMakeCache.txt; then
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=halt_on_error=1:detect_leaks=0:abort_on_error=0 \
+    mpirun --oversubscribe --bind-to none -np 3 -x ASAN_OPTIONS -x UBSAN_OPTIONS -x OMP_WAIT_POLICY \
+    "$build"/fsi/fsi-run demos/scenes/dam_break_box.json --end-time 0.02 --set solver.spacing=0.02 --threads 1 \
+    --out "$build"/sanitize_run_mpi
+fi
 # The fast tests of the sanitized executables and the fuzzing, in one ctest so that both cores
 # stay busy. Always left out: alloc_tests (it replaces operator new itself), the install and
 # Python tests (they build or load other programs). Left out of CI's stage, for its time, and
@@ -40,7 +48,9 @@ export OMP_WAIT_POLICY=PASSIVE
 # and the fsi-run restart, 52 s here) and the two that step small scenes hundreds of times over
 # (1 and 2 threads bitwise, 90 s; the momentum over 1000 steps, 85 s), whose loops the other
 # tests run too, threaded.
-skip="^(install|python|embedding)|allocat"
+# The MPI tests: run above through fsi-run under mpirun, not through ctest (mpi_state is not
+# built here, and OpenMPI's allocations at exit would be reported as leaks).
+skip="^(install|python|embedding|mpi:)|allocat"
 [ "$all" = 1 ] || skip="$skip|^1 and 2 threads give bitwise|total momentum over 1000 steps|restarted from a checkpoint"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L "^(fast|fuzz)$" -E "$skip"
 echo "sanitize: no reports ($(( $(date +%s) - start )) s)"

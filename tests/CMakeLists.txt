@@ -192,6 +192,11 @@ if(SPHFSI_MPI)
     add_test(NAME "mpi: every demo scene runs on 3 processes with the output of one"
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_scenes.sh $<TARGET_FILE:fsi-run>
                      ${PROJECT_SOURCE_DIR}/demos/scenes ${CMAKE_CURRENT_BINARY_DIR}/mpi_scenes)
+    add_test(NAME "mpi: bad input is reported once and a bad state stops every process"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_failures.sh $<TARGET_FILE:fsi-run>
+                     ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json ${CMAKE_CURRENT_BINARY_DIR}/mpi_failures)
+    set_tests_properties("mpi: bad input is reported once and a bad state stops every process"
+                         PROPERTIES LABELS fast TIMEOUT 600)
     set_tests_properties("mpi: a dam break with a floating box ends bitwise identical on 1, 2, 3 and 4 processes"
                          "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
                          "mpi: a checkpoint of 2 processes continues bitwise on 3 processes and on one"

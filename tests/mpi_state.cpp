@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     const std::string all = fsi::MpiSession::gather(bytes);
     if (mpi.rank() == 0) {
       std::vector<Record> recs(all.size() / sizeof(Record));
-      std::memcpy(recs.data(), all.data(), recs.size() * sizeof(Record));
+      if (!recs.empty()) std::memcpy(recs.data(), all.data(), recs.size() * sizeof(Record));
       std::sort(recs.begin(), recs.end(), [](const Record& a, const Record& b) { return a.id < b.id; });
       for (std::size_t k = 1; k < recs.size(); ++k)
         if (recs[k].id == recs[k - 1].id) throw std::runtime_error("particle " + std::to_string(recs[k].id) + " is owned twice");

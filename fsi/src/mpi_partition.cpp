@@ -329,11 +329,13 @@ void MpiPartition::pack(const sph::ParticleSet& ps, const std::vector<std::vecto
                         const std::vector<std::uint32_t>& which, std::vector<std::byte>& out) const {
   out.clear();
   ps.pack(which, out);
+  // The records' size is not a multiple of 8: the values are copied as bytes, not stored
+  // through a misaligned Real*.
   for (const std::vector<Real>* c : carried) {
     const std::size_t at = out.size();
     out.resize(at + which.size() * sizeof(Real));
-    Real* o = reinterpret_cast<Real*>(out.data() + at);
-    for (std::size_t k = 0; k < which.size(); ++k) o[k] = (*c)[which[k]];
+    for (std::size_t k = 0; k < which.size(); ++k)
+      std::memcpy(out.data() + at + k * sizeof(Real), &(*c)[which[k]], sizeof(Real));
   }
 }
 
@@ -377,8 +379,9 @@ void MpiPartition::append(sph::ParticleSet& ps, const std::vector<std::vector<Re
     ps.append(in.data() + at, count);
     const std::byte* c0 = in.data() + at + count * ps.record_bytes();
     for (std::size_t a = 0; a < carried.size(); ++a) {
-      const Real* v = reinterpret_cast<const Real*>(c0 + a * count * sizeof(Real));
-      carried[a]->insert(carried[a]->end(), v, v + count);
+      const std::size_t n1 = carried[a]->size();
+      carried[a]->resize(n1 + count);
+      std::memcpy(carried[a]->data() + n1, c0 + a * count * sizeof(Real), count * sizeof(Real));
     }
     owner.insert(owner.end(), count, ghosts ? r : rank_);
     (void)n0;

@@ -22,10 +22,10 @@ template <class T>
 void gather_by_id(const sph::FluidSystem& fluid, std::vector<T>& recs) {
   if (sph::Partition* part = fluid.partition()) {
     std::vector<std::byte> bytes(recs.size() * sizeof(T));
-    std::memcpy(bytes.data(), recs.data(), bytes.size());
+    if (!bytes.empty()) std::memcpy(bytes.data(), recs.data(), bytes.size());
     part->gather_all(bytes);
     recs.resize(bytes.size() / sizeof(T));
-    std::memcpy(recs.data(), bytes.data(), recs.size() * sizeof(T));
+    if (!recs.empty()) std::memcpy(recs.data(), bytes.data(), recs.size() * sizeof(T));
   }
   std::sort(recs.begin(), recs.end(), [](const T& a, const T& b) { return a.id < b.id; });
 }

@@ -1527,7 +1527,7 @@ Real FluidSystem::check_state(std::int64_t step) const {
     std::string mine;
     if (s.bad >= 0) mine = describe_bad(step, static_cast<std::size_t>(s.bad)) + '\0';
     std::vector<std::byte> all(mine.size());
-    std::memcpy(all.data(), mine.data(), mine.size());
+    if (!mine.empty()) std::memcpy(all.data(), mine.data(), mine.size());
     partition_->gather_all(all);
     throw StateError(std::string(reinterpret_cast<const char*>(all.data())));
   }

@@ -41,7 +41,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
 #pragma omp parallel for schedule(static) num_threads(threads)
           for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
           field->resize(order.size());  // a removal's order is shorter than the field
-          std::memcpy(field->data(), out, order.size() * sizeof(T));
+          if (!order.empty()) std::memcpy(field->data(), out, order.size() * sizeof(T));
         }
       },
       [field] { return field->capacity() * sizeof(T); },
