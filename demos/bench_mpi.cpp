@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,6 +21,21 @@
 #include "cases/dam_break.hpp"
 #include "fsi/mpi.hpp"
 #include "sph/fluid_system.hpp"
+
+namespace {
+// The process's resident set now and at its peak (VmRSS, VmHWM), bytes.
+void rss_bytes(double& now, double& peak) {
+  now = peak = 0.0;
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f)) {
+      if (std::strncmp(line, "VmRSS:", 6) == 0) now = 1024.0 * std::atof(line + 6);
+      if (std::strncmp(line, "VmHWM:", 6) == 0) peak = 1024.0 * std::atof(line + 6);
+    }
+    std::fclose(f);
+  }
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   fsi::MpiSession mpi(argc, argv);
@@ -63,19 +79,26 @@ int main(int argc, char** argv) {
   double mine[6] = {wall / steps, per[0], per[1], per[2], per[3],
                     static_cast<double>(b.halo_bytes - a.halo_bytes) / steps};
   // The largest over the processes: gathered as text (MpiSession has no reductions of its own).
+  double rss = 0.0, peak = 0.0;
+  rss_bytes(rss, peak);
   char line[256];
-  std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", mine[0], mine[1], mine[2], mine[3],
-                mine[4], mine[5], static_cast<double>(b.halo_messages - a.halo_messages) / steps);
+  std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", mine[0], mine[1], mine[2], mine[3],
+                mine[4], mine[5], static_cast<double>(b.halo_messages - a.halo_messages) / steps, rss, peak);
   const std::string all = fsi::MpiSession::gather(line);
   if (mpi.rank() != 0) return 0;
   double most[7] = {0, 0, 0, 0, 0, 0, 0}, sum[7] = {0, 0, 0, 0, 0, 0, 0};
   std::size_t at = 0;
   std::string compute = "  compute per process (step - communication):";
+  std::string memory = "  resident memory per process at the end:";
   for (int r = 0; r < mpi.ranks(); ++r) {
-    double v[7];
+    double v[9];
     int used = 0;
-    std::sscanf(all.c_str() + at, "%lf %lf %lf %lf %lf %lf %lf%n", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &used);
+    std::sscanf(all.c_str() + at, "%lf %lf %lf %lf %lf %lf %lf %lf %lf%n", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                &v[6], &v[7], &v[8], &used);
     at += used + 1;
+    char m[64];
+    std::snprintf(m, sizeof m, " %.0f (peak %.0f) MB", v[7] / 1e6, v[8] / 1e6);
+    memory += m;
     char c[32];
     std::snprintf(c, sizeof c, " %.4f s", v[0] - v[1] - v[2] - v[3] - v[4]);
     compute += c;
@@ -100,7 +123,7 @@ int main(int argc, char** argv) {
   std::printf("  per step, slowest process: halo %.4f s, migration %.4f s, bisection %.4f s, collectives %.4f s"
               " (communication %.1f%% of the step); compute %.4f s\n",
               most[1], most[2], most[3], most[4], 100.0 * comm / most[0], most[0] - comm);
-  std::printf("%s\n", compute.c_str());
+  std::printf("%s\n%s\n", compute.c_str(), memory.c_str());
   std::printf("  halo per step: %.0f bytes and %.1f messages sent per process (mean)\n", sum[5] / mpi.ranks(),
               sum[6] / mpi.ranks());
   return 0;

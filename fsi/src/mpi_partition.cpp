@@ -230,16 +230,21 @@ class MpiPartition final : public sph::Partition {
     }
     return total > 0 ? static_cast<double>(most) * counts.size() / total - 1.0 : 0.0;
   }
+  // The process whose box holds cell c: down the bisection's tree, log2(P) steps.
   int owner_of(const std::array<int, 3>& c) const {
-    for (int r = 0; r < ranks_; ++r)
-      if (boxes_[r].holds(c)) return r;
-    throw std::logic_error("a grid cell lies in no process's box");
+    int node = 0;
+    while (tree_[node].rank < 0) node = c[tree_[node].axis] < tree_[node].cut ? tree_[node].left : tree_[node].right;
+    return tree_[node].rank;
   }
+  // The other processes whose boxes lie within the halo of this one's (periodic axes by the
+  // minimum image): the only ones a ghost can come from or go to.
+  void find_near(const sph::NeighborGrid& grid);
   // Whether x lies within halo of box b (minimum image along periodic axes; the boxes at the
   // ends of an open axis reach to infinity, since the grid clamps particles beyond it there).
   bool near_box(const Vec3& x, const Box& b, const sph::NeighborGrid& grid) const;
-  void bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
-              const std::vector<std::int64_t>& weights, bool collective);
+  // Cuts box between processes r0 .. r1-1; returns its node in tree_.
+  int bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
+             const std::vector<std::int64_t>& weights, bool collective);
   // Sends out[r] to every rank r and receives what each sent into in (by source, in rank order).
   void exchange(const std::vector<std::vector<std::byte>>& out, std::vector<std::byte>& in,
                 std::vector<std::size_t>& from);
@@ -253,6 +258,12 @@ class MpiPartition final : public sph::Partition {
   double imbalance_;
   int rank_ = 0, ranks_ = 1;
   std::vector<Box> boxes_;
+  // The bisection: a node cuts along axis at cell plane cut (left: below), or is process rank's box.
+  struct Node {
+    int axis = 0, cut = 0, left = -1, right = -1, rank = -1;
+  };
+  std::vector<Node> tree_;
+  std::vector<int> near_;  // find_near()
   bool first_ = true;
   Real halo_ = 0.0;
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local indices
@@ -285,11 +296,47 @@ bool MpiPartition::near_box(const Vec3& x, const Box& b, const sph::NeighborGrid
   return d2 < halo_ * halo_;
 }
 
-void MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
-                          const std::vector<std::int64_t>& weights, bool collective) {
+void MpiPartition::find_near(const sph::NeighborGrid& grid) {
+  const sph::Domain& dom = grid.domain();
+  const std::array<int, 3> n = grid.cells();
+  const Vec3& cs = grid.cell_size();
+  const Real inf = std::numeric_limits<Real>::infinity();
+  const auto extent = [&](const Box& b, int k, Real& a, Real& e) {
+    a = dom.lo[k] + b.lo[k] * cs[k];
+    e = dom.lo[k] + b.hi[k] * cs[k];
+    if (!dom.periodic[k] && b.lo[k] == 0) a = -inf;
+    if (!dom.periodic[k] && b.hi[k] == n[k]) e = inf;
+  };
+  near_.clear();
+  const Box& mine = boxes_[rank_];
+  for (int r = 0; r < ranks_; ++r) {
+    if (r == rank_) continue;
+    Real d2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      Real a1, e1, a2, e2;
+      extent(mine, k, a1, e1);
+      extent(boxes_[r], k, a2, e2);
+      const auto gap = [&](Real shift) { return std::max({a2 + shift - e1, a1 - e2 - shift, Real(0)}); };
+      Real d = gap(0.0);
+      if (dom.periodic[k]) {
+        const Real L = dom.hi[k] - dom.lo[k];
+        d = std::min({d, gap(L), gap(-L)});
+      }
+      d2 += d * d;
+    }
+    // A little wider than near_box's test: a particle on its box's face is within rounding of it.
+    if (d2 < halo_ * halo_ * (1.0 + 1e-9)) near_.push_back(r);
+  }
+}
+
+int MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std::array<int, 3>>& cells,
+                         const std::vector<std::int64_t>& weights, bool collective) {
+  const int node = static_cast<int>(tree_.size());
+  tree_.emplace_back();
   if (r1 - r0 == 1) {
     boxes_[r0] = box;
-    return;
+    tree_[node].rank = r0;
+    return node;
   }
   int axis = -1;
   for (int k = 0; k < 3; ++k) {
@@ -321,8 +368,13 @@ void MpiPartition::bisect(const Box& box, int r0, int r1, const std::vector<std:
   }
   Box left = box, right = box;
   left.hi[axis] = right.lo[axis] = box.lo[axis] + cut;
-  bisect(left, r0, r0 + nl, cells, weights, collective);
-  bisect(right, r0 + nl, r1, cells, weights, collective);
+  tree_[node].axis = axis;
+  tree_[node].cut = box.lo[axis] + cut;
+  const int l = bisect(left, r0, r0 + nl, cells, weights, collective);
+  const int r = bisect(right, r0 + nl, r1, cells, weights, collective);
+  tree_[node].left = l;
+  tree_[node].right = r;
+  return node;
 }
 
 void MpiPartition::pack(const sph::ParticleSet& ps, const std::vector<std::vector<Real>*>& carried,
@@ -426,7 +478,9 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     const auto tb = Clock::now();
     boxes_.resize(ranks_);
     const std::vector<std::array<int, 3>> cells = cells_of(false);
+    tree_.clear();
     bisect(whole, 0, ranks_, cells, weights, false);
+    find_near(grid);
     stats_.rebalance_seconds += since(tb);
     std::vector<std::int32_t> o;
     std::fill(ghosts_from_.begin(), ghosts_from_.end(), 0);
@@ -454,6 +508,7 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     if (imbalance_of(counts) > imbalance_) {
       const auto tb = Clock::now();
       const std::vector<std::array<int, 3>> cells = cells_of(true);
+      tree_.clear();
       bisect(whole, 0, ranks_, cells, weights, true);
       ++stats_.rebalances;
       stats_.rebalance_seconds += since(tb);
@@ -472,11 +527,13 @@ void MpiPartition::redistribute(sph::ParticleSet& ps, const sph::NeighborGrid& g
     exchange(out, in, from);
     select(keep);
     append(ps, carried, in, from, owner, false);
-    // Ghosts: this process's particles within the halo of each other box.
+    // Ghosts: this process's particles within the halo of each near box.
+    find_near(grid);  // the halo or the boxes may have changed
     for (int r = 0; r < ranks_; ++r) {
       leave[r].clear();
       out[r].clear();
-      if (r == rank_) continue;
+    }
+    for (const int r : near_) {
       for (std::size_t i = 0; i < ps.size(); ++i)
         if (near_box(ps.pos[i], boxes_[r], grid)) leave[r].push_back(static_cast<std::uint32_t>(i));
       if (!leave[r].empty()) pack(ps, carried, leave[r], out[r]);
@@ -507,8 +564,8 @@ void MpiPartition::plan(const sph::ParticleSet& ps, const sph::NeighborGrid& gri
       recv_[owner[i]].push_back(u);
       continue;
     }
-    for (int r = 0; r < ranks_; ++r)
-      if (r != rank_ && near_box(ps.pos[i], boxes_[r], grid)) send_[r].push_back(u);
+    for (const int r : near_)
+      if (near_box(ps.pos[i], boxes_[r], grid)) send_[r].push_back(u);
   }
   for (int r = 0; r < ranks_; ++r)
     if (static_cast<std::int64_t>(recv_[r].size()) != ghosts_from_[r])

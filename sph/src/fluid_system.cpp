@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -334,8 +335,15 @@ void FluidSystem::initialize() {
     n_markers_global_ = ps_.size() - n_fluid_;
   }
   ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
-  keep_.reserve(ps_.size());
+  if (!partition_) keep_.reserve(ps_.size());
   evaluate();
+  if (partition_) {
+    // The first evaluation kept this process's particles and ghosts of the whole scene that
+    // every process built: the rest of its memory goes back.
+    ps_.shrink_to_fit();
+    wet_.shrink_to_fit();
+    keep_.reserve(ps_.size());
+  }
   state_checked_ = false;
   initialized_ = true;
 }
@@ -1745,25 +1753,30 @@ void FluidSystem::with_whole_state(const std::function<void()>& write) {
     // Process 0's own state aside; the whole one in its place, without lists.
     std::vector<std::byte> saved;
     pack(all_local, saved);
+    // What the whole state does without: swapped with empty arrays, and back (swap_aside()
+    // twice leaves the system as it was).
     std::vector<std::int32_t> owner;
-    owner.swap(owner_);
     NeighborList list, contact, proj;
-    std::swap(list, list_);
-    std::swap(contact, contact_);
-    std::swap(proj, proj_list_);
     std::vector<std::uint32_t> proj_markers, cells;
     std::vector<std::int32_t> proj_slot;
     std::vector<Vec3> proj_at;
     std::vector<Real> p_prev, wet_prev, p_over;
     std::array<std::vector<float>, 3> staged;
-    proj_markers.swap(proj_markers_);
-    proj_slot.swap(proj_slot_);
-    proj_at.swap(proj_at_build_);
-    cells.swap(grid_->cell_starts());
-    for (int k = 0; k < 3; ++k) staged[k].swap(grid_->staged(k));
-    p_prev.swap(p_prev_);
-    wet_prev.swap(wet_prev_);
-    p_over.swap(p_over_rho2_);
+    const auto swap_aside = [&] {
+      owner.swap(owner_);
+      std::swap(list, list_);
+      std::swap(contact, contact_);
+      std::swap(proj, proj_list_);
+      proj_markers.swap(proj_markers_);
+      proj_slot.swap(proj_slot_);
+      proj_at.swap(proj_at_build_);
+      cells.swap(grid_->cell_starts());
+      for (int k = 0; k < 3; ++k) staged[k].swap(grid_->staged(k));
+      p_prev.swap(p_prev_);
+      wet_prev.swap(wet_prev_);
+      p_over.swap(p_over_rho2_);
+    };
+    swap_aside();
     const int age = list_age_;
     list_age_ = -1;
     unpack(whole);
@@ -1776,18 +1789,7 @@ void FluidSystem::with_whole_state(const std::function<void()>& write) {
     }
     unpack(saved);
     list_age_ = age;
-    owner.swap(owner_);
-    std::swap(list, list_);
-    std::swap(contact, contact_);
-    std::swap(proj, proj_list_);
-    proj_markers.swap(proj_markers_);
-    proj_slot.swap(proj_slot_);
-    proj_at.swap(proj_at_build_);
-    cells.swap(grid_->cell_starts());
-    for (int k = 0; k < 3; ++k) staged[k].swap(grid_->staged(k));
-    p_prev.swap(p_prev_);
-    wet_prev.swap(wet_prev_);
-    p_over.swap(p_over_rho2_);
+    swap_aside();
     // A failed write is process 0's alone: the others learn of it below and all throw.
     const bool bad = partition_->any(failed != nullptr);
     if (bad) std::rethrow_exception(failed);
