@@ -179,7 +179,7 @@ if(SPHFSI_MPI)
   if(SPHFSI_MPIRUN)
     add_test(NAME "mpi: a dam break with a floating box ends bitwise identical on 1, 2, 3 and 4 processes"
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.sh $<TARGET_FILE:mpi_state>
-                     ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json 150 ${CMAKE_CURRENT_BINARY_DIR}/mpi_dam
+                     ${PROJECT_SOURCE_DIR}/demos/scenes/dam_break_box.json 300 ${CMAKE_CURRENT_BINARY_DIR}/mpi_dam
                      --set solver.spacing=0.02)
     add_test(NAME "mpi: a periodic channel ends bitwise identical on 1, 2, 3 and 4 processes"
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.sh $<TARGET_FILE:mpi_state>
