@@ -135,9 +135,12 @@ OutputWriter::OutputWriter(const World& world, const OutputSpec& spec, const std
     checkpoints_ = resume.at("checkpoints").get<int>();
     checkpoint_files_ = resume.at("checkpoint_files").get<std::vector<std::string>>();
     restarts_ = resume.at("restarts");
-    fluid_pvd_.restore(pvd_entries(resume.at("pvd").at("fluid"), t));
-    markers_pvd_.restore(pvd_entries(resume.at("pvd").at("markers"), t));
-    bodies_pvd_.restore(pvd_entries(resume.at("pvd").at("bodies"), t));
+    // The .pvd files are process 0's (restore() rewrites them: one writer only).
+    if (lead()) {
+      fluid_pvd_.restore(pvd_entries(resume.at("pvd").at("fluid"), t));
+      markers_pvd_.restore(pvd_entries(resume.at("pvd").at("markers"), t));
+      bodies_pvd_.restore(pvd_entries(resume.at("pvd").at("bodies"), t));
+    }
   } catch (const Json::exception& e) {
     throw IoError("the checkpoint " + checkpoint_path + ": its output state must hold the writer's, got an error: " +
                   e.what());
