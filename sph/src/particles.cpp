@@ -185,16 +185,16 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
   for (const Field& f : marker_fields_) f.resize(m0 + new_markers);
   std::size_t m = m0;
   for (std::size_t r = 0; r < count; ++r) {
-    const std::byte* p = in + r * rb;
+    const std::byte* src = in + r * rb;
     const std::size_t i = n0 + r;
     for (const Field& f : fields_) {
-      std::memcpy(f.data() + i * f.elem, p, f.elem);
-      p += f.elem;
+      std::memcpy(f.data() + i * f.elem, src, f.elem);
+      src += f.elem;
     }
     const bool marker = kind[i] != Kind::Fluid;
     for (const Field& f : marker_fields_) {
-      if (marker) std::memcpy(f.data() + m * f.elem, p, f.elem);
-      p += f.elem;
+      if (marker) std::memcpy(f.data() + m * f.elem, src, f.elem);
+      src += f.elem;
     }
     row[i] = marker ? static_cast<std::int32_t>(m++) : -1;
   }
