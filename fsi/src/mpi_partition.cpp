@@ -77,22 +77,40 @@ bool MpiSession::any(bool flag) {
   return v != 0;
 }
 
-std::string MpiSession::gather(const std::string& s) {
-  if (!mpi_up()) return s;
+namespace {
+// Every process's bytes, concatenated in rank order, at every process (everyone) or at process
+// 0 alone (the others get none). The lengths go to every process first, so a total beyond
+// MPI's int counts is refused on all of them alike, not on one while the others wait.
+std::vector<std::byte> gather_bytes(const void* data, std::size_t n, bool everyone) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  int len = static_cast<int>(s.size());
+  std::int64_t len = static_cast<std::int64_t>(n);
+  std::vector<std::int64_t> lens64(ranks);
+  MPI_Allgather(&len, 1, MPI_INT64_T, lens64.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+  std::int64_t total = 0;
   std::vector<int> lens(ranks), at(ranks, 0);
-  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  int total = 0;
   for (int r = 0; r < ranks; ++r) {
-    at[r] = total;
-    total += lens[r];
+    at[r] = static_cast<int>(std::min<std::int64_t>(total, std::numeric_limits<int>::max()));
+    lens[r] = static_cast<int>(std::min<std::int64_t>(lens64[r], std::numeric_limits<int>::max()));
+    total += lens64[r];
   }
-  std::string all(rank == 0 ? total : 0, '\0');
-  MPI_Gatherv(s.data(), len, MPI_CHAR, all.data(), lens.data(), at.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (total > std::numeric_limits<int>::max())
+    throw std::runtime_error("a gather of " + std::to_string(total) +
+                             " bytes over the processes, more than 2 GB: use more processes");
+  std::vector<std::byte> all(everyone || rank == 0 ? static_cast<std::size_t>(total) : 0);
+  if (everyone)
+    MPI_Allgatherv(data, lens[rank], MPI_BYTE, all.data(), lens.data(), at.data(), MPI_BYTE, MPI_COMM_WORLD);
+  else
+    MPI_Gatherv(data, lens[rank], MPI_BYTE, all.data(), lens.data(), at.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
   return all;
+}
+}  // namespace
+
+std::string MpiSession::gather(const std::string& s) {
+  if (!mpi_up()) return s;
+  const std::vector<std::byte> all = gather_bytes(s.data(), s.size(), false);
+  return all.empty() ? std::string() : std::string(reinterpret_cast<const char*>(all.data()), all.size());
 }
 
 namespace {
@@ -168,37 +186,12 @@ class MpiPartition final : public sph::Partition {
 
   void gather_all(std::vector<std::byte>& v) override {
     const auto t0 = Clock::now();
-    int len = static_cast<int>(v.size());
-    std::vector<int> lens(ranks_), at(ranks_, 0);
-    MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, MPI_COMM_WORLD);
-    std::size_t total = 0;
-    for (int r = 0; r < ranks_; ++r) {
-      at[r] = static_cast<int>(total);
-      total += lens[r];
-    }
-    std::vector<std::byte> all(total);
-    MPI_Allgatherv(v.data(), len, MPI_BYTE, all.data(), lens.data(), at.data(), MPI_BYTE, MPI_COMM_WORLD);
-    v.swap(all);
+    v = gather_bytes(v.data(), v.size(), true);
     stats_.reduce_seconds += since(t0);
   }
-
   void gather_first(std::vector<std::byte>& v) override {
     const auto t0 = Clock::now();
-    if (v.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw std::runtime_error("a gather of more than 2 GB from one process: use more processes");
-    int len = static_cast<int>(v.size());
-    std::vector<int> lens(ranks_), at(ranks_, 0);
-    MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-    std::size_t total = 0;
-    for (int r = 0; r < ranks_; ++r) {
-      at[r] = static_cast<int>(total);
-      total += lens[r];
-    }
-    if (rank_ == 0 && total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw std::runtime_error("a gather of more than 2 GB at process 0");
-    std::vector<std::byte> all(rank_ == 0 ? total : 0);
-    MPI_Gatherv(v.data(), len, MPI_BYTE, all.data(), lens.data(), at.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
-    v.swap(all);
+    v = gather_bytes(v.data(), v.size(), false);
     stats_.reduce_seconds += since(t0);
   }
   void reset() override { first_ = true; }
