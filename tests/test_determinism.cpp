@@ -116,3 +116,29 @@ TEST_CASE("a coupled scene gives bitwise identical states on 1, 2, 3 and 4 threa
     }
   }
 }
+
+TEST_CASE("marker fields no group needs are not stored, and storing them changes no bit", "[determinism][memory]") {
+  // The tank's walls are fixed (Approach 2, mirror no-slip): their markers need no body-frame
+  // positions nor wall accelerations, only the projection points the marker contacts read.
+  auto lean = test_scenes::small_dam_break(2, sph::BceApproach::Adami);
+  const sph::ParticleSet& p = lean->particles();
+  REQUIRE(p.markers() > 0);
+  CHECK(p.acc_wall.empty());
+  CHECK(p.pos_body.empty());
+  CHECK(p.proj_body.empty());
+  CHECK(p.proj.size() == p.markers());
+  // A prescribed group (with no markers of its own) makes every marker carry its motion fields.
+  auto full = test_scenes::small_dam_break(2, sph::BceApproach::Adami);
+  sph::GroupDef still;
+  still.name = "still";
+  still.moves = sph::GroupMotion::Prescribed;
+  full->add_group(still);
+  REQUIRE(full->particles().acc_wall.size() == full->particles().markers());
+  REQUIRE(full->particles().pos_body.size() == full->particles().markers());
+  for (int s = 0; s < 60; ++s) {  // with list rebuilds, sorts and the Shepard filter
+    lean->step();
+    full->step();
+  }
+  require_identical(*lean, *full);
+  CHECK(p.acc_wall.empty());  // the sorts kept the fields that are not stored empty
+}

@@ -2,6 +2,7 @@
 // lengths of only two or three cells.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -183,4 +184,11 @@ TEST_CASE("minimum image separation", "[neighbours]") {
   CHECK(s.z() == Approx(0.4).epsilon(1e-12));
   CHECK(g.wrap(Vec3(1.25, 0.5, 0.5)).x() == Approx(0.25).epsilon(1e-12));
   CHECK(g.wrap(Vec3(-0.25, 0.5, 0.5)).x() == Approx(0.75).epsilon(1e-12));
+}
+
+TEST_CASE("a neighbour list beyond its 32-bit ranges is refused, naming it", "[neighbours][input]") {
+  CHECK_NOTHROW(NeighborList::check_size(std::numeric_limits<std::uint32_t>::max(), "neighbour list"));
+  REQUIRE_THROWS_WITH(NeighborList::check_size(std::uint64_t(1) << 32, "neighbour list"),
+                      Catch::Matchers::StartsWith("the neighbour list would hold 4294967296 entries, more than the 4294967295") &&
+                          Catch::Matchers::Contains("fewer particles per process"));
 }

@@ -102,7 +102,7 @@ void FluidSystem::compute_bce() {
   }
 
   const Real* pos = ps_.pos.data()->data();
-  const Real* vel = ps_.vel.data()->data();
+  const Real* vel = ps_.vvis.data()->data();  // the fluid's (predicted) velocity; only fluid is read
   const Real* rho = ps_.rho.data();
   const Real* pf = ps_.p.data();
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
@@ -134,7 +134,7 @@ void FluidSystem::compute_bce() {
       const Vec3 &srw = s.srw, &svw = s.svw, &sr = s.sr;
       sw_fluid = sw;
       if (sw > w_min) {
-        p = (spw + (g - ps_.acc_wall[row]).dot(srw)) / sw;
+        p = (spw + (g - ps_.wall_acc(row)).dot(srw)) / sw;
         // The fluid's mean velocity relative to the wall, reflected through the surface
         // (Eq. (9): 2 v_wall - v_tilde, beta = 1) or continued along the normal (beta = d_m/d_f).
         Real beta = 1.0;
@@ -188,7 +188,7 @@ void FluidSystem::compute_bce() {
           srw += (ps_.rho[j] * W) * r;
         }
         if (sw > w_min) {
-          p = (spw + (g - ps_.acc_wall[row]).dot(srw)) / sw;
+          p = (spw + (g - ps_.wall_acc(row)).dot(srw)) / sw;
           have = true;
         }
       }
@@ -228,7 +228,7 @@ void FluidSystem::compute_bce() {
         wet_[i] = 1.0;
       } else {
         Real cw = 0.0, cpw = 0.0, w_all = 0.0;
-        const Vec3 ga = g - ps_.acc_wall[row];
+        const Vec3 ga = g - ps_.wall_acc(row);
         // Where each marker's pressure stands: Approach 2's at the marker, Approach 1's at its
         // projection point on the surface (the hydrostatic offset is taken between those).
         const auto site = [&](std::uint32_t m) {

@@ -211,6 +211,9 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
         if (r > 0.0 && r < kernel_.support()) m -= dx * dx * dx * (dx * i) * (dx * i) * kernel_.F(r);
       }
   contact_scale_ = m > 0.0 ? 1.0 / m : 1.0;
+  // The marker fields that some pass reads (add_group turns on the rest as groups need them):
+  // the projection points for the marker contacts and the linear no-slip.
+  ps_.keep_marker_fields(false, settings_.marker_contact || settings_.no_slip == NoSlip::Linear);
 }
 
 int FluidSystem::add_group(const GroupDef& def) {
@@ -235,6 +238,11 @@ int FluidSystem::add_group(const GroupDef& def) {
   g.def = def;
   g.state = def.initial;
   groups_.push_back(std::move(g));
+  // A moving group's markers need their body-frame positions and wall accelerations; an
+  // Approach 1 group's, their projection points. (Markers added before have neither motion
+  // nor a projection that is read: the neutral values serve them.)
+  ps_.keep_marker_fields(ps_.has_motion_fields() || def.moves != GroupMotion::Fixed,
+                         ps_.has_projections() || def.approach == BceApproach::Projection);
   return static_cast<int>(groups_.size()) - 1;
 }
 
@@ -258,9 +266,11 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   const std::size_t i = ps_.add(grp.is_body() ? Kind::Body : Kind::Wall, x_W, grp.state.v_WG,
                                 fluid_.rho0, m, g);
   const std::int32_t r = ps_.row[i];
-  ps_.pos_body[r] = x_G;
-  ps_.proj_body[r] = proj_G;
-  ps_.proj[r] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
+  if (ps_.has_motion_fields()) ps_.pos_body[r] = x_G;
+  if (ps_.has_projections()) {
+    if (ps_.has_motion_fields()) ps_.proj_body[r] = proj_G;
+    ps_.proj[r] = finite(proj_G) ? Vec3(grp.state.q_WG * proj_G + grp.state.p_WG) : proj_G;
+  }
   ++groups_[g].markers;
   initialized_ = false;
   state_checked_ = false;
@@ -336,6 +346,9 @@ void FluidSystem::initialize() {
   }
   ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
   if (!partition_) keep_.reserve(ps_.size());
+  // The fluid's viscous velocity is its velocity (in a step, the predicted one).
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.kind[i] == Kind::Fluid) ps_.vvis[i] = ps_.vel[i];
   evaluate();
   if (partition_) {
     // The first evaluation kept this process's particles and ghosts of the whole scene that
@@ -353,6 +366,7 @@ void FluidSystem::update_group_markers(int g) {
   const RigidState& s = groups_.at(g).state;
   const Eigen::Matrix3d R = s.q_WG.toRotationMatrix();
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  const bool projections = ps_.has_projections();
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.group[i] != g) continue;
@@ -361,7 +375,7 @@ void FluidSystem::update_group_markers(int g) {
     ps_.pos[i] = grid_->wrap(s.p_WG + r_W);
     ps_.vel[i] = s.v_WG + s.w_WG.cross(r_W);
     ps_.acc_wall[r] = s.a_WG + s.alpha_WG.cross(r_W) + s.w_WG.cross(s.w_WG.cross(r_W));
-    if (finite(ps_.proj_body[r])) ps_.proj[r] = grid_->wrap(s.p_WG + R * ps_.proj_body[r]);
+    if (projections && finite(ps_.proj_body[r])) ps_.proj[r] = grid_->wrap(s.p_WG + R * ps_.proj_body[r]);
   }
 }
 
@@ -435,18 +449,20 @@ Real FluidSystem::step_limited(Real dt_max) {
   const Real half = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(ps_.size());
   // Kick-drift-kick (Stormer-Verlet) with the density as a configuration variable:
-  //   v^{n+1/2} = v^n + dt/2 a^n
+  //   v^{n+1/2} = v^n + dt/2 a^n                                  (held in vel)
   //   rho^{n+1} = rho^n + dt (drho/dt)(x^{n+1/2}, v^{n+1/2})      continuity, Eq. (4)
   //   x^{n+1}   = x^n + dt (v^{n+1/2} + XSPH)
   //   a^{n+1}   = a(x^{n+1}, rho^{n+1}), viscous terms at v^{n+1/2} + dt/2 a^n
   //   v^{n+1}   = v^{n+1/2} + dt/2 a^{n+1}
   // Second order, and symplectic for the acoustic (rho, v) coupling, so sound waves neither
   // grow nor decay numerically (Heun or midpoint updates of rho and v together amplify them).
+  // The fluid's vel holds v^{n+1/2} from the first kick to the second, and vvis the predicted
+  // velocity the evaluation reads (the fluid's only use of vvis), so no half-step array is kept.
   {
     StageTimer t(times_, kIntegrate);
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i)
-      if (ps_.kind[i] == Kind::Fluid) ps_.vel_half[i] = ps_.vel[i] + half * ps_.acc[i];
+      if (ps_.kind[i] == Kind::Fluid) ps_.vel[i] += half * ps_.acc[i];
   }
   {
     StageTimer t(times_, kFluid);
@@ -460,9 +476,9 @@ Real FluidSystem::step_limited(Real dt_max) {
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
       ps_.rho[i] += dt * ps_.drho[i];
-      const Vec3 drift = xs ? Vec3(ps_.vel_half[i] + xs[i]) : ps_.vel_half[i];
+      const Vec3 drift = xs ? Vec3(ps_.vel[i] + xs[i]) : ps_.vel[i];
       ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * drift);
-      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];  // predicted, for the viscous terms
+      ps_.vvis[i] = ps_.vel[i] + half * ps_.acc[i];  // predicted, for the viscous terms
     }
   }
   time_ += dt;
@@ -500,7 +516,7 @@ Real FluidSystem::step_limited(Real dt_max) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n_now; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
-      ps_.vel[i] = ps_.vel_half[i] + half * ps_.acc[i];
+      ps_.vel[i] += half * ps_.acc[i];
     }
     if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) shepard_filter();
   }
@@ -633,7 +649,7 @@ void FluidSystem::redistribute(const std::vector<std::vector<Real>*>& extra) {
   // The ghosts must hold every particle that an owned particle's lists reach: the list radius,
   // and for Approach 1 markers also the distance to their projection points.
   Real reach = 0.0;
-  for (std::size_t i = 0; i < ps_.size(); ++i)
+  for (std::size_t i = 0; i < ps_.size() && ps_.has_projections(); ++i)
     if (ps_.row[i] >= 0) {
       const Vec3& y = ps_.proj[ps_.row[i]];
       if (finite(y)) reach = std::max(reach, grid_->separation(y, ps_.pos[i]).norm());
@@ -712,10 +728,11 @@ void FluidSystem::build_projection_list() {
     entries += proj_list_.end[k];
     proj_list_.end[k] = proj_list_.start[k];
   }
+  NeighborList::check_size(entries, "Approach 1 projection list");
   internal::resize_with_headroom(proj_list_.index, entries);
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
   for (std::int64_t k = 0; k < mi; ++k) {
-    std::uint64_t& at = proj_list_.end[k];
+    NeighborList::Range& at = proj_list_.end[k];
     grid_->for_each_near(proj_at_build_[k], ps_.pos, [&](std::uint32_t j, const Vec3&) {
       if (ps_.kind[j] == Kind::Fluid) proj_list_.index[at++] = j;
     });
@@ -776,6 +793,7 @@ void FluidSystem::build_contact_list() {
     entries += count[i];
     contact_.end[i] = entries;
   }
+  NeighborList::check_size(entries, "marker contact list");
   internal::resize_with_headroom(contact_.index, entries);
   std::vector<std::uint32_t>& fill = contact_fill_;
   fill.assign(n, 0);
@@ -805,7 +823,6 @@ void FluidSystem::compute_pair_inputs() {
   for (std::int64_t i = 0; i < n; ++i) {
     p_over_rho2_[i] = ps_.p[i] / (ps_.rho[i] * ps_.rho[i]);
     volume_[i] = ps_.mass[i] / ps_.rho[i];
-    if (ps_.kind[i] == Kind::Fluid) ps_.vvis[i] = ps_.vel[i];  // one viscous velocity for all
   }
 }
 
@@ -1060,7 +1077,7 @@ void FluidSystem::compute_xsph() {
       const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
       if (!(r2 < support2)) continue;
       xs += (ps_.mass[j] / (0.5 * (ps_.rho[i] + ps_.rho[j])) * kernel_.W(std::sqrt(r2))) *
-            (ps_.vel[j] - ps_.vel[i]);
+            (ps_.vvis[j] - ps_.vvis[i]);  // the fluid's predicted velocities
     }
     xsph_[i] = zeta * xs;
   });
@@ -1081,7 +1098,7 @@ void FluidSystem::continuity_impl(Real dt) {
   // TR-2015-09 Eq. (4) at the half step: separations x_ab + dt/2 (v_a - v_b) with the half-step
   // velocities. Markers enter with the wall's own velocity (Adami et al. 2012, Sec. 2.3: the
   // prescribed wall velocity, not Eq. (9), in the continuity equation), so the density responds
-  // to the true wall motion. vel_half of a marker is its wall velocity (set here).
+  // to the true wall motion: a marker's vel is its wall velocity, the fluid's v^{n+1/2}.
   //
   // Density diffusion (delta-SPH) adds, over fluid neighbours only, so that sum_a V_a D_a = 0:
   //   D_a = 2 delta h c0 sum_b V_b [(rho_a - rho_b) - (rho^H_a - rho^H_b)] F_ab r^2/(r^2 + eta^2)
@@ -1113,12 +1130,11 @@ void FluidSystem::continuity_impl(Real dt) {
   if constexpr (kDiffuse) hydro_slope.resize(ps_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] != Kind::Fluid) ps_.vel_half[i] = ps_.vel[i];
     if constexpr (kDiffuse) hydro_slope[i] = eos_.hydrostatic_slope(ps_.rho[i]);
   }
   const Real* slope = hydro_slope.data();
   const Real* pos = ps_.pos.data()->data();
-  const Real* vh = ps_.vel_half.data()->data();
+  const Real* vh = ps_.vel.data()->data();
   const Real* vol = volume_.data();
   const Real* rho = ps_.rho.data();
   const Kind* kind = ps_.kind.data();
@@ -1239,7 +1255,9 @@ void FluidSystem::marker_forces_impl() {
   const Real nh2 = kernel_.norm_inv_h2();
   const NeighborGrid& grid = *grid_;
   const bool tension = settings_.wall_tension;  // false: no fluid tension across the wall
-  pair_moment_.resize(ps_.markers());  // one row per marker (ParticleSet::row)
+  bool tracked = false;  // the moments are read only for groups whose force is summed
+  for (const BoundaryGroup& g : groups_) tracked = tracked || g.track_force();
+  pair_moment_.resize(tracked ? ps_.markers() : 0);  // one row per marker (ParticleSet::row)
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;  // ghosts' forces are their owners'
@@ -1272,7 +1290,7 @@ void FluidSystem::marker_forces_impl() {
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
       if (!(r2 < support2)) continue;
-      Vec3 v_ab = vi - ps_.vel[j];
+      Vec3 v_ab = vi - ps_.vvis[j];  // the fluid's predicted velocity
       if (spin) v_ab -= w.cross(d);
       // The fluid's own tension does not act across the wall (SolverSettings::wall_tension):
       // its pressure enters the pair as max(p, 0), as in the fluid loop. The rarefaction of a
@@ -1436,9 +1454,9 @@ void FluidSystem::shepard_filter() {
   }
 }
 
-int FluidSystem::outflow_reason(std::size_t i) const {
+int FluidSystem::outflow_reason(std::size_t i, const Vec3& v) const {
   if (!settings_.domain.contains(ps_.pos[i])) return kOutOfDomain;
-  if (!(ps_.vel[i].norm() <= settings_.max_speed_ratio * eos_.c0())) return kTooFast;
+  if (!(v.norm() <= settings_.max_speed_ratio * eos_.c0())) return kTooFast;
   const Real r = ps_.rho[i] / fluid_.rho0;
   if (!(r >= settings_.density_min && r <= settings_.density_max)) return kDensityOutOfBand;
   return -1;
@@ -1451,7 +1469,7 @@ void FluidSystem::remove_outflow() {
   std::int64_t out = 0, out_owned = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : out, out_owned)
   for (std::int64_t i = 0; i < n; ++i)
-    if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i) >= 0) {
+    if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i, ps_.vvis[i]) >= 0) {
       ++out;
       out_owned += owned(i);
     }
@@ -1465,7 +1483,7 @@ void FluidSystem::remove_outflow() {
   std::array<std::int64_t, 3> by_reason{};
   std::size_t first = ps_.size();
   for (std::size_t i = 0; i < ps_.size(); ++i) {
-    const int reason = ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) ? outflow_reason(i) : -1;
+    const int reason = ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) ? outflow_reason(i, ps_.vvis[i]) : -1;
     if (reason >= 0) {
       if (owned(i)) ++by_reason[reason];
       if (first == ps_.size()) first = i;
@@ -1479,9 +1497,9 @@ void FluidSystem::remove_outflow() {
   // (A process with no particle leaving names none.)
   const bool named = first < ps_.size();
   const std::int64_t first_id = named ? ps_.id[first] : -1;
-  const int first_reason = named ? outflow_reason(first) : 0;
+  const int first_reason = named ? outflow_reason(first, ps_.vvis[first]) : 0;
   const Vec3 first_pos = named ? ps_.pos[first] : Vec3::Zero();
-  const Real first_speed = named ? ps_.vel[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;
+  const Real first_speed = named ? ps_.vvis[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;
   if (out > 0) {
     ps_.permute(keep_, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
     carry_marker_state(keep_);
@@ -1517,7 +1535,7 @@ FluidSystem::StateScan FluidSystem::scan_state() const {
     bool ok = finite(ps_.pos[i]) && finite(ps_.vel[i]) && std::isfinite(ps_.rho[i]) &&
               std::isfinite(ps_.p[i]);
     if (ps_.kind[i] == Kind::Fluid) {
-      ok = ok && finite(ps_.acc[i]) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i) >= 0);
+      ok = ok && finite(ps_.acc[i]) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i, ps_.vel[i]) >= 0);
       v2 = std::max(v2, ps_.vel[i].squaredNorm());
       a2 = std::max(a2, ps_.acc[i].squaredNorm());
     }
@@ -1594,7 +1612,7 @@ void FluidSystem::restored() {
   for (const auto& [name, size] :
        {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
         {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
-        {"drho", ps_.drho.size()}, {"vel_half", ps_.vel_half.size()},
+        {"drho", ps_.drho.size()},
         {"vvis", ps_.vvis.size()}, {"volume", volume_.size()}})
     same(name, size, n);
   same("integrator/xsph", xsph_.size(), settings_.xsph > 0.0 ? n : 0);
@@ -1610,12 +1628,20 @@ void FluidSystem::restored() {
   if (n_fluid_ != fluid)
     throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
                             n_fluid_));
-  // The marker fields hold one row per marker, in the markers' particle order.
-  for (const auto& [name, size] : {std::pair{"acc_wall", ps_.acc_wall.size()}, {"pos_body", ps_.pos_body.size()},
-                                   {"proj_body", ps_.proj_body.size()}, {"proj", ps_.proj.size()}})
-    same((std::string("markers/") + name).c_str(), size, n - fluid);
+  // The marker fields hold one row per marker, in the markers' particle order; those that
+  // this scene does not keep (ParticleSet::keep_marker_fields) are empty, or were kept by an
+  // older version and are dropped.
   ps_.row.resize(n);
   ps_.renumber_rows();
+  for (const auto& [name, f] : {std::pair{"acc_wall", &ps_.acc_wall}, {"pos_body", &ps_.pos_body},
+                                {"proj_body", &ps_.proj_body}, {"proj", &ps_.proj}}) {
+    bool kept = false;
+    for (const ParticleSet::Field& k : ps_.marker_fields()) kept = kept || k.array == f;
+    if (kept)
+      same((std::string("markers/") + name).c_str(), f->size(), n - fluid);
+    else
+      std::vector<Vec3>().swap(*f);
+  }
   // A restored list (neighbours or marker contacts, "neighbors" or "contacts"): n ranges
   // start <= end within the index, whose entries are particle indices.
   const auto check_list = [&](const std::string& name, const NeighborList& l) {

@@ -16,6 +16,13 @@ bool Domain::contains(const Vec3& x) const {
   return true;
 }
 
+void NeighborList::check_size(std::uint64_t entries, const char* which) {
+  if (entries > std::numeric_limits<Range>::max())
+    throw InputError(internal::concat("the ", which, " would hold ", entries, " entries, more than the ",
+                                      std::numeric_limits<Range>::max(),
+                                      " its 32-bit ranges reach: run fewer particles per process (mpirun -np N)"));
+}
+
 NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
     : domain_(domain), radius_(radius) {
   require_positive("kernel support", support);
@@ -467,6 +474,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     markers_cap_ = markers + markers / 8;
     free_all();
     const std::uint64_t marker_room = (packed ? 0 : at) + markers_cap_ + NeighborList::kPadding;
+    NeighborList::check_size(std::max(marker_room, at + NeighborList::kPadding), "neighbour list");
     if (packed) list.packed_entries.resize(at + NeighborList::kPadding);
     if (compact)
       list.offset.resize(marker_room);

@@ -62,16 +62,39 @@ void ParticleSet::register_all() {
   register_field(fields_, "id", id);
   register_field(fields_, "acc", acc);
   register_field(fields_, "drho", drho);
-  register_field(fields_, "vel_half", vel_half);
   register_field(fields_, "vvis", vvis);
   register_field(fields_, "row", row);
-  register_field(marker_fields_, "acc_wall", acc_wall);
-  register_field(marker_fields_, "pos_body", pos_body);
-  register_field(marker_fields_, "proj_body", proj_body);
-  register_field(marker_fields_, "proj", proj);
+  if (motion_) {
+    register_field(marker_fields_, "acc_wall", acc_wall);
+    register_field(marker_fields_, "pos_body", pos_body);
+    if (projection_) register_field(marker_fields_, "proj_body", proj_body);
+  }
+  if (projection_) register_field(marker_fields_, "proj", proj);
 }
 
 ParticleSet::ParticleSet() { register_all(); }
+
+void ParticleSet::keep_marker_fields(bool motion, bool projection) {
+  if (motion == motion_ && projection == projection_) return;
+  const std::size_t m = rows_;
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  const auto keep = [&](std::vector<Vec3>& f, bool on, const auto& neutral) {
+    if (!on) {
+      std::vector<Vec3>().swap(f);
+    } else if (f.size() != m) {
+      f.resize(m);
+      for (std::size_t i = 0; i < size(); ++i)
+        if (row[i] >= 0) f[row[i]] = neutral(i);
+    }
+  };
+  keep(acc_wall, motion, [](std::size_t) { return Vec3::Zero(); });
+  keep(pos_body, motion, [&](std::size_t i) { return pos[i]; });
+  keep(proj_body, motion && projection, [&](std::size_t) { return Vec3::Constant(nan); });
+  keep(proj, projection, [&](std::size_t) { return Vec3::Constant(nan); });
+  motion_ = motion;
+  projection_ = projection;
+  register_all();
+}
 
 std::size_t ParticleSet::buffer_bytes() const { return reorder_.capacity() * sizeof(Vec3); }
 
@@ -88,6 +111,7 @@ void ParticleSet::shrink_to_fit() {
 void ParticleSet::renumber_rows() {
   std::int32_t m = 0;
   for (std::size_t i = 0; i < size(); ++i) row[i] = kind[i] == Kind::Fluid ? -1 : m++;
+  rows_ = static_cast<std::size_t>(m);
 }
 
 std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
@@ -104,6 +128,7 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
       throw InputError(internal::concat("the markers must be fewer than ", std::numeric_limits<std::int32_t>::max(),
                                         " (32-bit rows), got one more at ", r));
     for (const Field& f : marker_fields_) f.resize(r + 1);
+    rows_ = r + 1;
   }
   const Real nan = std::numeric_limits<Real>::quiet_NaN();
   pos[i] = x;
@@ -116,15 +141,16 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   id[i] = next_id_++;
   acc[i].setZero();
   drho[i] = 0.0;
-  vel_half[i] = v;
   vvis[i] = v;
   row[i] = -1;
   if (k != Kind::Fluid) {
     row[i] = static_cast<std::int32_t>(r);
-    acc_wall[r].setZero();
-    pos_body[r] = x;
-    proj_body[r] = Vec3::Constant(nan);
-    proj[r] = Vec3::Constant(nan);
+    if (motion_) {
+      acc_wall[r].setZero();
+      pos_body[r] = x;
+      if (projection_) proj_body[r] = Vec3::Constant(nan);
+    }
+    if (projection_) proj[r] = Vec3::Constant(nan);
   }
   return i;
 }
@@ -198,6 +224,7 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
     }
     row[i] = marker ? static_cast<std::int32_t>(m++) : -1;
   }
+  rows_ = m;
 }
 
 void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip,

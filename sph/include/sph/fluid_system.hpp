@@ -346,8 +346,9 @@ class FluidSystem {
   // Throws StateError naming `step` if the state is bad; else returns the free step.
   Real check_state(std::int64_t step) const;
   std::string describe_bad(std::int64_t step, std::size_t i) const;  // check_state's message for particle i
-  // Why fluid particle i must leave the run (an index of kOutflowReasons); -1 if it may stay.
-  int outflow_reason(std::size_t i) const;
+  // Why fluid particle i, moving at v, must leave the run (an index of kOutflowReasons); -1 if
+  // it may stay.
+  int outflow_reason(std::size_t i, const Vec3& v) const;
   void remove_outflow();  // applies the outflow policy after the drift
 
   Partition* partition_ = nullptr;
@@ -443,7 +444,6 @@ void FluidSystem::visit_state(V& v) {
   v.array("particles/id", p.id, "stable particle id");
   v.array("particles/acc", p.acc, "m/s^2");
   v.array("particles/drho", p.drho, "kg/m^3/s");
-  v.array("particles/vel_half", p.vel_half, "m/s");
   v.array("particles/vvis", p.vvis, "m/s");
   // One row per marker, in the markers' particle order (ParticleSet::row, not saved, is
   // renumbered on restore).

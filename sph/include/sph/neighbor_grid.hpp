@@ -51,8 +51,14 @@ struct Domain {
 struct NeighborList {
   static constexpr std::size_t kPadding = 16;  // readable entries past the last list
   static constexpr std::uint32_t kBias = 32768;
-  std::vector<std::uint64_t> start;
-  std::vector<std::uint64_t> end;
+  // The ranges are 32-bit (8 bytes a particle, not 16): a list holds fewer than 2^32 entries,
+  // about 40 million particles' lists at h = 1.3 dx, far more than a process's memory holds
+  // with their state. check_size() refuses a larger one.
+  using Range = std::uint32_t;
+  std::vector<Range> start;
+  std::vector<Range> end;
+  // Throws InputError unless a list of `entries` entries (padding included) fits the ranges.
+  static void check_size(std::uint64_t entries, const char* which);
   bool packed = false;                // the fluid's lists are in packed_entries
   bool compact = false;               // the other lists are in offset, else in index
   std::vector<std::uint8_t> packed_entries;

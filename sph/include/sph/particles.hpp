@@ -38,21 +38,34 @@ class ParticleSet {
   // --- rates and integrator scratch ---
   std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
   std::vector<Real> drho;         // drho/dt, kg/m^3/s
-  std::vector<Vec3> vel_half;     // velocity at the half step, m/s
 
   // Velocity in the viscous term, m/s: a marker's no-slip velocity (TR-2015-09 Eq. 9), a fluid
-  // particle's own velocity (the force loop reads one array for both).
+  // particle's own velocity (the force loop reads one array for both). Within a step, vel holds
+  // a fluid particle's half-step velocity and vvis its predicted velocity, which the evaluation
+  // reads (FluidSystem::step).
   std::vector<Vec3> vvis;
   std::vector<std::int32_t> row;  // a marker's row in the marker fields below; -1 for fluid
 
   // --- marker fields: one row per marker, in the markers' particle order ---
+  // A field no marker needs is kept empty (keep_marker_fields): the motion fields while no group
+  // moves, the projection points while no pass reads them.
   std::vector<Vec3> acc_wall;     // wall acceleration at the marker, m/s^2 (Eq. 11)
   std::vector<Vec3> pos_body;     // marker position in its group's frame, m
   std::vector<Vec3> proj_body;    // Approach 1 projection point in the group's frame, m (NaN: none)
   std::vector<Vec3> proj;         // Approach 1 projection point, world frame, m
 
   std::size_t size() const { return pos.size(); }
-  std::size_t markers() const { return acc_wall.size(); }
+  std::size_t markers() const { return rows_; }
+
+  // Which marker fields are kept: `motion` acc_wall and pos_body (and proj_body with
+  // `projection`), `projection` proj. A field turned off is emptied and freed; one turned on
+  // gets for every marker the neutral value add() gives (zero, the position, NaN), which is
+  // right for markers whose group has no motion or no projection.
+  void keep_marker_fields(bool motion, bool projection);
+  bool has_motion_fields() const { return motion_; }
+  bool has_projections() const { return projection_; }
+  // The wall acceleration at a marker of row r (zero while no group moves).
+  Vec3 wall_acc(std::int32_t r) const { return motion_ ? acc_wall[r] : Vec3::Zero(); }
 
   // A registered field: its name, and how to resize it and gather it through a permutation.
   struct Field {
@@ -123,6 +136,8 @@ class ParticleSet {
   // bytes and copied back. A re-sort thus allocates nothing once the buffer has the set's size.
   std::vector<Vec3> reorder_;
   std::int64_t next_id_ = 0;
+  std::size_t rows_ = 0;  // markers (rows of the marker fields)
+  bool motion_ = true, projection_ = true;
 };
 
 }  // namespace sph
