@@ -103,6 +103,7 @@ double spacing_for(double n) { return std::cbrt(0.4 * 0.67 * 0.3 / n); }
 
 struct Figures {
   double fluid = 0, markers = 0, steps = 0, wall = 0, cpu = 0, sim = 0, peak = 0, rebuilds = 0;
+  double peak_built = 0, peak_init = 0, peak_first = 0;  // the peak once built, initialised, after a step
 };
 
 // Builds the scene, runs it, prints its block of figures (unless quiet), returns the figures.
@@ -132,9 +133,16 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
       coupled.add_body(d);
     }
   }
+  const double peak_built = peak_rss_bytes();
+  sys->initialize();  // the first evaluation: the first sort and list build
+  const double peak_init = peak_rss_bytes();
   const auto step = [&] { o.boxes > 0 ? coupled.step() : sys->step(); };
   const int warmup = o.end_time > 0.0 ? 0 : o.warmup;
-  for (int s = 0; s < warmup; ++s) step();
+  double peak_first = 0.0;
+  for (int s = 0; s < warmup; ++s) {
+    step();
+    if (s == 0) peak_first = peak_rss_bytes();
+  }
   const auto before = sys->stage_times();
   const double c_before = coupled.coupling_seconds();
   const std::int64_t builds_before = sys->list_builds();
@@ -158,6 +166,9 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   f.fluid = static_cast<double>(sys->fluid_count());
   f.markers = static_cast<double>(sys->marker_count());
   f.peak = peak_rss_bytes();
+  f.peak_built = peak_built;
+  f.peak_init = peak_init;
+  f.peak_first = peak_first;
   f.rebuilds = static_cast<double>(sys->list_builds() - builds_before);
   if (quiet) return f;
   const double nf = f.fluid;
@@ -177,6 +188,10 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   std::printf("  wall s per simulated s   %.4g (mean dt %.3g s)\n", f.wall / f.sim, f.sim / steps);
   std::printf("  peak memory              %.1f MB, %.0f bytes per particle (fluid plus markers)\n",
               f.peak / 1e6, f.peak / particles);
+  if (f.peak_first > 0.0)
+    std::printf("  peak memory by stage     %.0f bytes per particle once the scene is built, %.0f after the first "
+                "evaluation, %.0f after the first step\n",
+                f.peak_built / particles, f.peak_init / particles, f.peak_first / particles);
   const double noise = cases::pressure_noise(*sys);
   std::printf("  pressure noise           %.4g Pa (%.3g%% of rho g H), t = %.3g s\n", noise,
               100.0 * noise / (1000.0 * 9.81 * 0.3), sys->time());

@@ -8,6 +8,9 @@
 #include <limits>
 #include <numbers>
 #include <omp.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace sph {
 
@@ -345,6 +348,12 @@ void FluidSystem::initialize() {
     n_markers_global_ = ps_.size() - n_fluid_;
   }
   ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
+#if defined(__GLIBC__)
+  // The arrays' old allocations, freed, stay resident in the allocator's heap; what the first
+  // evaluation allocates next (the lists) does not fit all of them, and the process held 8
+  // bytes a particle more at its peak (the dam break of bench_dam_break).
+  malloc_trim(0);
+#endif
   if (!partition_) keep_.reserve(ps_.size());
   // The fluid's viscous velocity is its velocity (in a step, the predicted one).
   for (std::size_t i = 0; i < ps_.size(); ++i)
