@@ -16,6 +16,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "sph/neighbor_grid.hpp"
 #include "sph/particles.hpp"
@@ -386,19 +387,29 @@ void MpiPartition::pack(const sph::ParticleSet& ps, const std::vector<std::vecto
 
 void MpiPartition::exchange(const std::vector<std::vector<std::byte>>& out, std::vector<std::byte>& in,
                             std::vector<std::size_t>& from) {
+  // The sizes travel in 64 bits, and every process learns the largest send and receive
+  // before any refuses one over MPI_Alltoallv's int counts: all of them throw, none waits.
+  std::vector<std::int64_t> sc64(ranks_), rc64(ranks_);
+  std::int64_t totals[2] = {0, 0};  // this process's send and receive, bytes
+  for (int r = 0; r < ranks_; ++r) {
+    sc64[r] = static_cast<std::int64_t>(out[r].size());
+    totals[0] += sc64[r];
+  }
+  MPI_Alltoall(sc64.data(), 1, MPI_INT64_T, rc64.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+  for (int r = 0; r < ranks_; ++r) totals[1] += rc64[r];
+  MPI_Allreduce(MPI_IN_PLACE, totals, 2, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
+  if (totals[0] > std::numeric_limits<int>::max() || totals[1] > std::numeric_limits<int>::max())
+    throw std::runtime_error("a migration would send up to " + std::to_string(totals[0]) + " and receive up to " +
+                             std::to_string(totals[1]) + " bytes on one process, more than 2 GB: use more processes");
   std::vector<int> sc(ranks_), rc(ranks_), sd(ranks_, 0), rd(ranks_, 0);
   std::vector<std::byte> flat;
-  std::size_t total = 0;
-  for (int r = 0; r < ranks_; ++r) total += out[r].size();
-  if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-    throw std::runtime_error("a migration of more than 2 GB from one process: use more processes");
-  flat.reserve(total);
+  flat.reserve(static_cast<std::size_t>(totals[0]));
   for (int r = 0; r < ranks_; ++r) {
     sd[r] = static_cast<int>(flat.size());
-    sc[r] = static_cast<int>(out[r].size());
+    sc[r] = static_cast<int>(sc64[r]);
+    rc[r] = static_cast<int>(rc64[r]);
     flat.insert(flat.end(), out[r].begin(), out[r].end());
   }
-  MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, MPI_COMM_WORLD);
   std::size_t rtotal = 0;
   for (int r = 0; r < ranks_; ++r) {
     rd[r] = static_cast<int>(rtotal);
