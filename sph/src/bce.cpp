@@ -19,7 +19,8 @@ struct AdamiSums {
 using internal::kLanes;
 using internal::min_image;
 
-template <KernelType KT, class E, class D>
+// kWrap: some axis is periodic (the minimum image; without, the plain difference, the same bits).
+template <KernelType KT, bool kWrap, class E, class D>
 AdamiSums adami_sums(const Vec3& x, std::uint32_t i, std::uint64_t b, std::uint64_t e, const E* nbr, D decode,
                      const Real* pos, const Real* vel, const Real* rho, const Real* p,
                      bool tension, const Kernel& K, const NeighborGrid& grid) {
@@ -38,9 +39,12 @@ AdamiSums adami_sums(const Vec3& x, std::uint32_t i, std::uint64_t b, std::uint6
       const bool valid = static_cast<std::uint64_t>(l) < m;
       const E el = nbr[k0 + l];  // the list is padded: always readable
       const std::uint32_t j = valid ? decode(i, el) : first;
-      const Real rx = min_image(xi - pos[3 * j], Lx, Hx);
-      const Real ry = min_image(yi - pos[3 * j + 1], Ly, Hy);
-      const Real rz = min_image(zi - pos[3 * j + 2], Lz, Hz);
+      Real rx = xi - pos[3 * j], ry = yi - pos[3 * j + 1], rz = zi - pos[3 * j + 2];
+      if constexpr (kWrap) {
+        rx = min_image(rx, Lx, Hx);
+        ry = min_image(ry, Ly, Hy);
+        rz = min_image(rz, Lz, Hz);
+      }
       const Real w = Kernel::W_at<KT>(std::sqrt(rx * rx + ry * ry + rz * rz) * inv_h, norm);
       const Real W = valid ? w : 0.0;
       const Real pj = p[j];
@@ -102,6 +106,7 @@ void FluidSystem::compute_bce() {
   }
 
   const Real* pos = ps_.pos.data()->data();
+  const bool periodic = grid.period().squaredNorm() > 0.0;
   const Real* vel = ps_.vvis.data()->data();  // the fluid's (predicted) velocity; only fluid is read
   const Real* rho = ps_.rho.data();
   const Real* pf = ps_.p.data();
@@ -127,8 +132,10 @@ void FluidSystem::compute_bce() {
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       const AdamiSums s = with_entries(list_, [&](const auto* entries, auto decode) {
         return K.type() == KernelType::CubicSpline
-                   ? adami_sums<KernelType::CubicSpline>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid)
-                   : adami_sums<KernelType::WendlandC2>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid);
+                   ? (periodic ? adami_sums<KernelType::CubicSpline, true>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid)
+                               : adami_sums<KernelType::CubicSpline, false>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid))
+                   : (periodic ? adami_sums<KernelType::WendlandC2, true>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid)
+                               : adami_sums<KernelType::WendlandC2, false>(xi, ii, b, e, entries, decode, pos, vel, rho, pf, tension, K, grid));
       });
       const Real sw = s.sw, spw = s.spw;
       const Vec3 &srw = s.srw, &svw = s.svw, &sr = s.sr;

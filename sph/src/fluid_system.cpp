@@ -7,6 +7,7 @@
 #include <exception>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 #include <omp.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -893,6 +894,15 @@ constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, a
 
 using internal::min_image;
 
+// One component of a pair's separation: the minimum image where some axis is periodic (open
+// axes have period 0, so it returns d there too, bit for bit), d itself where none is, which
+// spares the pair loops six operations per component.
+template <bool kWrap>
+inline Real separation_1d(Real d, Real period, Real half) {
+  if constexpr (kWrap) return min_image(d, period, half);
+  return d;
+}
+
 // Fluid particle i's neighbours as indices into buf (room for l.count(i) + kUnpackSlack),
 // whatever the list's form, then i itself up to a whole block of lanes (entries the pair loops
 // gather and then overwrite with zeros), so that the gathers run in whole blocks. Returns the
@@ -962,6 +972,7 @@ void FluidSystem::fluid_rates_impl() {
   const Kind* kind = ps_.kind.data();
   const std::int32_t* group = ps_.group.data();
   const bool tension = settings_.wall_tension;
+  const bool periodic = grid_->period().squaredNorm() > 0.0;
 
   stage_for_build();
 #pragma omp parallel num_threads(threads_)
@@ -998,27 +1009,36 @@ void FluidSystem::fluid_rates_impl() {
       // kind does not), in whole blocks of lanes.
       const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
       const std::uint32_t* __restrict nb = unpacked;
-      for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
+      const auto gather = [&](auto by_kind, auto wrap) {
+        for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
 #pragma omp simd
-        for (int l = 0; l < kLanes; ++l) {
-          const std::size_t k = k0 + l;
-          const std::uint32_t j = nb[k];
-          sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
-          sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
-          sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
-          // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
-          // for Approach 1, Eq. (9) for Approach 2).
-          su[k] = ui - vvis[3 * j];
-          sv[k] = vi - vvis[3 * j + 1];
-          sw[k] = wi - vvis[3 * j + 2];
-          sr[k] = rho[j];
-          // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
-          // see compute_marker_forces).
-          const Real own = group[j] < 0 ? pri : pri_wall;
-          sp[k] = own + pr[j];
-          sm[k] = mass[j];
+          for (int l = 0; l < kLanes; ++l) {
+            const std::size_t k = k0 + l;
+            const std::uint32_t j = nb[k];
+            sx[k] = separation_1d<decltype(wrap)::value>(xi - pos[3 * j], Lx, Hx);
+            sy[k] = separation_1d<decltype(wrap)::value>(yi - pos[3 * j + 1], Ly, Hy);
+            sz[k] = separation_1d<decltype(wrap)::value>(zi - pos[3 * j + 2], Lz, Hz);
+            // Markers enter the viscous term with their no-slip velocity vvis (the wall velocity
+            // for Approach 1, Eq. (9) for Approach 2).
+            su[k] = ui - vvis[3 * j];
+            sv[k] = vi - vvis[3 * j + 1];
+            sw[k] = wi - vvis[3 * j + 2];
+            sr[k] = rho[j];
+            // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
+            // see compute_marker_forces).
+            if constexpr (decltype(by_kind)::value)
+              sp[k] = (group[j] < 0 ? pri : pri_wall) + pr[j];
+            else
+              sp[k] = pri + pr[j];
+            sm[k] = mass[j];
+          }
         }
-      }
+      };
+      // A particle in compression (most) presses on markers and fluid alike: no group gathered.
+      if (pri_wall == pri)
+        periodic ? gather(std::false_type{}, std::true_type{}) : gather(std::false_type{}, std::false_type{});
+      else
+        periodic ? gather(std::true_type{}, std::true_type{}) : gather(std::true_type{}, std::false_type{});
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = sp[k] = sm[k] = 0.0;
@@ -1139,15 +1159,17 @@ void FluidSystem::continuity_impl(Real dt) {
   if constexpr (kDiffuse) hydro_slope.resize(ps_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
-    if constexpr (kDiffuse) hydro_slope[i] = eos_.hydrostatic_slope(ps_.rho[i]);
+    // A marker's slope is -1, which the pair loop reads as "not fluid" (it does not diffuse)
+    // instead of gathering its group.
+    if constexpr (kDiffuse) hydro_slope[i] = ps_.kind[i] == Kind::Fluid ? eos_.hydrostatic_slope(ps_.rho[i]) : -1.0;
   }
   const Real* slope = hydro_slope.data();
+  const bool periodic = grid_->period().squaredNorm() > 0.0;
   const Real* pos = ps_.pos.data()->data();
   const Real* vh = ps_.vel.data()->data();
   const Real* vol = volume_.data();
   const Real* rho = ps_.rho.data();
   const Kind* kind = ps_.kind.data();
-  const std::int32_t* group = ps_.group.data();  // < 0: fluid (an int32 gathers, a Kind does not)
   stage_for_build();
 #pragma omp parallel num_threads(threads_)
   {
@@ -1179,25 +1201,28 @@ void FluidSystem::continuity_impl(Real dt) {
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
       const std::uint32_t* __restrict nb = unpacked;
-      for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
+      const auto gather = [&](auto wrap) {
+        for (std::size_t k0 = 0; k0 < nn; k0 += kLanes) {
 #pragma omp simd
-        for (int l = 0; l < kLanes; ++l) {
-          const std::size_t k = k0 + l;
-          const std::uint32_t j = nb[k];
-          sx[k] = min_image(xi - pos[3 * j], Lx, Hx);
-          sy[k] = min_image(yi - pos[3 * j + 1], Ly, Hy);
-          sz[k] = min_image(zi - pos[3 * j + 2], Lz, Hz);
-          su[k] = ui - vh[3 * j];
-          sv[k] = vi - vh[3 * j + 1];
-          sw[k] = wi - vh[3 * j + 2];
-          svol[k] = vol[j];
-          if constexpr (kDiffuse) {
-            sdr[k] = rhoi - rho[j];
-            ssl[k] = slopei + slope[j];
-            svf[k] = group[j] < 0 ? vol[j] : 0.0;  // markers do not diffuse
+          for (int l = 0; l < kLanes; ++l) {
+            const std::size_t k = k0 + l;
+            const std::uint32_t j = nb[k];
+            sx[k] = separation_1d<decltype(wrap)::value>(xi - pos[3 * j], Lx, Hx);
+            sy[k] = separation_1d<decltype(wrap)::value>(yi - pos[3 * j + 1], Ly, Hy);
+            sz[k] = separation_1d<decltype(wrap)::value>(zi - pos[3 * j + 2], Lz, Hz);
+            su[k] = ui - vh[3 * j];
+            sv[k] = vi - vh[3 * j + 1];
+            sw[k] = wi - vh[3 * j + 2];
+            svol[k] = vol[j];
+            if constexpr (kDiffuse) {
+              sdr[k] = rhoi - rho[j];
+              ssl[k] = slopei + slope[j];
+              svf[k] = slope[j] >= 0.0 ? vol[j] : 0.0;  // markers do not diffuse
+            }
           }
         }
-      }
+      };
+      periodic ? gather(std::true_type{}) : gather(std::false_type{});
       const std::size_t padded = (nn + kLanes - 1) / kLanes * kLanes;
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {
