@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Plots the transient Poiseuille profiles written by poiseuille_demo against the exact series
-(TR-2015-09 Fig. 3): python3 scripts/plot_poiseuille.py poiseuille_profiles.csv docs/poiseuille.png"""
+(TR-2015-09 Fig. 3): python3 scripts/plot_poiseuille.py docs/data/poiseuille_profiles.csv docs/poiseuille.png"""
 import csv
 import sys
 from collections import defaultdict
@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-src = sys.argv[1] if len(sys.argv) > 1 else "poiseuille_profiles.csv"
+src = sys.argv[1] if len(sys.argv) > 1 else "docs/data/poiseuille_profiles.csv"
 dst = sys.argv[2] if len(sys.argv) > 2 else "docs/poiseuille.png"
 rows = defaultdict(list)
 with open(src) as f:
