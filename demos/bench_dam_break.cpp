@@ -2,6 +2,7 @@
 //
 //   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
 //                   [--list-age N]   (N = 1: rebuild the neighbour list every step, the worst case)
+//                   [--skin S]       (the neighbour list's skin, a fraction of the support; 0.1)
 //                   [--boxes N]      (N floating boxes downstream of the column, coupled through
 //                                     Bullet; reports the coupling's share of the step time)
 //                   [--diffusion none|molteni|fourtakas] [--alpha A] [--approach 1|2]
@@ -91,6 +92,7 @@ struct Options {
   cases::DamBreakSpec spec;
   int steps = 100, warmup = 5;
   int list_age = 0;  // > 0: rebuild the neighbour list at least every N steps
+  double skin = -1.0;  // >= 0: the list's skin (SolverSettings::neighbor_skin)
   int boxes = 0;
   double end_time = 0.0;       // > 0: run from rest to this time instead of `steps` steps
   std::vector<double> sweep;   // fluid particle counts of the sweep
@@ -110,6 +112,7 @@ struct Figures {
 Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) {
   spec.threads = nt;
   spec.max_list_age = o.list_age;
+  spec.neighbor_skin = o.skin;
   reset_peak_rss();
   // Bodies: 8 cm boxes of half the density of water on the floor downstream of the column,
   // in a row across the tank; Bullet has the tank floor as a static slab.
@@ -240,6 +243,7 @@ int run(int argc, char** argv) {
     else if (a == "--steps") o.steps = std::stoi(v);
     else if (a == "--warmup") o.warmup = std::stoi(v);
     else if (a == "--list-age") o.list_age = std::stoi(v);
+    else if (a == "--skin") o.skin = std::stod(v);
     else if (a == "--boxes") o.boxes = std::stoi(v);
     else if (a == "--diffusion") o.spec.diffusion = sph::density_diffusion_from_string(v);
     else if (a == "--alpha") o.spec.alpha = std::stod(v);

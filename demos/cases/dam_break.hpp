@@ -16,6 +16,7 @@ struct DamBreakSpec {
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;
   int max_list_age = 0;  // > 0: overrides SolverSettings::max_list_age
+  double neighbor_skin = -1.0;  // >= 0: overrides SolverSettings::neighbor_skin
   sph::DensityDiffusion diffusion = sph::SolverSettings{}.density_diffusion;
 };
 
