@@ -98,8 +98,9 @@ ResourceEstimate estimate_resources(const Scene& s) {
     }
   }
   // Per particle, fluid or marker, from the peaks measured (docs/PERFORMANCE.md, issue #11's
-  // fourth part: 412 bytes at h = 1.3 dx, 476 at 1.73 dx, 357 at a million particles): about
-  // 350 bytes of arrays, scratch and cell data, and 2.5 bytes per neighbour within the support
+  // fourth part: 412 bytes at h = 1.3 dx, 476 at 1.73 dx, 357 at a million particles; 331, 395
+  // and 295 since the fifth part, without moving groups, whose markers carry 48 bytes more):
+  // about 350 bytes of arrays, scratch and cell data, and 2.5 bytes per neighbour within the support
   // (the entries of a 16-bit list with its skin and headroom; a packed list, the usual form,
   // takes about half that), so the estimate stays above the peak when the list is not packed.
   const double neighbours = 4.0 / 3.0 * kPi * support * support * support;
