@@ -17,7 +17,7 @@ struct AdamiSums {
 };
 
 using internal::kLanes;
-using internal::min_image;
+using internal::separation_1d;
 
 // kWrap: some axis is periodic (the minimum image; without, the plain difference, the same bits).
 template <KernelType KT, bool kWrap, class E, class D>
@@ -39,12 +39,9 @@ AdamiSums adami_sums(const Vec3& x, std::uint32_t i, std::uint64_t b, std::uint6
       const bool valid = static_cast<std::uint64_t>(l) < m;
       const E el = nbr[k0 + l];  // the list is padded: always readable
       const std::uint32_t j = valid ? decode(i, el) : first;
-      Real rx = xi - pos[3 * j], ry = yi - pos[3 * j + 1], rz = zi - pos[3 * j + 2];
-      if constexpr (kWrap) {
-        rx = min_image(rx, Lx, Hx);
-        ry = min_image(ry, Ly, Hy);
-        rz = min_image(rz, Lz, Hz);
-      }
+      const Real rx = separation_1d<kWrap>(xi - pos[3 * j], Lx, Hx);
+      const Real ry = separation_1d<kWrap>(yi - pos[3 * j + 1], Ly, Hy);
+      const Real rz = separation_1d<kWrap>(zi - pos[3 * j + 2], Lz, Hz);
       const Real w = Kernel::W_at<KT>(std::sqrt(rx * rx + ry * ry + rz * rz) * inv_h, norm);
       const Real W = valid ? w : 0.0;
       const Real pj = p[j];

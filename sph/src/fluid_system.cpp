@@ -893,15 +893,7 @@ using internal::kLanes;
 constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, at most
 
 using internal::min_image;
-
-// One component of a pair's separation: the minimum image where some axis is periodic (open
-// axes have period 0, so it returns d there too, bit for bit), d itself where none is, which
-// spares the pair loops six operations per component.
-template <bool kWrap>
-inline Real separation_1d(Real d, Real period, Real half) {
-  if constexpr (kWrap) return min_image(d, period, half);
-  return d;
-}
+using internal::separation_1d;
 
 // Fluid particle i's neighbours as indices into buf (room for l.count(i) + kUnpackSlack),
 // whatever the list's form, then i itself up to a whole block of lanes (entries the pair loops

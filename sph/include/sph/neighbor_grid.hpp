@@ -19,6 +19,14 @@ namespace internal {
 inline Real min_image(Real d, Real period, Real half) {
   return d - period * (Real(d > half) - Real(d < -half));
 }
+// One component of a pair's separation in a pair loop: the minimum image where some axis is
+// periodic (open axes have period 0, so it returns d there too, bit for bit), d itself where
+// none is, which spares the loop six operations per component.
+template <bool kWrap>
+inline Real separation_1d(Real d, Real period, Real half) {
+  if constexpr (kWrap) return min_image(d, period, half);
+  return d;
+}
 // The pair loops' block of lanes (fluid_system.cpp, bce.cpp): each lane keeps its own partial
 // sums, added in lane order at the end, so the sums' order is fixed by the list alone.
 inline constexpr int kLanes = 8;
