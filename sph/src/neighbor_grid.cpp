@@ -330,19 +330,23 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const float Hx = static_cast<float>(half_period_[0]), Hy = static_cast<float>(half_period_[1]),
               Hz = static_cast<float>(half_period_[2]);
 
-  // One scan of the fluid's lists. Thread t scans its contiguous chunk of particles into its
-  // own segment of the list, [seg_begin_[t], seg_begin_[t] + seg_cap_[t]) of the fluid's
-  // array, sized from the last build's count with an eighth more: no copy of the list is made
-  // on the side, and the static chunks need no hand-off between threads. A thread whose
-  // segment is too small goes on counting without writing. The segments' layout depends on the
-  // thread count; each particle's list does not. Returns whether every segment held its chunk.
+  // One scan of the fluid's lists. The particles are cut into contiguous chunks, eight per
+  // thread, taken by the threads as they come free; chunk t is scanned into its own segment of
+  // the list, [seg_begin_[t], seg_begin_[t] + seg_cap_[t]) of the fluid's array, sized from the
+  // last build's count with an eighth more: no copy of the list is made on the side, and no
+  // chunk waits for another. (One chunk per thread left the faster core idle: on the 2-core
+  // test machine the second core runs this scan about 22% slower than the first, each alone;
+  // docs/PERFORMANCE.md.) A chunk whose segment is too small goes on counting without writing.
+  // The segments' layout depends on the thread count; each particle's list does not. Returns
+  // whether every segment held its chunk.
   //
   // The fluid's entries are written packed (NeighborList) while no run of candidate cells holds
   // more than 255 particles, else compact (16-bit offsets from the particle) while every run
   // lies within NeighborList::kBias - 1 places of the particle, else plain; the markers' lists
   // are compact or plain by the same reach. A scan that meets a run too long or too far marks
   // the build so, and the list is laid out again in the form that fits.
-  const std::size_t segs = static_cast<std::size_t>(nt);
+  const std::size_t segs = nt == 1 ? 1 : 8 * static_cast<std::size_t>(nt);
+  const int nseg = static_cast<int>(segs);
   if (seg_cap_.size() != segs) {
     seg_cap_.assign(segs, 0);
     seg_begin_.assign(segs, 0);
@@ -356,9 +360,9 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const auto scan = [&](bool write) {
     bool fits = true, narrow = true, short_runs = true;
     to_markers = 0;
-#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(&& : fits, narrow, short_runs) reduction(+ : to_markers)
-    for (int t = 0; t < nt; ++t) {
-      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(&& : fits, narrow, short_runs) reduction(+ : to_markers)
+    for (int t = 0; t < nseg; ++t) {
+      const std::size_t b = n * t / segs, e = n * (t + 1) / segs;
       const std::uint64_t base = seg_begin_[t];
       std::uint64_t cap = write ? seg_cap_[t] : 0;
       std::uint8_t* o8 = packed ? list.packed_entries.data() + base : nullptr;
