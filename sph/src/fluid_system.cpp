@@ -861,8 +861,10 @@ inline Real kernel_F_num(Real q, Real norm_inv_h2, Real& den) {
 // P_ab = p_a/rho_a^2 + p_b/rho_b^2. With alpha_ch = alpha c0 h > 0 it adds Monaghan's artificial
 // viscosity (Monaghan 2005, Sec. 4.1): Pi_ab = -alpha c h (v_ab . x_ab) / (rho_bar (r^2 + eps h^2))
 // for approaching pairs. Returns visc and (P_ab + Pi_ab) F. The kernel's own division (by q),
-// 1 / (r^2 + eps h^2) and 1 / rho_bar come from one division: the pair loops are bound by the
-// divider. Written once for the fluid loop (vectorised) and the marker loop, so that the force
+// 1 / (r^2 + eps h^2) and 1 / rho_bar come from one division. (The loops are not bound by the
+// divider, though: with the square roots and divisions of both pair loops replaced by a bit
+// trick and one Newton step, too coarse for physics, the dam break's step took as long, 147 ms;
+// they are bound by the neighbours' loads; docs/PERFORMANCE.md.) Written once for the fluid loop (vectorised) and the marker loop, so that the force
 // on a marker is exactly minus the force it exerts.
 struct PairCoef {
   Real visc, cF;

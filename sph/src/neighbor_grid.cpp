@@ -5,10 +5,54 @@
 #include <limits>
 #include <stdexcept>
 #include <omp.h>
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512VBMI2__)
+#include <immintrin.h>
+#define SPHFSI_LIST_AVX512 1
+#endif
 
 namespace sph {
 
 using internal::concat;
+
+namespace {
+
+// The list build's distance filter: whether candidate (dx, dy, dz) (float, minimum image
+// already taken) lies within the filter radius. The sum is written with explicit fused
+// multiply-adds so that the scalar filter and the vectorised one below give the same list.
+[[maybe_unused]] inline bool within(float dx, float dy, float dz, float r2) {
+  return std::fma(dz, dz, std::fma(dy, dy, dx * dx)) < r2;
+}
+
+#ifdef SPHFSI_LIST_AVX512
+// The filter on 16 candidates j, j + 1, ... of particle i at once (lanes beyond `count` are
+// off): the mask of those within r2, the minimum image and the test as in `within`.
+struct Filter16 {
+  __m512 xi, yi, zi, Lx, Ly, Lz, Hx, Hy, Hz, nHx, nHy, nHz, r2, one;
+
+  Filter16(float x, float y, float z, float lx, float ly, float lz, float hx, float hy, float hz, float rr)
+      : xi(_mm512_set1_ps(x)), yi(_mm512_set1_ps(y)), zi(_mm512_set1_ps(z)), Lx(_mm512_set1_ps(lx)),
+        Ly(_mm512_set1_ps(ly)), Lz(_mm512_set1_ps(lz)), Hx(_mm512_set1_ps(hx)), Hy(_mm512_set1_ps(hy)),
+        Hz(_mm512_set1_ps(hz)), nHx(_mm512_set1_ps(-hx)), nHy(_mm512_set1_ps(-hy)), nHz(_mm512_set1_ps(-hz)),
+        r2(_mm512_set1_ps(rr)), one(_mm512_set1_ps(1.0f)) {}
+
+  // d - L (float(d > H) - float(d < -H)), as the scalar filter computes it.
+  __m512 image(__m512 d, __m512 L, __m512 H, __m512 nH) const {
+    const __m512 t = _mm512_sub_ps(_mm512_maskz_mov_ps(_mm512_cmp_ps_mask(d, H, _CMP_GT_OQ), one),
+                                   _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(d, nH, _CMP_LT_OQ), one));
+    return _mm512_sub_ps(d, _mm512_mul_ps(L, t));
+  }
+
+  __mmask16 operator()(const float* X, const float* Y, const float* Z, std::uint32_t j, __mmask16 valid) const {
+    const __m512 dx = image(_mm512_sub_ps(xi, _mm512_maskz_loadu_ps(valid, X + j)), Lx, Hx, nHx);
+    const __m512 dy = image(_mm512_sub_ps(yi, _mm512_maskz_loadu_ps(valid, Y + j)), Ly, Hy, nHy);
+    const __m512 dz = image(_mm512_sub_ps(zi, _mm512_maskz_loadu_ps(valid, Z + j)), Lz, Hz, nHz);
+    const __m512 d2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    return _mm512_mask_cmp_ps_mask(valid, d2, r2, _CMP_LT_OQ);
+  }
+};
+#endif
+
+}  // namespace
 
 bool Domain::contains(const Vec3& x) const {
   for (int k = 0; k < 3; ++k)
@@ -379,14 +423,28 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         const float xi = X[i], yi = Y[i], zi = Z[i];
         const int runs = runs_of(cell_of(pos[i]), run0, run1);
         const std::uint32_t ii = static_cast<std::uint32_t>(i);
+#ifndef SPHFSI_LIST_AVX512
         // Whether candidate j is a neighbour of i (minimum image, within the radius).
         const auto near = [&](std::uint32_t j) {
           float dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
           dx -= Lx * (float(dx > Hx) - float(dx < -Hx));
           dy -= Ly * (float(dy > Hy) - float(dy < -Hy));
           dz -= Lz * (float(dz > Hz) - float(dz < -Hz));
-          return (dx * dx + dy * dy + dz * dz < r2) & (j != i);
+          return within(dx, dy, dz, r2) & (j != i);
         };
+#else
+        // The same filter on 16 candidates at a time, the neighbours' entries written with a
+        // compressing store (the scalar loop below writes every candidate and advances past
+        // those within the radius, one at a time: 15% of a 1-thread run's time went there).
+        const Filter16 near16(xi, yi, zi, Lx, Ly, Lz, Hx, Hy, Hz, r2);
+        // The mask of candidates j .. j + 15 (below j1) that are neighbours of i.
+        const auto near_block = [&](std::uint32_t j, std::uint32_t j1) {
+          const std::uint32_t m = std::min<std::uint32_t>(16, j1 - j);
+          __mmask16 in = near16(X, Y, Z, j, _cvtu32_mask16((1u << m) - 1u));
+          if (ii >= j && ii < j + 16) in &= _cvtu32_mask16(~(1u << (ii - j)));
+          return in;
+        };
+#endif
         for (int r = 0; r < runs; ++r) {
           const std::uint32_t j0 = run0[r], j1 = run1[r];
           if (j1 == j0) continue;  // no candidates: no count byte either (find_runs skips it)
@@ -398,13 +456,53 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             // met a run it cannot hold).
             cap = 0;
             used += head;
+#ifdef SPHFSI_LIST_AVX512
+            for (std::uint32_t j = j0; j < j1; j += 16) {
+              unsigned in = _cvtmask16_u32(near_block(j, j1));
+              used += static_cast<unsigned>(__builtin_popcount(in));
+              if (is_marker)
+                for (; in != 0; in &= in - 1) to_markers += is_marker[j + static_cast<unsigned>(__builtin_ctz(in))] != 0;
+            }
+#else
             for (std::uint32_t j = j0; j < j1; ++j) {
               const bool in = near(j);
               used += in;
               to_markers += in & (is_marker ? is_marker[j] != 0 : false);
             }
+#endif
             continue;
           }
+#ifdef SPHFSI_LIST_AVX512
+          if (packed) {
+            const std::uint64_t at = used++;
+            for (std::uint32_t j = j0; j < j1; j += 16) {
+              const __mmask16 in = near_block(j, j1);
+              const __m128i off = _mm_add_epi8(_mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                               _mm_set1_epi8(static_cast<char>(j - j0)));
+              _mm_mask_compressstoreu_epi8(o8 + used, in, off);
+              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
+            }
+            o8[at] = static_cast<std::uint8_t>(used - at - 1);
+          } else if (compact) {
+            for (std::uint32_t j = j0; j < j1; j += 16) {
+              const __mmask16 in = near_block(j, j1);
+              const __m256i off = _mm256_add_epi16(
+                  _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                  _mm256_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(j + bias - ii))));
+              _mm256_mask_compressstoreu_epi16(o16 + used, in, off);
+              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
+            }
+          } else {
+            for (std::uint32_t j = j0; j < j1; j += 16) {
+              const __mmask16 in = near_block(j, j1);
+              const __m512i idx = _mm512_add_epi32(
+                  _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                  _mm512_set1_epi32(static_cast<int>(j)));
+              _mm512_mask_compressstoreu_epi32(o32 + used, in, idx);
+              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
+            }
+          }
+#else
           // Branch-free: write every candidate, advance past the ones within the radius.
           if (packed) {
             const std::uint64_t at = used++;
@@ -424,6 +522,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               used += near(j);
             }
           }
+#endif
         }
         list.end[i] = base + used;
       }
