@@ -864,8 +864,9 @@ inline Real kernel_F_num(Real q, Real norm_inv_h2, Real& den) {
 // 1 / (r^2 + eps h^2) and 1 / rho_bar come from one division. (The loops are not bound by the
 // divider, though: with the square roots and divisions of both pair loops replaced by a bit
 // trick and one Newton step, too coarse for physics, the dam break's step took as long, 147 ms;
-// they are bound by the neighbours' loads; docs/PERFORMANCE.md.) Written once for the fluid loop (vectorised) and the marker loop, so that the force
-// on a marker is exactly minus the force it exerts.
+// they are bound by the neighbours' loads; docs/PERFORMANCE.md.) Written once for the fluid
+// loop (vectorised) and the marker loop, so that the force on a marker is exactly minus the
+// force it exerts.
 struct PairCoef {
   Real visc, cF;
 };

@@ -24,7 +24,7 @@ namespace {
 }
 
 #ifdef SPHFSI_LIST_AVX512
-// The filter on 16 candidates j, j + 1, ... of particle i at once (lanes beyond `count` are
+// The filter on 16 candidates j, j + 1, ... of particle i at once (lanes outside `valid` are
 // off): the mask of those within r2, the minimum image and the test as in `within`.
 struct Filter16 {
   __m512 xi, yi, zi, Lx, Ly, Lz, Hx, Hy, Hz, nHx, nHy, nHz, r2, one;
@@ -379,8 +379,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // the list, [seg_begin_[t], seg_begin_[t] + seg_cap_[t]) of the fluid's array, sized from the
   // last build's count with an eighth more: no copy of the list is made on the side, and no
   // chunk waits for another. (One chunk per thread left the faster core idle: on the 2-core
-  // test machine the second core runs this scan about 22% slower than the first, each alone;
-  // docs/PERFORMANCE.md.) A chunk whose segment is too small goes on counting without writing.
+  // test machine one core ran up to 22% slower than the other, each alone, and which one
+  // changed over the day; docs/PERFORMANCE.md.) A chunk whose segment is too small goes on counting without writing.
   // The segments' layout depends on the thread count; each particle's list does not. Returns
   // whether every segment held its chunk.
   //
