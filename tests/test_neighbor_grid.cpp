@@ -95,6 +95,29 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
     total += want.size();
   }
   CHECK(total > std::size_t(n / every));  // the sets were not trivially empty
+
+  // The filter one candidate at a time (builds without AVX-512) gives the same list, entry for
+  // entry, as the 16-wide one: same form, same ranges, same bytes.
+  NeighborGrid scalar(dom, r, r);
+  std::vector<std::uint32_t> order2;
+  scalar.sort(x, id, order2, 2);
+  REQUIRE(order2 == order);
+  scalar.set_vector_filter(false);
+  NeighborList one;
+  scalar.build_list(sorted, nullptr, one, 2);
+  REQUIRE(one.packed == list.packed);
+  REQUIRE(one.compact == list.compact);
+  REQUIRE(one.start == list.start);
+  REQUIRE(one.end == list.end);
+  for (int i = 0; i < n; ++i) {
+    INFO("particle " << i);
+    std::vector<std::uint32_t> a(list.count(i) + NeighborGrid::kUnpackSlack), b(a.size());
+    const std::size_t ma = grid.neighbours(list, static_cast<std::uint32_t>(i), true, a.data(), cache);
+    NeighborGrid::RunCache cache2;
+    const std::size_t mb = scalar.neighbours(one, static_cast<std::uint32_t>(i), true, b.data(), cache2);
+    REQUIRE(ma == mb);
+    REQUIRE(std::equal(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(ma), b.begin()));
+  }
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ namespace {
 // The list build's distance filter: whether candidate (dx, dy, dz) (float, minimum image
 // already taken) lies within the filter radius. The sum is written with explicit fused
 // multiply-adds so that the scalar filter and the vectorised one below give the same list.
-[[maybe_unused]] inline bool within(float dx, float dy, float dz, float r2) {
+inline bool within(float dx, float dy, float dz, float r2) {
   return std::fma(dz, dz, std::fma(dy, dy, dx * dx)) < r2;
 }
 
@@ -389,6 +389,9 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   // lies within NeighborList::kBias - 1 places of the particle, else plain; the markers' lists
   // are compact or plain by the same reach. A scan that meets a run too long or too far marks
   // the build so, and the list is laid out again in the form that fits.
+#ifdef SPHFSI_LIST_AVX512
+  const bool vector = vector_filter_;
+#endif
   const std::size_t segs = nt == 1 ? 1 : 8 * static_cast<std::size_t>(nt);
   const int nseg = static_cast<int>(segs);
   if (seg_cap_.size() != segs) {
@@ -423,7 +426,6 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         const float xi = X[i], yi = Y[i], zi = Z[i];
         const int runs = runs_of(cell_of(pos[i]), run0, run1);
         const std::uint32_t ii = static_cast<std::uint32_t>(i);
-#ifndef SPHFSI_LIST_AVX512
         // Whether candidate j is a neighbour of i (minimum image, within the radius).
         const auto near = [&](std::uint32_t j) {
           float dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
@@ -432,7 +434,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           dz -= Lz * (float(dz > Hz) - float(dz < -Hz));
           return within(dx, dy, dz, r2) & (j != i);
         };
-#else
+#ifdef SPHFSI_LIST_AVX512
         // The same filter on 16 candidates at a time, the neighbours' entries written with a
         // compressing store (the scalar loop below writes every candidate and advances past
         // those within the radius, one at a time: 15% of a 1-thread run's time went there).
@@ -457,23 +459,25 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             cap = 0;
             used += head;
 #ifdef SPHFSI_LIST_AVX512
-            for (std::uint32_t j = j0; j < j1; j += 16) {
-              unsigned in = _cvtmask16_u32(near_block(j, j1));
-              used += static_cast<unsigned>(__builtin_popcount(in));
-              if (is_marker)
-                for (; in != 0; in &= in - 1) to_markers += is_marker[j + static_cast<unsigned>(__builtin_ctz(in))] != 0;
+            if (vector) {
+              for (std::uint32_t j = j0; j < j1; j += 16) {
+                unsigned in = _cvtmask16_u32(near_block(j, j1));
+                used += static_cast<unsigned>(__builtin_popcount(in));
+                if (is_marker)
+                  for (; in != 0; in &= in - 1) to_markers += is_marker[j + static_cast<unsigned>(__builtin_ctz(in))] != 0;
+              }
+              continue;
             }
-#else
+#endif
             for (std::uint32_t j = j0; j < j1; ++j) {
               const bool in = near(j);
               used += in;
               to_markers += in & (is_marker ? is_marker[j] != 0 : false);
             }
-#endif
             continue;
           }
 #ifdef SPHFSI_LIST_AVX512
-          if (packed) {
+          if (vector && packed) {
             const std::uint64_t at = used++;
             for (std::uint32_t j = j0; j < j1; j += 16) {
               const __mmask16 in = near_block(j, j1);
@@ -483,7 +487,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
             }
             o8[at] = static_cast<std::uint8_t>(used - at - 1);
-          } else if (compact) {
+          } else if (vector && compact) {
             for (std::uint32_t j = j0; j < j1; j += 16) {
               const __mmask16 in = near_block(j, j1);
               const __m256i off = _mm256_add_epi16(
@@ -492,7 +496,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               _mm256_mask_compressstoreu_epi16(o16 + used, in, off);
               used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
             }
-          } else {
+          } else if (vector) {
             for (std::uint32_t j = j0; j < j1; j += 16) {
               const __mmask16 in = near_block(j, j1);
               const __m512i idx = _mm512_add_epi32(
@@ -501,8 +505,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               _mm512_mask_compressstoreu_epi32(o32 + used, in, idx);
               used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
             }
-          }
-#else
+          } else
+#endif
           // Branch-free: write every candidate, advance past the ones within the radius.
           if (packed) {
             const std::uint64_t at = used++;
@@ -522,7 +526,6 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
               used += near(j);
             }
           }
-#endif
         }
         list.end[i] = base + used;
       }

@@ -138,6 +138,10 @@ class NeighborGrid {
   // i with marker_flags[i] != 0 gets only neighbours j with marker_flags[j] == 0.
   void build_list(const std::vector<Vec3>& pos, const std::uint8_t* marker_flags,
                   NeighborList& list, int threads);
+  // Whether build_list filters candidates 16 at a time (AVX-512 builds; on by default) or one
+  // at a time, as builds without AVX-512 always do. The two give the same list; the switch is
+  // there so that a test can show it on a machine that has AVX-512.
+  void set_vector_filter(bool on) { vector_filter_ = on; }
 
   // Whether some particle may have moved farther than dist since the last build_list: the
   // positions it staged (single precision) stand for the positions at the build, and their
@@ -252,6 +256,7 @@ class NeighborGrid {
   // entries its chunk took in the last scan; the room after the segments for the markers' lists.
   std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
   std::uint64_t markers_cap_ = 0;
+  bool vector_filter_ = true;  // set_vector_filter
   bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
   bool long_ = false;  // the last build met a run of over 255 candidates (no packed list)
   // Positions staged for the list build's distance filter: single precision, from the domain's
