@@ -130,7 +130,7 @@ struct SolverSettings {
 
   // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
   // cell, once any particle has moved half the skin, or every max_list_age steps.
-  Real neighbor_skin = 0.07;  // measured best of 0.05-0.1 at h = 1.3 and 1.73 dx (docs/PERFORMANCE.md)
+  Real neighbor_skin = 0.1;  // 0.07 is faster but changed Approach 1 results (docs/PERFORMANCE.md)
   int max_list_age = 50;
 
   int threads = 0;  // OpenMP threads; 0: OpenMP's default
