@@ -94,6 +94,14 @@ std::unique_ptr<Couette> make_couette(const CouetteSpec& s) {
   st.dx = s.dx;
   st.h_over_dx = s.h_over_dx;
   st.threads = s.threads;
+  // A sealed annulus with no free surface, whose reference pressure (p = 0 at rho0) is
+  // arbitrary: the walls see the fluid's pressure as it is, tension included (the scene key
+  // solver.wall_tension, docs/SCENES.md). With the default max(p, 0), the fluid's small
+  // negative pressures at the rotor (the centrifugal gradient and the sound waves about p = 0)
+  // are cut off at the walls, which then push without pulling: radial RMS 1.63% / 1.29% of
+  // w R1 with Approach 1 (primitive / mesh) and 0.82% / 0.53% with Approach 2, against
+  // 0.33% / 0.39% and 0.31% / 0.24% as here.
+  st.wall_tension = true;
   const double W = 2.0 * s.half_width();
   st.domain.lo = Vec3::Zero();
   st.domain.hi = Vec3(W, W, s.Lz());
