@@ -348,6 +348,7 @@ void FluidSystem::initialize() {
     n_fluid_global_ = n_fluid_;
     n_markers_global_ = ps_.size() - n_fluid_;
   }
+  drop_unread_projections();
   ps_.shrink_to_fit();  // the scene is built: the arrays' growth while adding is not needed
 #if defined(__GLIBC__)
   // The arrays' old allocations, freed, stay resident in the allocator's heap; what the first
@@ -369,6 +370,16 @@ void FluidSystem::initialize() {
   }
   state_checked_ = false;
   initialized_ = true;
+}
+
+void FluidSystem::drop_unread_projections() {
+  // The projection points are kept while the scene is built (a body group added after the walls
+  // makes the marker contacts read the walls' points too); once it is built, a scene that no
+  // pass reads them from (no Approach 1 group, no marker contacts, the mirror no-slip) gives
+  // them back: 24 bytes a marker, 12 a particle on the dam break.
+  bool read = settings_.no_slip == NoSlip::Linear || marker_contacts_on();
+  for (const BoundaryGroup& g : groups_) read = read || g.approach() == BceApproach::Projection;
+  if (!read) ps_.keep_marker_fields(ps_.has_motion_fields(), false);
 }
 
 void FluidSystem::update_group_markers(int g) {
@@ -1662,6 +1673,7 @@ void FluidSystem::restored() {
   // older version and are dropped.
   ps_.row.resize(n);
   ps_.renumber_rows();
+  drop_unread_projections();  // as initialize() did in the run that wrote the state
   for (const auto& [name, f] : {std::pair{"acc_wall", &ps_.acc_wall}, {"pos_body", &ps_.pos_body},
                                 {"proj_body", &ps_.proj_body}, {"proj", &ps_.proj}}) {
     bool kept = false;

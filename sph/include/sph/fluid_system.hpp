@@ -312,6 +312,8 @@ class FluidSystem {
   void build_contact_list();  // body markers <-> markers of other groups, within the list radius
   // Whether marker contacts are computed (SolverSettings::marker_contact and a body group).
   bool marker_contacts_on() const;
+  // Frees the markers' projection points if no pass reads them (at initialize and restore).
+  void drop_unread_projections();
   // Approach 1 markers' fluid within the list radius of their projection points, built with
   // the neighbour list, so that compute_bce does not search the grid for them every step.
   void build_projection_list();
