@@ -477,34 +477,38 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             continue;
           }
 #ifdef SPHFSI_LIST_AVX512
-          if (vector && packed) {
-            const std::uint64_t at = used++;
+          // The run's neighbours, 16 candidates at a time: store(j, in) writes the entries of
+          // the candidates j .. j + 15 in mask `in` at used (a compressing store of the form's
+          // entries).
+          const auto each_block = [&](auto store) {
             for (std::uint32_t j = j0; j < j1; j += 16) {
               const __mmask16 in = near_block(j, j1);
+              store(j, in);
+              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
+            }
+          };
+          if (vector && packed) {
+            const std::uint64_t at = used++;
+            each_block([&](std::uint32_t j, __mmask16 in) {
               const __m128i off = _mm_add_epi8(_mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
                                                _mm_set1_epi8(static_cast<char>(j - j0)));
               _mm_mask_compressstoreu_epi8(o8 + used, in, off);
-              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
-            }
+            });
             o8[at] = static_cast<std::uint8_t>(used - at - 1);
           } else if (vector && compact) {
-            for (std::uint32_t j = j0; j < j1; j += 16) {
-              const __mmask16 in = near_block(j, j1);
+            each_block([&](std::uint32_t j, __mmask16 in) {
               const __m256i off = _mm256_add_epi16(
                   _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
                   _mm256_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(j + bias - ii))));
               _mm256_mask_compressstoreu_epi16(o16 + used, in, off);
-              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
-            }
+            });
           } else if (vector) {
-            for (std::uint32_t j = j0; j < j1; j += 16) {
-              const __mmask16 in = near_block(j, j1);
+            each_block([&](std::uint32_t j, __mmask16 in) {
               const __m512i idx = _mm512_add_epi32(
                   _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
                   _mm512_set1_epi32(static_cast<int>(j)));
               _mm512_mask_compressstoreu_epi32(o32 + used, in, idx);
-              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
-            }
+            });
           } else
 #endif
           // Branch-free: write every candidate, advance past the ones within the radius.
