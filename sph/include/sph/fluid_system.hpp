@@ -130,7 +130,9 @@ struct SolverSettings {
 
   // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
   // cell, once any particle has moved half the skin, or every max_list_age steps.
-  Real neighbor_skin = 0.1;  // 0.07 is faster but changed Approach 1 results (docs/PERFORMANCE.md)
+  // 0.07: with the list build vectorised its extra rebuilds cost less than its shorter lists
+  // save (docs/PERFORMANCE.md); the whole suite and the long cases give the same figures at 0.1.
+  Real neighbor_skin = 0.07;
   int max_list_age = 50;
 
   int threads = 0;  // OpenMP threads; 0: OpenMP's default
