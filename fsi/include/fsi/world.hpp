@@ -97,14 +97,14 @@ struct MeshDef {
 void load_mesh(MeshDef& m, bool hull = false);
 
 struct FluidBlockDef {
-  std::string name;  // empty: block0, block1, ...
+  std::string name{};  // empty: block0, block1, ...
   // A box filled on the lattice lo + (i + 1/2) dx, or (with `mesh`) the inside of a closed mesh
   // filled on the lattice (i + 1/2) dx at least half a spacing from its surface.
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // m
-  std::optional<MeshDef> mesh;
+  std::optional<MeshDef> mesh{};
   Vec3 velocity = Vec3::Zero();               // initial velocity, m/s
   bool hydrostatic = true;                    // start at the hydrostatic pressure below `surface`
-  std::optional<double> surface;              // free-surface height, m; none: the block's top
+  std::optional<double> surface{};            // free-surface height, m; none: the block's top
 };
 
 enum class WallType { Tank, Plane, SolidBox };
@@ -112,7 +112,7 @@ enum class WallType { Tank, Plane, SolidBox };
 // Walls are BCE markers on the fluid's lattice, and (collide) static Bullet boxes of the
 // markers' thickness behind the same surfaces, so that bodies rest where the fluid sees a wall.
 struct WallDef {
-  std::string name;  // empty: wall0, wall1, ...
+  std::string name{};  // empty: wall0, wall1, ...
   WallType type = WallType::Tank;
   // Tank: the fluid region (no walls along periodic axes; open top unless closed_top). Solid
   // box: the solid. Plane: the extent over the two other axes. m.
