@@ -25,3 +25,23 @@ TEST_CASE("periodic box conserves mass exactly and momentum to round-off", "[con
   CHECK(change > 0.0);
   CHECK(sys->time() > 0.0);
 }
+
+// The markers' projection points (24 bytes a marker) are kept only where a pass reads them:
+// Approach 1 groups, the linear no-slip, marker contacts between bodies and walls. A scene of
+// Approach 2 walls alone frees them at initialize, and steps on as before (the checkpoint tests
+// restore such scenes bitwise).
+TEST_CASE("projection points are kept only where a pass reads them", "[memory]") {
+  const auto kept = [](sph::BceApproach a, sph::NoSlip ns) {
+    auto sys = test_scenes::small_dam_break(1, a, sph::DensityDiffusion::None,
+                                            [&](sph::SolverSettings& s) { s.no_slip = ns; });
+    REQUIRE(sys->particles().has_projections());  // while the scene is built
+    sys->initialize();
+    const sph::ParticleSet& ps = sys->particles();
+    const std::size_t markers = ps.size() - sys->fluid_count();
+    CHECK(ps.proj.size() == (ps.has_projections() ? markers : 0));
+    return ps.has_projections();
+  };
+  CHECK_FALSE(kept(sph::BceApproach::Adami, sph::NoSlip::Mirror));
+  CHECK(kept(sph::BceApproach::Projection, sph::NoSlip::Mirror));
+  CHECK(kept(sph::BceApproach::Adami, sph::NoSlip::Linear));
+}
