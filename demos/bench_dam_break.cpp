@@ -2,7 +2,8 @@
 //
 //   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
 //                   [--list-age N]   (N = 1: rebuild the neighbour list every step, the worst case)
-//                   [--skin S]       (the neighbour list's skin, a fraction of the support; 0.1)
+//                   [--skin S]       (the neighbour list's skin, a fraction of the support;
+//                                     default SolverSettings::neighbor_skin)
 //                   [--boxes N]      (N floating boxes downstream of the column, coupled through
 //                                     Bullet; reports the coupling's share of the step time)
 //                   [--diffusion none|molteni|fourtakas] [--alpha A] [--approach 1|2]
