@@ -453,6 +453,18 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
           if (j0 + bias < ii + 1 || j1 > ii + bias) narrow = false;
           if (j1 - j0 > 255) short_runs = false;
           const std::uint64_t head = packed ? 1 : 0;  // the run's count byte
+#ifdef SPHFSI_LIST_AVX512
+          // The run's neighbours, 16 candidates at a time: visit(j, in) sees the candidates
+          // j .. j + 15 in mask `in` with `used` at their first entry (a compressing store writes
+          // the form's entries there), and `used` then advances past them.
+          const auto each_block = [&](auto visit) {
+            for (std::uint32_t j = j0; j < j1; j += 16) {
+              const __mmask16 in = near_block(j, j1);
+              visit(j, in);
+              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
+            }
+          };
+#endif
           if (used + head + (j1 - j0) > cap || (packed ? !short_runs : compact && !narrow)) {
             // Counting only (a sizing scan, a segment that is full, or a build whose form
             // met a run it cannot hold).
@@ -460,12 +472,11 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             used += head;
 #ifdef SPHFSI_LIST_AVX512
             if (vector) {
-              for (std::uint32_t j = j0; j < j1; j += 16) {
-                unsigned in = _cvtmask16_u32(near_block(j, j1));
-                used += static_cast<unsigned>(__builtin_popcount(in));
+              each_block([&](std::uint32_t j, __mmask16 in) {
                 if (is_marker)
-                  for (; in != 0; in &= in - 1) to_markers += is_marker[j + static_cast<unsigned>(__builtin_ctz(in))] != 0;
-              }
+                  for (unsigned m = _cvtmask16_u32(in); m != 0; m &= m - 1)
+                    to_markers += is_marker[j + static_cast<unsigned>(__builtin_ctz(m))] != 0;
+              });
               continue;
             }
 #endif
@@ -477,16 +488,6 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             continue;
           }
 #ifdef SPHFSI_LIST_AVX512
-          // The run's neighbours, 16 candidates at a time: store(j, in) writes the entries of
-          // the candidates j .. j + 15 in mask `in` at used (a compressing store of the form's
-          // entries).
-          const auto each_block = [&](auto store) {
-            for (std::uint32_t j = j0; j < j1; j += 16) {
-              const __mmask16 in = near_block(j, j1);
-              store(j, in);
-              used += static_cast<unsigned>(__builtin_popcount(_cvtmask16_u32(in)));
-            }
-          };
           if (vector && packed) {
             const std::uint64_t at = used++;
             each_block([&](std::uint32_t j, __mmask16 in) {
