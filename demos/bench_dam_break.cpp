@@ -3,7 +3,7 @@
 //   bench_dam_break [--dx 0.0085] [--h-over-dx 1.3] [--steps 100] [--threads 1,2] [--warmup 5]
 //                   [--list-age N]   (N = 1: rebuild the neighbour list every step, the worst case)
 //                   [--skin S]       (the neighbour list's skin, a fraction of the support;
-//                                     default SolverSettings::neighbor_skin)
+//                                     default sph::lattice_skin of h/dx)
 //                   [--boxes N]      (N floating boxes downstream of the column, coupled through
 //                                     Bullet; reports the coupling's share of the step time)
 //                   [--diffusion none|molteni|fourtakas] [--alpha A] [--approach 1|2]
@@ -179,8 +179,9 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   const double nb = mean_fluid_neighbours(*sys);
   const double particles = static_cast<double>(sys->particles().size());
   std::printf("dam break dx %.4g m, h/dx %.3g, threads %d, %d coupled boxes, density diffusion %s, "
-              "alpha %.3g, approach %d\n", spec.dx, spec.h_over_dx, nt, o.boxes,
-              sph::to_string(spec.diffusion), spec.alpha, spec.approach == sph::BceApproach::Adami ? 2 : 1);
+              "alpha %.3g, approach %d, skin %.4g\n", spec.dx, spec.h_over_dx, nt, o.boxes,
+              sph::to_string(spec.diffusion), spec.alpha, spec.approach == sph::BceApproach::Adami ? 2 : 1,
+              sys->neighbor_skin());
   std::printf("  fluid particles          %zu\n", sys->fluid_count());
   std::printf("  markers                  %zu\n", sys->marker_count());
   std::printf("  mean neighbours (fluid)  %.1f\n", nb);

@@ -111,7 +111,7 @@ void bind_defs(py::module_& m) {
       .field("density_min", &SolverSettings::density_min, "density band's lower end, x rho0")
       .field("density_max", &SolverSettings::density_max, "density band's upper end, x rho0")
       .field("max_lost_fraction", &SolverSettings::max_lost_fraction, "a run that lost more fluid than this stops")
-      .field("neighbor_skin", &SolverSettings::neighbor_skin, "neighbour-list skin, x support")
+      .field("neighbor_skin", &SolverSettings::neighbor_skin, "neighbour-list skin, x support (None: sph::lattice_skin of h_over_dx)")
       .field("max_list_age", &SolverSettings::max_list_age, "neighbour lists rebuilt at least every N steps")
       .field("threads", &SolverSettings::threads, "OpenMP threads; 0: OpenMP's default (OMP_NUM_THREADS)")
       .done();

@@ -2,10 +2,13 @@
 // lengths of only two or three cells.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 #include <set>
 
+#include "sph/fluid_system.hpp"
 #include "sph/neighbor_grid.hpp"
 
 using sph::Domain;
@@ -214,4 +217,55 @@ TEST_CASE("a neighbour list beyond its 32-bit ranges is refused, naming it", "[n
   REQUIRE_THROWS_WITH(NeighborList::check_size(std::uint64_t(1) << 32, "neighbour list"),
                       Catch::Matchers::StartsWith("the neighbour list would hold 4294967296 entries, more than the 4294967295") &&
                           Catch::Matchers::Contains("fewer particles per process"));
+}
+
+// The default skin (sph::lattice_skin) keeps the list radius just inside the first shell of the
+// particles' cubic lattice past the support: at h = 1.73 dx the 24 lattice points at sqrt(13) dx
+// (1.042 supports) are left out, which a skin of 0.07 holds though no step uses them while the
+// lattice lasts. A fluid particle inside a block on the lattice holds exactly the lattice points
+// within the list radius.
+TEST_CASE("the default skin leaves out the lattice shell past the support", "[neighbours]") {
+  CHECK(sph::lattice_skin(1.3) == 0.07);  // sqrt(8) dx is 1.088 supports out
+  CHECK(sph::lattice_skin(1.2) == 0.07);  // sqrt(6) dx is 1.021 supports out, within 0.03
+  const auto interior_count = [](double h_over_dx, std::optional<double> skin) {
+    sph::FluidParams f;
+    f.rho0 = 1000.0;
+    f.nu = 1e-6;
+    f.c0 = 20.0;
+    sph::SolverSettings s;
+    s.dx = 0.01;
+    s.h_over_dx = h_over_dx;
+    s.threads = 1;
+    s.neighbor_skin = skin;
+    s.domain.lo = Vec3(-0.02, -0.02, -0.02);
+    s.domain.hi = Vec3(0.14, 0.14, 0.14);
+    sph::FluidSystem sys(f, s);
+    sys.add_fluid_box(Vec3(0, 0, 0), Vec3(0.12, 0.12, 0.12));
+    sys.initialize();
+    const auto& ps = sys.particles();
+    std::size_t centre = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if ((ps.pos[i] - Vec3(0.065, 0.065, 0.065)).norm() < 1e-9) centre = i;
+    REQUIRE((ps.pos[centre] - Vec3(0.065, 0.065, 0.065)).norm() < 1e-9);
+    std::vector<std::uint32_t> nb;
+    sys.neighbors_of(centre, nb);
+    const double radius = sys.kernel().support() * (1.0 + sys.neighbor_skin()) / s.dx;  // in dx
+    return std::pair{nb.size(), radius};
+  };
+  // Lattice points (i, j, k) != 0 with i^2 + j^2 + k^2 <= n.
+  const auto lattice_points = [](int n) {
+    std::size_t c = 0;
+    for (int i = -6; i <= 6; ++i)
+      for (int j = -6; j <= 6; ++j)
+        for (int k = -6; k <= 6; ++k) c += i * i + j * j + k * k <= n && (i || j || k);
+    return c;
+  };
+  const auto [held, radius] = interior_count(1.73, std::nullopt);
+  CHECK(radius > 3.46 * 1.03);
+  CHECK(radius < std::sqrt(13.0));
+  CHECK(held == lattice_points(12));
+  const auto [held_07, radius_07] = interior_count(1.73, 0.07);
+  CHECK(radius_07 > std::sqrt(13.0));
+  CHECK(held_07 == lattice_points(13));
+  CHECK(held_07 - held == 24);
 }

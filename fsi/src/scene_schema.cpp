@@ -303,7 +303,9 @@ const Table<sph::SolverSettings>& solver_table() {
     t.key("density_max", Number, "-", "upper end of the density band, x fluid.density").field(&S::density_max).range(gt(1));
     t.key("max_lost_fraction", Number, "-", "the run stops once it has removed more than this fraction of its fluid")
         .field(&S::max_lost_fraction).range(ge(0).le(1));
-    t.key("neighbor_skin", Number, "-", "neighbour-list skin, fraction of the support").field(&S::neighbor_skin).range(ge(0));
+    t.key("neighbor_skin", Number, "-", "neighbour-list skin, fraction of the support")
+        .optional("auto: 0.07, or just inside the first lattice shell past the support (h = 1.5 dx: 0.053, 1.73 dx: 0.041)")
+        .field(&S::neighbor_skin).range(ge(0));
     t.key("max_list_age", Integer, "steps", "neighbour lists are rebuilt at least this often").field(&S::max_list_age).range(ge(1));
     t.key("body_force_ramp", Number, "s",
           "the fluid's gravity and body force ramp up over this time (Adami et al. 2012); 0: off. Bodies feel full gravity.")

@@ -129,6 +129,28 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   return parts;
 }
 
+Real lattice_skin(Real h_over_dx) {
+  constexpr Real kSkin = 0.07, kLeast = 0.03;
+  constexpr Real kInside = 0.999;  // the list radius as a fraction of the shell's
+  const Real support = 2.0 * h_over_dx;  // in dx (both kernels)
+  // The lattice's distances sqrt(n), n = i^2 + j^2 + k^2, in dx, from the first past the
+  // least skin on: the first that a skin of kSkin would hold sets a smaller one.
+  const int n_hi = static_cast<int>(std::ceil(support * support * (1.0 + kSkin) * (1.0 + kSkin)));
+  for (int n = 1; n <= n_hi; ++n) {
+    bool on_lattice = false;
+    for (int i = 0; i * i <= n && !on_lattice; ++i)
+      for (int j = 0; i * i + j * j <= n && !on_lattice; ++j) {
+        const int k2 = n - i * i - j * j;
+        const int k = static_cast<int>(std::lround(std::sqrt(Real(k2))));
+        on_lattice = k * k == k2;
+      }
+    const Real r = std::sqrt(Real(n));
+    if (!on_lattice || !(kInside * r > support * (1.0 + kLeast))) continue;
+    return r < support * (1.0 + kSkin) ? kInside * r / support - 1.0 : kSkin;
+  }
+  return kSkin;
+}
+
 const char* to_string(DensityDiffusion d) {
   switch (d) {
     case DensityDiffusion::None: return "none";
@@ -195,11 +217,12 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
       settings_(validated(settings)),
       kernel_(settings.kernel, settings.h_over_dx * settings.dx),
       eos_(fluid.rho0, fluid_.sound_speed(), fluid.gamma) {
-  require_non_negative("SolverSettings::neighbor_skin", settings_.neighbor_skin);
+  if (settings_.neighbor_skin) require_non_negative("SolverSettings::neighbor_skin", *settings_.neighbor_skin);
+  skin_ = settings_.neighbor_skin ? *settings_.neighbor_skin : lattice_skin(settings_.h_over_dx);
   if (settings_.max_list_age < 1)
     throw InputError(concat("SolverSettings::max_list_age must be >= 1, got ", settings_.max_list_age));
   grid_ = std::make_unique<NeighborGrid>(settings_.domain, kernel_.support(),
-                                         kernel_.support() * (1.0 + settings_.neighbor_skin));
+                                         kernel_.support() * (1.0 + skin_));
   threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
   staging_.resize(threads_);
   // The lattice's second moment of the kernel gradient, -sum_d V d_x^2 F(|d|) (1 in the
@@ -596,7 +619,7 @@ void FluidSystem::sort_and_search() {
     StageTimer t(times_, kSort);
     // Largest displacement since the build, from the positions the build staged;
     // order-independent, so thread-count independent.
-    const Real half_skin = 0.5 * settings_.neighbor_skin * kernel_.support();
+    const Real half_skin = 0.5 * skin_ * kernel_.support();
     rebuild = grid_->moved_more_than(ps_.pos, half_skin, threads_);
     // An Approach 1 marker's projection point moves with its body but not by the marker's own
     // displacement when the body turns: it is watched too.

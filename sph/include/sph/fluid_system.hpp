@@ -10,6 +10,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -129,14 +130,23 @@ struct SolverSettings {
   Real max_lost_fraction = 0.05;  // a run that has removed more of its fluid than this stops
 
   // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
-  // cell, once any particle has moved half the skin, or every max_list_age steps.
-  // 0.07: with the list build vectorised its extra rebuilds cost less than its shorter lists
-  // save (docs/PERFORMANCE.md); the whole suite and the long cases give the same figures at 0.1.
-  Real neighbor_skin = 0.07;
+  // cell, once any particle has moved half the skin, or every max_list_age steps. Not given:
+  // lattice_skin(h_over_dx), 0.07 or just less (docs/PERFORMANCE.md, issue #11's eighth part).
+  std::optional<Real> neighbor_skin;
   int max_list_age = 50;
 
   int threads = 0;  // OpenMP threads; 0: OpenMP's default
 };
+
+// The neighbour list's default skin for h = h_over_dx dx: 0.07 (with the list build vectorised,
+// its extra rebuilds cost less than the shorter lists save), or less where a shell of the
+// particles' cubic lattice of spacing dx lies between the support and support x 1.07, so that
+// the list radius stays just inside that shell (down to 0.03). Particles start on that lattice
+// and walls keep their markers on it, so such a shell puts up to 48 pairs per particle in the
+// list that no step uses until the lattice has broken up: h = 1.73 dx puts the 24 lattice
+// points at sqrt(13) dx, 1.042 supports out, in a skin of 0.07 (0.041 leaves them out),
+// h = 1.5 dx the 24 at sqrt(10) dx (0.053). At h = 1.3 dx (0.07) no shell lies there.
+Real lattice_skin(Real h_over_dx);
 
 // Wall time per stage, s, accumulated since construction.
 struct StageTimes {
@@ -240,6 +250,8 @@ class FluidSystem {
   std::int64_t step_count() const { return steps_; }
   Real last_dt() const { return last_dt_; }
   Real h() const { return kernel_.h(); }
+  // The neighbour list's skin, a fraction of the support (SolverSettings::neighbor_skin).
+  Real neighbor_skin() const { return skin_; }
   Real dx() const { return settings_.dx; }
   // Over all processes (with a partition; particles() holds this process's and its ghosts).
   std::size_t fluid_count() const { return partition_ ? n_fluid_global_ : n_fluid_; }
@@ -395,6 +407,7 @@ class FluidSystem {
   // 1 / (-sum_d V d_x dW/dx(d)) over the lattice: the marker-marker pressure force across a
   // contact is that sum times p A, 3.2% short at h = 1.2 dx (cubic spline); this restores it.
   Real contact_scale_ = 1.0;
+  Real skin_ = 0.07;           // the neighbour list's skin (SolverSettings::neighbor_skin or lattice_skin)
   std::vector<BoundaryGroup> groups_;
   std::vector<std::uint32_t> order_;
   // The XSPH velocity correction of the last evaluation per particle, m/s, which the next drift
