@@ -30,6 +30,24 @@ inline std::unique_ptr<sph::FluidSystem> periodic_box(int threads, unsigned seed
   return sys;
 }
 
+// A still cube of water on the lattice, 12^3 particles of dx = 0.01 m, no walls, no gravity;
+// `change` edits the settings before the system is built.
+inline std::unique_ptr<sph::FluidSystem> still_block(const std::function<void(sph::SolverSettings&)>& change = {}) {
+  sph::FluidParams f;
+  f.rho0 = 1000.0;
+  f.nu = 1e-6;
+  f.c0 = 20.0;
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.threads = 1;
+  s.domain.lo = sph::Vec3::Constant(-0.02);
+  s.domain.hi = sph::Vec3::Constant(0.14);
+  if (change) change(s);
+  auto sys = std::make_unique<sph::FluidSystem>(f, s);
+  sys->add_fluid_box(sph::Vec3::Zero(), sph::Vec3::Constant(0.12));
+  return sys;
+}
+
 // A small dam break in a closed-bottom tank, under gravity: walls of the given approach,
 // XSPH and Shepard filtering on so that every code path runs.
 // `change` edits the settings before the system is built.

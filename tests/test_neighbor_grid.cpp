@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 
+#include "scenes.hpp"
 #include "sph/fluid_system.hpp"
 #include "sph/neighbor_grid.hpp"
 
@@ -228,19 +229,11 @@ TEST_CASE("the default skin leaves out the lattice shell past the support", "[ne
   CHECK(sph::lattice_skin(1.3) == 0.07);  // sqrt(8) dx is 1.088 supports out
   CHECK(sph::lattice_skin(1.2) == 0.07);  // sqrt(6) dx is 1.021 supports out, within 0.03
   const auto interior_count = [](double h_over_dx, std::optional<double> skin) {
-    sph::FluidParams f;
-    f.rho0 = 1000.0;
-    f.nu = 1e-6;
-    f.c0 = 20.0;
-    sph::SolverSettings s;
-    s.dx = 0.01;
-    s.h_over_dx = h_over_dx;
-    s.threads = 1;
-    s.neighbor_skin = skin;
-    s.domain.lo = Vec3(-0.02, -0.02, -0.02);
-    s.domain.hi = Vec3(0.14, 0.14, 0.14);
-    sph::FluidSystem sys(f, s);
-    sys.add_fluid_box(Vec3(0, 0, 0), Vec3(0.12, 0.12, 0.12));
+    auto block = test_scenes::still_block([&](sph::SolverSettings& s) {
+      s.h_over_dx = h_over_dx;
+      s.neighbor_skin = skin;
+    });
+    sph::FluidSystem& sys = *block;
     sys.initialize();
     const auto& ps = sys.particles();
     std::size_t centre = 0;
@@ -249,7 +242,7 @@ TEST_CASE("the default skin leaves out the lattice shell past the support", "[ne
     REQUIRE((ps.pos[centre] - Vec3(0.065, 0.065, 0.065)).norm() < 1e-9);
     std::vector<std::uint32_t> nb;
     sys.neighbors_of(centre, nb);
-    const double radius = sys.kernel().support() * (1.0 + sys.neighbor_skin()) / s.dx;  // in dx
+    const double radius = sys.kernel().support() * (1.0 + sys.neighbor_skin()) / 0.01;  // in dx
     return std::pair{nb.size(), radius};
   };
   // Lattice points (i, j, k) != 0 with i^2 + j^2 + k^2 <= n.
