@@ -142,10 +142,10 @@ struct SolverSettings {
 // its extra rebuilds cost less than the shorter lists save), or less where a shell of the
 // particles' cubic lattice of spacing dx lies between the support and support x 1.07, so that
 // the list radius stays just inside that shell (down to 0.03). Particles start on that lattice
-// and walls keep their markers on it, so such a shell puts up to 48 pairs per particle in the
-// list that no step uses until the lattice has broken up: h = 1.73 dx puts the 24 lattice
-// points at sqrt(13) dx, 1.042 supports out, in a skin of 0.07 (0.041 leaves them out),
-// h = 1.5 dx the 24 at sqrt(10) dx (0.053). At h = 1.3 dx (0.07) no shell lies there.
+// and walls keep their markers on it, so such a shell puts all its points in every list, and
+// no step uses them until the lattice has broken up: h = 1.73 dx puts the 24 lattice points at
+// sqrt(13) dx, 1.042 supports out, in a skin of 0.07 (0.041 leaves them out), h = 1.5 dx the 24
+// at sqrt(10) dx (0.053). At h = 1.2 and 1.3 dx (0.07) no shell lies there.
 Real lattice_skin(Real h_over_dx);
 
 // Wall time per stage, s, accumulated since construction.
