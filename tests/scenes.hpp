@@ -10,12 +10,18 @@
 
 namespace test_scenes {
 
-// A fully periodic box of water, 10^3 particles, with random velocities of up to 0.1 m/s.
-inline std::unique_ptr<sph::FluidSystem> periodic_box(int threads, unsigned seed = 7) {
+// Water of density 1000 kg/m^3 with the given kinematic viscosity (m^2/s) and sound speed (m/s).
+inline sph::FluidParams water(double nu, double c0) {
   sph::FluidParams f;
   f.rho0 = 1000.0;
-  f.nu = 1e-4;
-  f.c0 = 5.0;
+  f.nu = nu;
+  f.c0 = c0;
+  return f;
+}
+
+// A fully periodic box of water, 10^3 particles, with random velocities of up to 0.1 m/s.
+inline std::unique_ptr<sph::FluidSystem> periodic_box(int threads, unsigned seed = 7) {
+  const sph::FluidParams f = water(1e-4, 5.0);
   sph::SolverSettings s;
   s.dx = 0.01;
   s.threads = threads;
@@ -33,10 +39,7 @@ inline std::unique_ptr<sph::FluidSystem> periodic_box(int threads, unsigned seed
 // A still cube of water on the lattice, 12^3 particles of dx = 0.01 m, no walls, no gravity;
 // `change` edits the settings before the system is built.
 inline std::unique_ptr<sph::FluidSystem> still_block(const std::function<void(sph::SolverSettings&)>& change = {}) {
-  sph::FluidParams f;
-  f.rho0 = 1000.0;
-  f.nu = 1e-6;
-  f.c0 = 20.0;
+  const sph::FluidParams f = water(1e-6, 20.0);
   sph::SolverSettings s;
   s.dx = 0.01;
   s.threads = 1;
@@ -55,10 +58,7 @@ inline std::unique_ptr<sph::FluidSystem> small_dam_break(
     int threads, sph::BceApproach approach,
     sph::DensityDiffusion diffusion = sph::DensityDiffusion::None,
     const std::function<void(sph::SolverSettings&)>& change = {}) {
-  sph::FluidParams f;
-  f.rho0 = 1000.0;
-  f.nu = 1e-6;
-  f.c0 = 20.0;
+  const sph::FluidParams f = water(1e-6, 20.0);
   sph::SolverSettings s;
   s.dx = 0.01;
   s.threads = threads;
