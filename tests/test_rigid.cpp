@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "rigid/rigid_world.hpp"
 
@@ -139,6 +140,43 @@ TEST_CASE("a sphere comes to rest on a static floor through contact", "[rigid]")
   // Bullet's allowed penetration), and still.
   CHECK(s.position.z() == Approx(0.02).margin(1e-3));
   CHECK(s.velocity.norm() < 1e-3);
+}
+
+TEST_CASE("more resting contacts than the world's contact pool holds: every sphere rests", "[rigid]") {
+  // The world's pools hold 256 contact manifolds and 256 collision algorithms; 400 spheres on
+  // a floor need more of each, which Bullet then takes from the heap.
+  rigid::RigidWorld world(Vec3(0, 0, -9.81));
+  BodyDesc floor;
+  floor.name = "floor";
+  floor.shape = ShapeKind::Box;
+  floor.motion = rigid::Motion::Static;
+  floor.half_extents = Vec3(1.0, 1.0, 0.05);
+  floor.position = Vec3(0, 0, -0.05);  // top at z = 0
+  world.add_body(floor);
+  constexpr int kSide = 20;
+  constexpr double kRadius = 0.02;
+  std::vector<rigid::BodyId> balls;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j) {
+      BodyDesc ball;
+      ball.name = "ball";
+      ball.shape = ShapeKind::Sphere;
+      ball.radius = kRadius;
+      ball.density = 2000.0;
+      ball.position = Vec3(-0.8 + 0.08 * i, -0.8 + 0.08 * j, 0.05 + 0.002 * ((i + j) % 5));
+      balls.push_back(world.add_body(ball));
+    }
+  for (int i = 0; i < 1000; ++i) world.step(1e-3);
+  CHECK(world.bullet_world()->getDispatcher()->getNumManifolds() > 256);
+  double worst_height = 0.0, fastest = 0.0;
+  for (const rigid::BodyId b : balls) {
+    const auto s = world.state(b);
+    worst_height = std::max(worst_height, std::abs(s.position.z() - kRadius));
+    fastest = std::max(fastest, s.velocity.norm());
+  }
+  // As the single sphere above: one radius above the floor within a millimetre, and still.
+  CHECK(worst_height < 1e-3);
+  CHECK(fastest < 1e-3);
 }
 
 TEST_CASE("attaching to a user's world leaves the user's world and bodies alone", "[rigid]") {

@@ -60,6 +60,16 @@ void require_finite(const char* what, const Vec3& v) {
     throw InputError(concat(what, " must be finite, got ", v.transpose()));
 }
 
+// Bullet's default pools hold 4096 contact manifolds and 4096 collision algorithms, 7.2 MB in
+// double precision, all of it written (and so resident) when the pools thread their free lists.
+// Scenes here have tens of bodies; a pool that runs out hands its overflow to the heap (the
+// dispatcher's default), so a smaller pool limits nothing.
+btDefaultCollisionConstructionInfo pool_sizes() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 256;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+  return info;
+}
 }  // namespace
 
 KinematicMotion KinematicMotion::hold() { return KinematicMotion(); }
@@ -180,7 +190,7 @@ MassProperties mass_properties(const BodyDesc& d) {
 }
 
 RigidWorld::RigidWorld(const Vec3& gravity)
-    : config_(std::make_unique<btDefaultCollisionConfiguration>()),
+    : config_(std::make_unique<btDefaultCollisionConfiguration>(pool_sizes())),
       dispatcher_(std::make_unique<btCollisionDispatcher>(config_.get())),
       broadphase_(std::make_unique<btDbvtBroadphase>()),
       solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
