@@ -61,8 +61,8 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   std::vector<std::int64_t> id(n);
   for (int i = 0; i < n; ++i) id[i] = 7 * i;
   std::shuffle(id.begin(), id.end(), rng);
-  std::vector<std::uint32_t> order;
-  grid.sort(x, id, order, 2);
+  const auto sorted_order = grid.sort(x, id, 2);
+  const std::vector<std::uint32_t> order(sorted_order.begin(), sorted_order.end());
   std::vector<Vec3> sorted(n);
   for (int i = 0; i < n; ++i) sorted[i] = x[order[i]];
   // The order is a permutation that groups cells, ascending in id within a cell.
@@ -103,9 +103,8 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   // The filter one candidate at a time (builds without AVX-512) gives the same list, entry for
   // entry, as the 16-wide one: same form, same ranges, same bytes.
   NeighborGrid scalar(dom, r, r);
-  std::vector<std::uint32_t> order2;
-  scalar.sort(x, id, order2, 2);
-  REQUIRE(order2 == order);
+  const auto order2 = scalar.sort(x, id, 2);
+  REQUIRE(std::equal(order2.begin(), order2.end(), order.begin(), order.end()));
   scalar.set_vector_filter(false);
   NeighborList one;
   scalar.build_list(sorted, nullptr, one, 2);

@@ -110,7 +110,6 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
   parts.push_back({"neighbours/index", bytes(list_.packed_entries) + bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
-  parts.push_back({"neighbours/order", bytes(order_)});
   parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
                                    bytes(contact_body_start_) + bytes(contact_body_index_) +
                                    bytes(contact_fill_) + bytes(wet_) + bytes(wet_prev_) +
@@ -655,18 +654,19 @@ void FluidSystem::rebuild_lists(bool step_state) {
   {
     StageTimer t(times_, kSort);
     if (partition_) redistribute(extra);
-    grid_->sort(ps_.pos, ps_.id, order_, threads_);
+    // Valid until the list build below.
+    const std::span<const std::uint32_t> order = grid_->sort(ps_.pos, ps_.id, threads_);
     // acc is written before it is read again (but for a rebuild outside the evaluation).
-    ps_.permute(order_, threads_, step_state ? nullptr : &ps_.acc);
-    carry_marker_state(order_);
+    ps_.permute(order, threads_, step_state ? nullptr : &ps_.acc);
+    carry_marker_state(order);
     for (std::vector<Real>* a : extra) {
-      std::vector<Real> o(order_.size());
-      for (std::size_t i = 0; i < order_.size(); ++i) o[i] = (*a)[order_[i]];
+      std::vector<Real> o(order.size());
+      for (std::size_t i = 0; i < order.size(); ++i) o[i] = (*a)[order[i]];
       a->swap(o);
     }
     if (step_state && !xsph_.empty()) {
-      xsph_.resize(order_.size());
-      for (std::size_t i = 0; i < order_.size(); ++i)
+      xsph_.resize(order.size());
+      for (std::size_t i = 0; i < order.size(); ++i)
         xsph_[i] = Vec3(xsph_split_[0][i], xsph_split_[1][i], xsph_split_[2][i]);
       xsph_split_.clear();
     }
@@ -722,7 +722,7 @@ void FluidSystem::count_global() {
   n_markers_global_ = static_cast<std::size_t>(partition_->sum(m));
 }
 
-void FluidSystem::carry_marker_state(const std::vector<std::uint32_t>& order) {
+void FluidSystem::carry_marker_state(std::span<const std::uint32_t> order) {
   if (!owner_.empty()) {
     std::vector<std::int32_t> o(order.size());
     for (std::size_t i = 0; i < order.size(); ++i) o[i] = owner_[order[i]];

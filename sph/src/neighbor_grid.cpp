@@ -110,7 +110,7 @@ NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
 }
 
 std::size_t NeighborGrid::scratch_bytes() const {
-  std::size_t b = (cell_start_.capacity() + cell_of_particle_.capacity() + cell_fill_.capacity()) *
+  std::size_t b = (cell_start_.capacity() + cell_fill_.capacity()) *
                       sizeof(std::uint32_t) +
                   (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(float);
   for (const auto& s : fill_) b += s.capacity() * sizeof(std::uint32_t);
@@ -119,7 +119,7 @@ std::size_t NeighborGrid::scratch_bytes() const {
 }
 
 bool NeighborGrid::moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const {
-  if (px_.size() != pos.size()) return true;
+  if (stale_ || px_.size() != pos.size()) return true;
   // A staged coordinate s = float(x - lo) is within |s| 2^-24 of x - lo; the bound below takes
   // twice that per component (and the norm's sum of them), which also covers the double
   // arithmetic here.
@@ -201,30 +201,35 @@ int NeighborGrid::neighbor_cells(int k, int c, std::array<int, 3>& out) const {
   return m;
 }
 
-void NeighborGrid::sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
-                        std::vector<std::uint32_t>& order, int threads) {
+std::span<const std::uint32_t> NeighborGrid::sort(const std::vector<Vec3>& pos,
+                                                  const std::vector<std::int64_t>& id, int threads) {
   const std::size_t n = pos.size();
-  cell_of_particle_.resize(n);
+  // The staged positions' arrays lend their storage (NeighborGrid's members).
+  static_assert(sizeof(float) == sizeof(std::uint32_t) && alignof(float) == alignof(std::uint32_t));
+  stale_ = true;
+  px_.resize(n);
+  py_.resize(n);
+  std::uint32_t* const cell_of_particle = reinterpret_cast<std::uint32_t*>(px_.data());
+  std::uint32_t* const order = reinterpret_cast<std::uint32_t*>(py_.data());
   const std::int64_t ni = static_cast<std::int64_t>(n);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < ni; ++i) {
     const auto c = cell_of(pos[i]);
-    cell_of_particle_[i] = static_cast<std::uint32_t>(flat(c[0], c[1], c[2]));
+    cell_of_particle[i] = static_cast<std::uint32_t>(flat(c[0], c[1], c[2]));
   }
   // Stable counting sort.
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_particle_[i] + 1];
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_particle[i] + 1];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  order.resize(n);
   cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
-    order[cell_fill_[cell_of_particle_[i]]++] = static_cast<std::uint32_t>(i);
+    order[cell_fill_[cell_of_particle[i]]++] = static_cast<std::uint32_t>(i);
   // Within each cell, by id: an insertion sort, as a cell holds a few particles and most of
   // them kept their order since the last sort.
   const std::int64_t cells = static_cast<std::int64_t>(cell_start_.size()) - 1;
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(threads)
   for (std::int64_t c = 0; c < cells; ++c) {
-    std::uint32_t* o = order.data();
+    std::uint32_t* o = order;
     const std::uint32_t b = cell_start_[c], e = cell_start_[c + 1];
     for (std::uint32_t k = b + 1; k < e; ++k) {
       const std::uint32_t v = o[k];
@@ -237,6 +242,7 @@ void NeighborGrid::sort(const std::vector<Vec3>& pos, const std::vector<std::int
       o[q] = v;
     }
   }
+  return {order, n};
 }
 
 int NeighborGrid::runs_of(const std::array<int, 3>& c, std::uint32_t* j0, std::uint32_t* j1) const {
@@ -352,6 +358,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   px_.resize(n);
   py_.resize(n);
   pz_.resize(n);
+  stale_ = false;
   const Vec3 lo = domain_.lo;
   Real extent = 0.0;  // the largest |coordinate - lo|
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(max : extent)

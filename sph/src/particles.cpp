@@ -16,7 +16,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
   const bool swap = &to == &fields_;
   to.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
-      [this, field, swap](const std::vector<std::uint32_t>& order, int threads) {
+      [this, field, swap](std::span<const std::uint32_t> order, int threads) {
         const std::int64_t n = static_cast<std::int64_t>(order.size());
         reorder_.resize(order.size());
         if constexpr (std::is_same_v<T, Vec3>) {
@@ -155,7 +155,7 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   return i;
 }
 
-void ParticleSet::permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch) {
+void ParticleSet::permute(std::span<const std::uint32_t> order, int threads, std::vector<Vec3>* scratch) {
   if (scratch) reorder_.swap(*scratch);
   permute_fields(order, threads, scratch);
   if (scratch) {
@@ -227,7 +227,7 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
   rows_ = m;
 }
 
-void ParticleSet::permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip,
+void ParticleSet::permute_fields(std::span<const std::uint32_t> order, int threads, const void* skip,
                                  bool drop_markers) {
   for (const Field& f : fields_)
     if (f.array != skip) f.permute(order, threads);

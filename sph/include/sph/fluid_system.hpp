@@ -333,7 +333,7 @@ class FluidSystem {
   void build_projection_list();
   // Reorders the per-particle marker state kept outside ParticleSet (wet_) as ParticleSet was:
   // new[i] = old[order[i]].
-  void carry_marker_state(const std::vector<std::uint32_t>& order);
+  void carry_marker_state(std::span<const std::uint32_t> order);
   void reduce_group_forces();
   // The place of each marker in its group, by id (for sums in an order that no decomposition or
   // sort changes): slot = id - group_id_lo_[g] where the group's ids are contiguous, else the
@@ -409,7 +409,6 @@ class FluidSystem {
   Real contact_scale_ = 1.0;
   Real skin_ = 0.07;           // the neighbour list's skin (SolverSettings::neighbor_skin or lattice_skin)
   std::vector<BoundaryGroup> groups_;
-  std::vector<std::uint32_t> order_;
   // The XSPH velocity correction of the last evaluation per particle, m/s, which the next drift
   // adds (TR-2015-09 Eq. (8)); empty when SolverSettings::xsph is 0. Not reordered with the
   // particles: every evaluation recomputes it after its sort, before the next drift reads it.

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "sph/common.hpp"
@@ -125,13 +127,16 @@ class NeighborGrid {
   // Wraps x into the domain along periodic axes.
   Vec3 wrap(Vec3 x) const;
 
-  // Order of the particles by cell and, within a cell, by id: after permuting by it, each
-  // cell's particles are contiguous and ascending in id. Also records the cell ranges for that
-  // order. The order depends only on the positions and ids, not on the order the particles
-  // came in, so that a domain decomposition (whose processes hold the same particles in other
-  // orders) lists every particle's neighbours in the same order.
-  void sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
-            std::vector<std::uint32_t>& order, int threads);
+  // Order of the particles by cell and, within a cell, by id (new[i] = old[order[i]]): after
+  // permuting by it, each cell's particles are contiguous and ascending in id. Also records the
+  // cell ranges for that order. The order depends only on the positions and ids, not on the
+  // order the particles came in, so that a domain decomposition (whose processes hold the same
+  // particles in other orders) lists every particle's neighbours in the same order.
+  // The order is held in the staged positions' storage, which a sort makes stale (the next
+  // build_list stages them again): it is valid until then, and until then moved_more_than
+  // answers true.
+  std::span<const std::uint32_t> sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
+                                      int threads);
 
   // Neighbours within the radius (excluding i itself), visiting cells in a fixed order, for
   // positions already in the order of the last sort(). Where marker_flags is given, a particle
@@ -145,7 +150,8 @@ class NeighborGrid {
 
   // Whether some particle may have moved farther than dist since the last build_list: the
   // positions it staged (single precision) stand for the positions at the build, and their
-  // rounding counts as movement, so a false answer is exact. Order-independent.
+  // rounding counts as movement, so a false answer is exact. Order-independent. True after a
+  // sort that no build_list has followed.
   bool moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const;
   // The positions the last build staged, per axis, m from the domain's lower corner (a
   // checkpoint saves them, so that a restart rebuilds where the saved run would have).
@@ -250,7 +256,6 @@ class NeighborGrid {
   // Scratch of sort() and build_list(), kept from one build to the next so that a rebuild
   // allocates only where a buffer must grow past its capacity.
   std::vector<std::uint32_t> cell_start_;  // size cells + 1
-  std::vector<std::uint32_t> cell_of_particle_;
   std::vector<std::uint32_t> cell_fill_;   // the sort's insertion points, per cell
   // The list's layout (build_list): per thread, its segment's start and capacity, and the
   // entries its chunk took in the last scan; the room after the segments for the markers' lists.
@@ -261,8 +266,12 @@ class NeighborGrid {
   bool long_ = false;  // the last build met a run of over 255 candidates (no packed list)
   // Positions staged for the list build's distance filter: single precision, from the domain's
   // lower corner (the filter's radius carries the rounding, so no pair within it is missed).
-  // Kept until the next build: they tell how far the particles have moved since.
+  // Kept until the next sort: they tell how far the particles have moved since the build. The
+  // sort, which comes only when they have moved too far, keeps its cell of each particle in
+  // px_'s storage and the order it returns in py_'s (8 bytes a particle less than arrays of
+  // their own); stale_ says so until build_list stages the positions again.
   std::vector<float> px_, py_, pz_;
+  bool stale_ = false;
   // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
   std::vector<std::vector<std::uint32_t>> fill_;
   std::vector<std::vector<std::uint32_t>> unpacked_;  // per thread: a fluid list, unpacked

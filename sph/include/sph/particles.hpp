@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -71,7 +72,7 @@ class ParticleSet {
   struct Field {
     std::string name;
     std::function<void(std::size_t)> resize;
-    std::function<void(const std::vector<std::uint32_t>&, int threads)> permute;
+    std::function<void(std::span<const std::uint32_t>, int threads)> permute;
     std::function<std::size_t()> bytes;  // the array's allocation (capacity), bytes
     std::function<void()> shrink;        // frees the allocation beyond the array's size
     const void* array;                   // the member array itself
@@ -102,7 +103,7 @@ class ParticleSet {
   // field's old values, and the set keeps no buffer of its own. The scratch may be one of the
   // set's own Vec3 fields, which is then not carried (the fluid lends acc, which its next
   // evaluation writes for every particle before reading it).
-  void permute(const std::vector<std::uint32_t>& order, int threads, std::vector<Vec3>* scratch = nullptr);
+  void permute(std::span<const std::uint32_t> order, int threads, std::vector<Vec3>* scratch = nullptr);
 
   // Like permute, but `keep` may leave markers out (a domain decomposition hands them to another
   // process): their rows go with them. keep must be ascending.
@@ -125,7 +126,7 @@ class ParticleSet {
   template <class T>
   void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
-  void permute_fields(const std::vector<std::uint32_t>& order, int threads, const void* skip,
+  void permute_fields(std::span<const std::uint32_t> order, int threads, const void* skip,
                       bool drop_markers = false);
 
   std::vector<Field> fields_;
