@@ -124,7 +124,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   for (const auto& b : staging_) staging += bytes(b);
   for (const auto& b : unpacked_) staging += bytes(b);
   parts.push_back({"momentum staging", staging});
-  parts.push_back({"other scratch (shepard, outflow)", bytes(shepard_scratch_) + bytes(keep_)});
+  parts.push_back({"other scratch (shepard)", bytes(shepard_scratch_)});
   return parts;
 }
 
@@ -378,7 +378,6 @@ void FluidSystem::initialize() {
   // bytes a particle more at its peak (the dam break of bench_dam_break).
   malloc_trim(0);
 #endif
-  if (!partition_) keep_.reserve(ps_.size());
   // The fluid's viscous velocity is its velocity (in a step, the predicted one).
   for (std::size_t i = 0; i < ps_.size(); ++i)
     if (ps_.kind[i] == Kind::Fluid) ps_.vvis[i] = ps_.vel[i];
@@ -388,7 +387,6 @@ void FluidSystem::initialize() {
     // every process built: the rest of its memory goes back.
     ps_.shrink_to_fit();
     wet_.shrink_to_fit();
-    keep_.reserve(ps_.size());
   }
   state_checked_ = false;
   initialized_ = true;
@@ -1540,9 +1538,13 @@ void FluidSystem::remove_outflow() {
   // counts are the owners' summed over the processes.
   const std::int64_t out_all = partition_ ? partition_->sum(out_owned) : out;
   if (out_all == 0) return;
-  // Survivors keep their order, so the run stays independent of the thread count. (keep_ has
-  // the capacity of the whole set since initialize(): a removal allocates nothing.)
-  keep_.clear();
+  // Survivors keep their order, so the run stays independent of the thread count. Their list
+  // is held in p_over_rho2_'s storage, which no pass reads from the evaluation's last pass
+  // until the next step's continuity pass has written it (a removal allocates nothing).
+  static_assert(sizeof(Real) >= sizeof(std::uint32_t) && alignof(Real) >= alignof(std::uint32_t));
+  p_over_rho2_.resize(ps_.size());
+  std::uint32_t* const keep = reinterpret_cast<std::uint32_t*>(p_over_rho2_.data());
+  std::size_t kept = 0;
   std::array<std::int64_t, 3> by_reason{};
   std::size_t first = ps_.size();
   for (std::size_t i = 0; i < ps_.size(); ++i) {
@@ -1552,7 +1554,7 @@ void FluidSystem::remove_outflow() {
       if (first == ps_.size()) first = i;
       continue;
     }
-    keep_.push_back(static_cast<std::uint32_t>(i));
+    keep[kept++] = static_cast<std::uint32_t>(i);
   }
   for (int r = 0; r < 3; ++r)
     removed_by_reason_[r] += static_cast<std::size_t>(partition_ ? partition_->sum(by_reason[r]) : by_reason[r]);
@@ -1564,8 +1566,9 @@ void FluidSystem::remove_outflow() {
   const Vec3 first_pos = named ? ps_.pos[first] : Vec3::Zero();
   const Real first_speed = named ? ps_.vvis[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;
   if (out > 0) {
-    ps_.permute(keep_, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
-    carry_marker_state(keep_);
+    const std::span<const std::uint32_t> survivors(keep, kept);
+    ps_.permute(survivors, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
+    carry_marker_state(survivors);
   }
   removed_last_ = static_cast<std::size_t>(out_all);
   removed_total_ += removed_last_;
@@ -1756,7 +1759,6 @@ void FluidSystem::restored() {
     for (int k = 0; k < 3; ++k) same(kStagedNames[k], grid_->staged(k).size(), n);
     if (!contact_.index.empty()) check_list("contacts", contact_);
   }
-  keep_.reserve(n);
   index_group_slots();
   initialized_ = true;
   if (partition_ || list_age_ < 0) {

@@ -436,7 +436,6 @@ class FluidSystem {
   std::size_t n_fluid_initial_ = 0;
   std::size_t removed_last_ = 0, removed_total_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
-  std::vector<std::uint32_t> keep_;  // scratch of remove_outflow, reserved by initialize()
   Real time_ = 0.0;
   std::int64_t steps_ = 0;
   Real last_dt_ = 0.0;
