@@ -45,7 +45,7 @@ std::vector<unsigned char> fluid_bytes(const fsi::World& w) {
     const auto* c = reinterpret_cast<const unsigned char*>(v.data());
     b.insert(b.end(), c, c + v.size() * sizeof(v[0]));
   };
-  put(p.pos), put(p.vel), put(p.rho), put(p.p), put(p.mass), put(p.id), put(p.acc), put(p.drho), put(p.vvis);
+  put(p.pos), put(p.vel), put(p.rho), put(p.p), put(p.mass), put(p.id), put(p.acc), put(p.vvis);
   return b;
 }
 

@@ -37,34 +37,36 @@ TEST_CASE("density diffusion: a density wave decays at delta h c0 k^2", "[diffus
   // Laplacian on the lattice, 20 and 40 particles per wavelength, h = 1.2 dx; within 4%.
   for (int n : {20, 40}) {
     auto sys = density_wave(sph::DensityDiffusion::Molteni, n);
-    sys->step();
+    sys->initialize();
+    const std::vector<double> drho = sys->density_rates();  // at rest: the diffusion term
     const auto& ps = sys->particles();
     const double k = 2.0 * std::numbers::pi / (n * sys->dx());
     const double rate = sys->settings().diffusion_delta * sys->h() * sys->fluid().sound_speed() * k * k;
     double num = 0.0, den = 0.0, net = 0.0, gross = 0.0;
     for (std::size_t i = 0; i < ps.size(); ++i) {
       const double expected = -rate * 1000.0 * 1e-3 * std::sin(k * ps.pos[i].x());
-      num += (ps.drho[i] - expected) * (ps.drho[i] - expected);
+      num += (drho[i] - expected) * (drho[i] - expected);
       den += expected * expected;
-      net += ps.mass[i] / ps.rho[i] * ps.drho[i];
-      gross += std::abs(ps.mass[i] / ps.rho[i] * ps.drho[i]);
+      net += ps.mass[i] / ps.rho[i] * drho[i];
+      gross += std::abs(ps.mass[i] / ps.rho[i] * drho[i]);
     }
     const double err = std::sqrt(num / den);
-    std::printf("density wave, %d per wavelength: relative RMS error of the diffusion rate %.4f\n", n, err);
+    std::printf("density wave, %d per wavelength: relative RMS error of the diffusion rate %.4f, "
+                "sum V D %.3g of sum |V D|\n", n, err, net / gross);
     // The error does not fall with the wavelength: it is the lattice's second moment of the
     // kernel at h = 1.2 dx (sum V x_ab (x) grad W + I = 3.2e-2, docs/VALIDATION.md Sec. 2).
     CHECK(err < 0.04);
-    // Antisymmetric pair terms: sum_a V_a D_a vanishes (measured 1.6e-8 of sum |V D|: what is
-    // left is the continuity term of the velocities the step's kick gives, ~2e-5 of D).
+    // Antisymmetric pair terms: sum_a V_a D_a vanishes, to rounding at rest (measured 3.8e-16
+    // and 5.4e-16 of sum |V D|; after a step, 1.6e-8: the continuity term of its kick).
     INFO("net " << net << ", gross " << gross);
-    CHECK(std::abs(net) < 1e-6 * gross);
+    CHECK(std::abs(net) < 1e-12 * gross);
   }
 }
 
 TEST_CASE("density diffusion: Fourtakas leaves the hydrostatic state alone, Molteni does not",
           "[diffusion]") {
-  // The small dam break's column at its hydrostatic start, one step of 1e-8 s: any drho is the
-  // diffusion term (the velocities stay ~1e-7 m/s).
+  // The small dam break's column at its hydrostatic start, at rest: any drho is the diffusion
+  // term.
   double max_rate[2] = {};
   int idx = 0;
   for (auto d : {sph::DensityDiffusion::Molteni, sph::DensityDiffusion::Fourtakas}) {
@@ -84,9 +86,10 @@ TEST_CASE("density diffusion: Fourtakas leaves the hydrostatic state alone, Molt
       ps.p[i] = sys->eos().pressure(ps.rho[i]);
       ps.mass[i] = ps.rho[i] * 1e-6;
     }
-    sys->step();
+    sys->initialize();
+    const std::vector<double> drho = sys->density_rates();  // as the first step's continuity pass
     for (std::size_t i = 0; i < ps.size(); ++i)
-      if (ps.kind[i] == sph::Kind::Fluid) max_rate[idx] = std::max(max_rate[idx], std::abs(ps.drho[i]));
+      if (ps.kind[i] == sph::Kind::Fluid) max_rate[idx] = std::max(max_rate[idx], std::abs(drho[i]));
     ++idx;
   }
   // Molteni's term, 2 delta h c0 rho0 g dz / c0^2 * (the kernel's truncation) at the floor and
@@ -94,7 +97,7 @@ TEST_CASE("density diffusion: Fourtakas leaves the hydrostatic state alone, Molt
   std::printf("hydrostatic column: max |drho/dt| Molteni %.4g, Fourtakas %.4g kg/m^3/s\n",
               max_rate[0], max_rate[1]);
   CHECK(max_rate[0] > 0.02);
-  // Measured: Molteni 54.8, Fourtakas 3.6e-5 kg/m^3/s (with the slope at rho0, as Fourtakas
+  // Measured: Molteni 54.8, Fourtakas 1.7e-5 kg/m^3/s (with the slope at rho0, as Fourtakas
   // et al. write it, 1.49: the local slope of FluidSystem::continuity_impl removes that).
   CHECK(max_rate[1] < 1e-5 * max_rate[0]);
 }

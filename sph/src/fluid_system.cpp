@@ -506,9 +506,13 @@ Real FluidSystem::step_limited(Real dt_max) {
       if (ps_.kind[i] == Kind::Fluid) ps_.vel[i] += half * ps_.acc[i];
   }
   {
+    // The rates are read once, by the drift below, which then writes the fluid's vvis: until
+    // then they stand in the first component of the fluid's vvis, which nothing reads from the
+    // evaluation's last pass on (the continuity pass reads the half-step vel), so that no array
+    // of its own holds them (8 bytes a particle).
     StageTimer t(times_, kFluid);
-    compute_continuity(dt);
-    if (partition_) partition_->refresh({{ps_.drho.data(), sizeof(Real)}});
+    compute_continuity(dt, ps_.vvis.data()->data(), 3);
+    if (partition_) partition_->refresh({{ps_.vvis.data(), sizeof(Vec3)}});
   }
   {
     StageTimer t(times_, kIntegrate);
@@ -516,7 +520,7 @@ Real FluidSystem::step_limited(Real dt_max) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
-      ps_.rho[i] += dt * ps_.drho[i];
+      ps_.rho[i] += dt * ps_.vvis[i].x();  // drho/dt, above
       const Vec3 drift = xs ? Vec3(ps_.vel[i] + xs[i]) : ps_.vel[i];
       ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * drift);
       ps_.vvis[i] = ps_.vel[i] + half * ps_.acc[i];  // predicted, for the viscous terms
@@ -1139,18 +1143,26 @@ void FluidSystem::compute_xsph() {
   });
 }
 
-void FluidSystem::compute_continuity(Real dt) {
+void FluidSystem::compute_continuity(Real dt, Real* out, std::size_t stride) {
   const bool d = settings_.density_diffusion != DensityDiffusion::None;
   if (kernel_.type() == KernelType::CubicSpline)
-    d ? continuity_impl<KernelType::CubicSpline, true>(dt)
-      : continuity_impl<KernelType::CubicSpline, false>(dt);
+    d ? continuity_impl<KernelType::CubicSpline, true>(dt, out, stride)
+      : continuity_impl<KernelType::CubicSpline, false>(dt, out, stride);
   else
-    d ? continuity_impl<KernelType::WendlandC2, true>(dt)
-      : continuity_impl<KernelType::WendlandC2, false>(dt);
+    d ? continuity_impl<KernelType::WendlandC2, true>(dt, out, stride)
+      : continuity_impl<KernelType::WendlandC2, false>(dt, out, stride);
+}
+
+std::vector<Real> FluidSystem::density_rates() {
+  if (!initialized_) throw std::logic_error("FluidSystem::density_rates needs initialize() first");
+  std::vector<Real> out(ps_.size(), 0.0);
+  compute_continuity(0.0, out.data(), 1);
+  if (partition_) partition_->refresh({{out.data(), sizeof(Real)}});
+  return out;
 }
 
 template <KernelType KT, bool kDiffuse>
-void FluidSystem::continuity_impl(Real dt) {
+void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
   // TR-2015-09 Eq. (4) at the half step: separations x_ab + dt/2 (v_a - v_b) with the half-step
   // velocities. Markers enter with the wall's own velocity (Adami et al. 2012, Sec. 2.3: the
   // prescribed wall velocity, not Eq. (9), in the continuity equation), so the density responds
@@ -1292,7 +1304,7 @@ void FluidSystem::continuity_impl(Real dt) {
         dr += acc[l];
         dd_sum += dif[l];
       }
-      ps_.drho[i] = rhoi * dr + diff * dd_sum;
+      out[i * stride] = rhoi * dr + diff * dd_sum;
     }
   }
 }
@@ -1678,7 +1690,6 @@ void FluidSystem::restored() {
   for (const auto& [name, size] :
        {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
         {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
-        {"drho", ps_.drho.size()},
         {"vvis", ps_.vvis.size()}, {"volume", volume_.size()}})
     same(name, size, n);
   same("integrator/xsph", xsph_.size(), settings_.xsph > 0.0 ? n : 0);

@@ -61,7 +61,6 @@ void ParticleSet::register_all() {
   register_field(fields_, "group", group);
   register_field(fields_, "id", id);
   register_field(fields_, "acc", acc);
-  register_field(fields_, "drho", drho);
   register_field(fields_, "vvis", vvis);
   register_field(fields_, "row", row);
   if (motion_) {
@@ -140,7 +139,6 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   group[i] = k == Kind::Fluid ? -1 : grp;
   id[i] = next_id_++;
   acc[i].setZero();
-  drho[i] = 0.0;
   vvis[i] = v;
   row[i] = -1;
   if (k != Kind::Fluid) {

@@ -222,6 +222,10 @@ class FluidSystem {
   const TaitEos& eos() const { return eos_; }
   const NeighborGrid& grid() const { return *grid_; }
   const NeighborList& neighbors() const { return list_; }
+  // drho/dt of every particle (0 for markers) in the present state, as a step's continuity
+  // pass gives it (Eq. (4) with density diffusion), for diagnostics: a step keeps the rates no
+  // longer than its drift. Needs the lists of the last evaluation (after initialize()).
+  std::vector<Real> density_rates();
   // Particle i's neighbours in the list (within the list's radius, in the list's order) into
   // out, whatever the list's form; returns their count.
   std::size_t neighbors_of(std::size_t i, std::vector<std::uint32_t>& out) const {
@@ -317,9 +321,11 @@ class FluidSystem {
   // parallel (dynamic chunks), whatever the list's form.
   template <class F>
   void for_each_fluid_list(F&& f);
-  void compute_continuity(Real dt);
+  // The continuity pass: drho/dt of each owned fluid particle i into out[i * stride] (markers'
+  // and ghosts' places untouched).
+  void compute_continuity(Real dt, Real* out, std::size_t stride);
   template <KernelType KT, bool kDiffuse>
-  void continuity_impl(Real dt);
+  void continuity_impl(Real dt, Real* out, std::size_t stride);
   void compute_marker_forces();
   template <KernelType KT>
   void marker_forces_impl();
@@ -458,7 +464,6 @@ void FluidSystem::visit_state(V& v) {
   v.array("particles/group", p.group, "marker group index, -1 for fluid");
   v.array("particles/id", p.id, "stable particle id");
   v.array("particles/acc", p.acc, "m/s^2");
-  v.array("particles/drho", p.drho, "kg/m^3/s");
   v.array("particles/vvis", p.vvis, "m/s");
   // One row per marker, in the markers' particle order (ParticleSet::row, not saved, is
   // renumbered on restore).

@@ -38,12 +38,12 @@ class ParticleSet {
 
   // --- rates and integrator scratch ---
   std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
-  std::vector<Real> drho;         // drho/dt, kg/m^3/s
 
   // Velocity in the viscous term, m/s: a marker's no-slip velocity (TR-2015-09 Eq. 9), a fluid
   // particle's own velocity (the force loop reads one array for both). Within a step, vel holds
   // a fluid particle's half-step velocity and vvis its predicted velocity, which the evaluation
-  // reads (FluidSystem::step).
+  // reads (FluidSystem::step); from the continuity pass to the drift, a fluid particle's
+  // vvis.x() holds its drho/dt (FluidSystem::density_rates gives the rates).
   std::vector<Vec3> vvis;
   std::vector<std::int32_t> row;  // a marker's row in the marker fields below; -1 for fluid
 
