@@ -108,7 +108,9 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
-  parts.push_back({"neighbours/index", bytes(list_.packed_entries) + bytes(list_.index) + bytes(list_.offset)});
+  // The packed fluid lists, and the other lists (the markers', or all of an unpacked list).
+  parts.push_back({"neighbours/packed", bytes(list_.packed_entries)});
+  parts.push_back({"neighbours/index", bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
   parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
                                    bytes(contact_body_start_) + bytes(contact_body_index_) +
