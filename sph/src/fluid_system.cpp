@@ -678,8 +678,15 @@ void FluidSystem::rebuild_lists(bool step_state) {
   }
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
+  // Until the evaluation writes it, acc lends its storage to the build (the markers' counts,
+  // 4 bytes a particle per thread), but for a rebuild outside the evaluation.
+  static_assert(sizeof(Vec3) % sizeof(std::uint32_t) == 0);
+  const std::span<std::uint32_t> lent =
+      step_state ? std::span<std::uint32_t>()
+                 : std::span<std::uint32_t>(reinterpret_cast<std::uint32_t*>(ps_.acc.data()),
+                                            ps_.acc.size() * (sizeof(Vec3) / sizeof(std::uint32_t)));
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
-                    threads_);
+                    threads_, lent);
   build_contact_list();
   build_projection_list();
   list_age_ = 0;

@@ -340,7 +340,7 @@ void NeighborGrid::find_runs(std::uint32_t i, RunCache& cache) const {
 
 void NeighborGrid::build_list(const std::vector<Vec3>& pos,
                               const std::uint8_t* is_marker, NeighborList& list,
-                              int threads) {
+                              int threads, std::span<std::uint32_t> scratch) {
   // Particles that are not markers scan the cells around them. Markers want only their fluid
   // neighbours, which is the transpose of the fluid's marker neighbours (the distance test is
   // symmetric), so they do not scan at all: walls are often half of all particles.
@@ -632,8 +632,14 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     // order) with thread t's part after those of threads before it, and each thread then fills
     // its parts in its chunk's order: the same lists as a serial transpose, on any thread count.
     // The pairs are those of the fluid's lists, so a compact list's markers fit it too.
-    std::vector<std::vector<std::uint32_t>>& tcount = fill_;
-    tcount.resize(std::max<std::size_t>(tcount.size(), nt));
+    std::vector<std::uint32_t*>& tcount = counts_;
+    tcount.resize(nt);  // allocates only when the thread count grows
+    const bool lent = scratch.size() >= static_cast<std::size_t>(nt) * n;
+    if (!lent) fill_.resize(std::max<std::size_t>(fill_.size(), nt));
+    for (int t = 0; t < nt; ++t) {
+      if (!lent) fill_[t].resize(n);
+      tcount[t] = lent ? scratch.data() + static_cast<std::size_t>(t) * n : fill_[t].data();
+    }
     unpacked_.resize(std::max<std::size_t>(unpacked_.size(), nt));
     std::size_t longest = 0;
     for (std::size_t i = 0; i < n; ++i) longest = std::max<std::size_t>(longest, list.count(i));
@@ -643,10 +649,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     const NeighborList& l = list;
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
-      std::vector<std::uint32_t>& c = tcount[t];
+      std::uint32_t* const c = tcount[t];
       std::uint32_t* nb = unpacked_[t].data();
       RunCache cache;
-      c.assign(n, 0);
+      std::fill(c, c + n, 0u);
       const std::size_t b = n * t / team, e = n * (t + 1) / team;
       for (std::size_t i = b; i < e; ++i) {
         if (is_marker[i]) continue;
@@ -681,7 +687,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     }
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {
-      std::vector<std::uint32_t>& at = tcount[t];
+      std::uint32_t* const at = tcount[t];
       std::uint32_t* nb = unpacked_[t].data();
       RunCache cache;
       const std::size_t b = n * t / team, e = n * (t + 1) / team;

@@ -141,8 +141,10 @@ class NeighborGrid {
   // Neighbours within the radius (excluding i itself), visiting cells in a fixed order, for
   // positions already in the order of the last sort(). Where marker_flags is given, a particle
   // i with marker_flags[i] != 0 gets only neighbours j with marker_flags[j] == 0.
+  // scratch: room the caller may lend for the markers' counts (threads x particles entries,
+  // its contents lost); where it is shorter the grid uses arrays of its own, kept between builds.
   void build_list(const std::vector<Vec3>& pos, const std::uint8_t* marker_flags,
-                  NeighborList& list, int threads);
+                  NeighborList& list, int threads, std::span<std::uint32_t> scratch = {});
   // Whether build_list filters candidates 16 at a time (AVX-512 builds; on by default) or one
   // at a time, as builds without AVX-512 always do. The two give the same list; the switch is
   // there so that a test can show it on a machine that has AVX-512.
@@ -272,8 +274,10 @@ class NeighborGrid {
   // their own); stale_ says so until build_list stages the positions again.
   std::vector<float> px_, py_, pz_;
   bool stale_ = false;
-  // Per thread: its chunk's entries per marker, then its offsets in the markers' lists.
+  // Per thread: its chunk's entries per marker, then its offsets in the markers' lists (where
+  // build_list's caller lends no room for them).
   std::vector<std::vector<std::uint32_t>> fill_;
+  std::vector<std::uint32_t*> counts_;  // per thread: where its counts stand (fill_ or lent)
   std::vector<std::vector<std::uint32_t>> unpacked_;  // per thread: a fluid list, unpacked
 };
 
