@@ -105,7 +105,7 @@ struct Options {
 double spacing_for(double n) { return std::cbrt(0.4 * 0.67 * 0.3 / n); }
 
 struct Figures {
-  double fluid = 0, markers = 0, steps = 0, wall = 0, cpu = 0, sim = 0, peak = 0, rebuilds = 0;
+  double fluid = 0, markers = 0, steps = 0, wall = 0, cpu = 0, sim = 0, peak = 0, rebuilds = 0, layouts = 0;
   double peak_built = 0, peak_init = 0, peak_first = 0;  // the peak once built, initialised, after a step
 };
 
@@ -150,6 +150,7 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   const auto before = sys->stage_times();
   const double c_before = coupled.coupling_seconds();
   const std::int64_t builds_before = sys->list_builds();
+  const std::int64_t layouts_before = sys->grid().layouts();
   const double t0 = sys->time();
   const double cpu_start = cpu_seconds();
   const auto start = std::chrono::steady_clock::now();
@@ -174,6 +175,7 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   f.peak_init = peak_init;
   f.peak_first = peak_first;
   f.rebuilds = static_cast<double>(sys->list_builds() - builds_before);
+  f.layouts = static_cast<double>(sys->grid().layouts() - layouts_before);
   if (quiet) return f;
   const double nf = f.fluid;
   const double nb = mean_fluid_neighbours(*sys);
@@ -200,7 +202,7 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
   const double noise = cases::pressure_noise(*sys);
   std::printf("  pressure noise           %.4g Pa (%.3g%% of rho g H), t = %.3g s\n", noise,
               100.0 * noise / (1000.0 * 9.81 * 0.3), sys->time());
-  std::printf("  list rebuilds            %.0f of %d steps\n", f.rebuilds, steps);
+  std::printf("  list rebuilds            %.0f of %d steps (%.0f laid out afresh)\n", f.rebuilds, steps, f.layouts);
   const auto& st = sys->stage_times();
   std::printf("  stage share:");
   for (int k = 0; k < sph::StageTimes::kCount; ++k)

@@ -583,6 +583,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     // Segments of the measured sizes with an eighth more (and room for a few runs of
     // candidates), the markers' lists after them or in their own array; fresh allocations
     // (nothing is kept).
+    ++layouts_;
     std::uint64_t at = 0;
     for (std::size_t t = 0; t < segs; ++t) {
       seg_begin_[t] = at;

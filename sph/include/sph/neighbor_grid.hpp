@@ -107,6 +107,9 @@ class NeighborGrid {
   // Bytes allocated for the sort's and the list build's scratch (kept between builds).
   std::size_t scratch_bytes() const;
   Real radius() const { return radius_; }
+  // How many times build_list laid the list out afresh (a first build, a new thread count, a
+  // segment outgrown, a change of form), each a counting scan and a writing scan.
+  std::int64_t layouts() const { return layouts_; }
   // The radius of the list build's single-precision distance filter (radius() widened by its
   // rounding) for staged coordinates up to `extent` from the domain's lower corner (at least
   // the domain's size): the list holds every pair within radius() and may hold pairs up to this.
@@ -264,6 +267,7 @@ class NeighborGrid {
   std::vector<std::uint64_t> seg_begin_, seg_cap_, seg_used_;
   std::uint64_t markers_cap_ = 0;
   bool vector_filter_ = true;  // set_vector_filter
+  std::int64_t layouts_ = 0;
   bool wide_ = false;  // the last build met a pair too far apart in the order for 16-bit offsets
   bool long_ = false;  // the last build met a run of over 255 candidates (no packed list)
   // Positions staged for the list build's distance filter: single precision, from the domain's
