@@ -50,6 +50,17 @@ rigid::MassProperties by_lattice(const BodyDesc& d, int n) {
   return {vol, I / vol};
 }
 
+// A static floor slab 0.1 m thick with its top at z = 0, half_width either way along x and y.
+BodyDesc static_floor(double half_width) {
+  BodyDesc floor;
+  floor.name = "floor";
+  floor.shape = ShapeKind::Box;
+  floor.motion = rigid::Motion::Static;
+  floor.half_extents = Vec3(half_width, half_width, 0.05);
+  floor.position = Vec3(0, 0, -0.05);
+  return floor;
+}
+
 }  // namespace
 
 TEST_CASE("mass properties of box, sphere, cylinder and capsule match lattice integration",
@@ -121,13 +132,7 @@ TEST_CASE("an applied force balancing gravity keeps a body at rest", "[rigid]") 
 
 TEST_CASE("a sphere comes to rest on a static floor through contact", "[rigid]") {
   rigid::RigidWorld world(Vec3(0, 0, -9.81));
-  BodyDesc floor;
-  floor.name = "floor";
-  floor.shape = ShapeKind::Box;
-  floor.motion = rigid::Motion::Static;
-  floor.half_extents = Vec3(0.5, 0.5, 0.05);
-  floor.position = Vec3(0, 0, -0.05);  // top at z = 0
-  world.add_body(floor);
+  world.add_body(static_floor(0.5));
   BodyDesc ball;
   ball.shape = ShapeKind::Sphere;
   ball.radius = 0.02;
@@ -146,13 +151,7 @@ TEST_CASE("more resting contacts than the world's contact pool holds: every sphe
   // The world's pools hold 256 contact manifolds and 256 collision algorithms; 400 spheres on
   // a floor need more of each, which Bullet then takes from the heap.
   rigid::RigidWorld world(Vec3(0, 0, -9.81));
-  BodyDesc floor;
-  floor.name = "floor";
-  floor.shape = ShapeKind::Box;
-  floor.motion = rigid::Motion::Static;
-  floor.half_extents = Vec3(1.0, 1.0, 0.05);
-  floor.position = Vec3(0, 0, -0.05);  // top at z = 0
-  world.add_body(floor);
+  world.add_body(static_floor(1.0));
   constexpr int kSide = 20;
   constexpr double kRadius = 0.02;
   std::vector<rigid::BodyId> balls;
@@ -283,12 +282,7 @@ TEST_CASE("prescribed kinematic motions: the state after each step is the analyt
 
 TEST_CASE("a kinematic paddle pushes a dynamic box through contact", "[rigid][kinematic]") {
   rigid::RigidWorld world(Vec3(0, 0, -9.81));
-  BodyDesc floor;
-  floor.name = "floor";
-  floor.motion = rigid::Motion::Static;
-  floor.half_extents = Vec3(1, 1, 0.05);
-  floor.position = Vec3(0, 0, -0.05);
-  world.add_body(floor);
+  world.add_body(static_floor(1.0));
   BodyDesc box;
   box.name = "box";
   box.half_extents = Vec3::Constant(0.02);
