@@ -680,11 +680,8 @@ void FluidSystem::rebuild_lists(bool step_state) {
   static_assert(sizeof(Kind) == 1);
   // Until the evaluation writes it, acc lends its storage to the build (the markers' counts,
   // 4 bytes a particle per thread), but for a rebuild outside the evaluation.
-  static_assert(sizeof(Vec3) % sizeof(std::uint32_t) == 0);
   const std::span<std::uint32_t> lent =
-      step_state ? std::span<std::uint32_t>()
-                 : std::span<std::uint32_t>(reinterpret_cast<std::uint32_t*>(ps_.acc.data()),
-                                            ps_.acc.size() * (sizeof(Vec3) / sizeof(std::uint32_t)));
+      step_state ? std::span<std::uint32_t>() : internal::lend_storage<std::uint32_t>(ps_.acc);
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
                     threads_, lent);
   build_contact_list();
@@ -1562,9 +1559,8 @@ void FluidSystem::remove_outflow() {
   // Survivors keep their order, so the run stays independent of the thread count. Their list
   // is held in p_over_rho2_'s storage, which no pass reads from the evaluation's last pass
   // until the next step's continuity pass has written it (a removal allocates nothing).
-  static_assert(sizeof(Real) >= sizeof(std::uint32_t) && alignof(Real) >= alignof(std::uint32_t));
   p_over_rho2_.resize(ps_.size());
-  std::uint32_t* const keep = reinterpret_cast<std::uint32_t*>(p_over_rho2_.data());
+  std::uint32_t* const keep = internal::lend_storage<std::uint32_t>(p_over_rho2_).data();
   std::size_t kept = 0;
   std::array<std::int64_t, 3> by_reason{};
   std::size_t first = ps_.size();

@@ -205,12 +205,12 @@ std::span<const std::uint32_t> NeighborGrid::sort(const std::vector<Vec3>& pos,
                                                   const std::vector<std::int64_t>& id, int threads) {
   const std::size_t n = pos.size();
   // The staged positions' arrays lend their storage (NeighborGrid's members).
-  static_assert(sizeof(float) == sizeof(std::uint32_t) && alignof(float) == alignof(std::uint32_t));
+  static_assert(sizeof(float) == sizeof(std::uint32_t));
   stale_ = true;
   px_.resize(n);
   py_.resize(n);
-  std::uint32_t* const cell_of_particle = reinterpret_cast<std::uint32_t*>(px_.data());
-  std::uint32_t* const order = reinterpret_cast<std::uint32_t*>(py_.data());
+  std::uint32_t* const cell_of_particle = internal::lend_storage<std::uint32_t>(px_).data();
+  std::uint32_t* const order = internal::lend_storage<std::uint32_t>(py_).data();
   const std::int64_t ni = static_cast<std::int64_t>(n);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < ni; ++i) {

@@ -4,9 +4,12 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 // The libraries are built with Eigen's alignment capped at 16 bytes (why: CMakeLists.txt) and
 // the sphfsi:: targets and sphfsi.pc pass the cap on: code compiled with another cap lays out
@@ -50,6 +53,15 @@ template <class V>
 void resize_with_headroom(V& v, std::size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 8);
   v.resize(n);
+}
+// The storage of an array whose values are dead for a while (an array the next pass writes
+// before it reads), lent as scratch of trivially copyable T: as many whole T as its bytes hold.
+// Its values are lost; the caller says in a comment why none is read before it is written again.
+template <class T, class U>
+std::span<T> lend_storage(std::vector<U>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);  // U may be a fixed-size Eigen vector
+  static_assert(alignof(U) >= alignof(T));
+  return {reinterpret_cast<T*>(v.data()), v.size() * sizeof(U) / sizeof(T)};
 }
 }  // namespace internal
 
