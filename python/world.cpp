@@ -165,8 +165,8 @@ void bind_world(py::module_& m) {
       .def_readonly("density", &Particles::density, "(N,) float64, kg/m^3")
       .def_readonly("mass", &Particles::mass, "(N,) float64, kg")
       .def_readonly("kind", &Particles::kind, "(N,) uint8: KIND_FLUID, KIND_WALL, KIND_BODY")
-      .def_readonly("group", &Particles::group, "(N,) int32: a marker's group, -1 for fluid")
-      .def_readonly("id", &Particles::id, "(N,) int64: stable across reordering")
+      .def_readonly("group", &Particles::group, "(N,) int16: a marker's group, -1 for fluid")
+      .def_readonly("id", &Particles::id, "(N,) uint32: stable across reordering")
       .def("__len__", [](const Particles& p) { return p.size; });
 
   using fsi::World;
@@ -258,8 +258,8 @@ void bind_world(py::module_& m) {
            "(n_fluid,) copy, Pa")
       .def("fluid_densities", [](const World& w) { return fluid_copy<double>(w, &fsi::ParticleView::density); },
            "(n_fluid,) copy, kg/m^3")
-      .def("fluid_ids", [](const World& w) { return fluid_copy<std::int64_t>(w, &fsi::ParticleView::id); },
-           "(n_fluid,) int64 copy: the particles' stable ids, in the order of the other fluid_*() copies")
+      .def("fluid_ids", [](const World& w) { return fluid_copy<sph::ParticleId>(w, &fsi::ParticleView::id); },
+           "(n_fluid,) uint32 copy: the particles' stable ids, in the order of the other fluid_*() copies")
       .def_property_readonly("fluid_count", &World::fluid_count)
       .def_property_readonly("marker_count", py::overload_cast<>(&World::marker_count, py::const_))
       .def(

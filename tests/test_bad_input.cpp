@@ -108,6 +108,27 @@ TEST_CASE("a runaway particle stops the run with out_of_domain = stop", "[input]
                                         Contains("collapsed")));
 }
 
+TEST_CASE("the 32768th boundary group and the id after the 2^32nd are refused, naming the limit", "[input]") {
+  sph::FluidSystem sys(water(), settings());
+  sph::GroupDef wall;
+  for (int g = 0; g < 32767; ++g) sys.add_group(wall);
+  const int last = sys.add_group(wall);
+  CHECK(last == 32767);
+  REQUIRE_THROWS_WITH(sys.add_group(wall), Contains("at most 32768 boundary groups") && Contains("group 32769"));
+  // A marker of the last group keeps its index in the 16-bit group field.
+  sys.add_marker(last, sph::Vec3(0.1, 0.1, 0.1), sph::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  CHECK(sys.particles().group.back() == 32767);
+
+  sph::ParticleSet ps;
+  ps.set_next_id(std::uint64_t{1} << 32);
+  ps.set_next_id(ps.next_id() - 1);
+  ps.add(sph::Kind::Fluid, sph::Vec3::Zero(), sph::Vec3::Zero(), 1000.0, 1.0);
+  CHECK(ps.id.back() == 4294967295u);
+  REQUIRE_THROWS_WITH(ps.add(sph::Kind::Fluid, sph::Vec3::Zero(), sph::Vec3::Zero(), 1000.0, 1.0),
+                      Contains("particle ids are 32-bit") && Contains("the most is 4294967296"));
+  CHECK(ps.size() == 1);  // the refused particle left nothing behind
+}
+
 TEST_CASE("a group's definition is kept as given, and an inconsistent one is refused", "[input]") {
   sph::FluidSystem sys(water(), settings());
   sph::GroupDef wall;

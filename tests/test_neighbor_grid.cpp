@@ -58,7 +58,7 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   NeighborGrid grid(dom, r, r);
   // Ids in a random order, so that the sort's order within a cell (by id) differs from the
   // particles' order.
-  std::vector<std::int64_t> id(n);
+  std::vector<sph::ParticleId> id(n);
   for (int i = 0; i < n; ++i) id[i] = 7 * i;
   std::shuffle(id.begin(), id.end(), rng);
   const auto sorted_order = grid.sort(x, id, 2);

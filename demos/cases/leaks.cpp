@@ -60,7 +60,7 @@ LeakCounter::LeakCounter(const sph::FluidSystem& sys, const LeakGeometry& geo)
   const auto& ps = sys.particles();
   std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
   for (std::size_t i = 0; i < ps.size(); ++i)
-    if (ps.kind[i] == sph::Kind::Fluid) lo = std::min(lo, ps.id[i]), hi = std::max(hi, ps.id[i]);
+    if (ps.kind[i] == sph::Kind::Fluid) lo = std::min<std::int64_t>(lo, ps.id[i]), hi = std::max<std::int64_t>(hi, ps.id[i]);
   id0_ = hi >= lo ? lo : 0;
   state_.assign(hi >= lo ? hi - lo + 1 : 0, kAbsent);
   for (std::size_t i = 0; i < ps.size(); ++i)

@@ -98,6 +98,11 @@ struct Elem<std::uint32_t> {
   static constexpr int n = 1;
 };
 template <>
+struct Elem<std::int16_t> {
+  static hid_t type() { return H5T_NATIVE_INT16; }
+  static constexpr int n = 1;
+};
+template <>
 struct Elem<std::uint16_t> {
   static hid_t type() { return H5T_NATIVE_UINT16; }
   static constexpr int n = 1;

@@ -53,7 +53,7 @@ def test_particle_views_shapes_dtypes_and_lifetime(tank):
     for a, shape, dtype in [(p.position, (n, 3), np.float64), (p.velocity, (n, 3), np.float64),
                             (p.pressure, (n,), np.float64), (p.density, (n,), np.float64),
                             (p.mass, (n,), np.float64), (p.kind, (n,), np.uint8),
-                            (p.group, (n,), np.int32), (p.id, (n,), np.int64)]:
+                            (p.group, (n,), np.int16), (p.id, (n,), np.uint32)]:
         assert a.shape == shape and a.dtype == dtype and not a.flags.writeable
         assert a.base is w  # a view into the World's memory, which it keeps alive
     with pytest.raises(ValueError, match="read-only"):

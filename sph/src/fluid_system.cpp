@@ -248,6 +248,9 @@ int FluidSystem::add_group(const GroupDef& def) {
   if (initialized_) throw InputError("groups must be added before the first step");
   const RigidState& s = def.initial;
   const std::string who = def.name.empty() ? std::string("GroupDef") : concat("group '", def.name, "': GroupDef");
+  if (groups_.size() > static_cast<std::size_t>(std::numeric_limits<GroupIndex>::max()))
+    throw InputError(concat(who, ": a scene holds at most ", std::numeric_limits<GroupIndex>::max() + 1,
+                            " boundary groups (walls and bodies), this would be group ", groups_.size() + 1));
   if (!finite(s.p_WG) || !finite(s.v_WG) || !finite(s.w_WG) || !finite(s.a_WG) || !finite(s.alpha_WG) ||
       !std::isfinite(s.q_WG.norm()))
     throw InputError(concat(who, "::initial must be finite, got p_WG ", fmt(s.p_WG), ", v_WG ", fmt(s.v_WG),
@@ -1007,7 +1010,7 @@ void FluidSystem::fluid_rates_impl() {
   const Real* pr = p_over_rho2_.data();
   const Real* mass = ps_.mass.data();
   const Kind* kind = ps_.kind.data();
-  const std::int32_t* group = ps_.group.data();
+  const std::int32_t* row = ps_.row.data();
   const bool tension = settings_.wall_tension;
   const bool periodic = grid_->period().squaredNorm() > 0.0;
 
@@ -1042,7 +1045,7 @@ void FluidSystem::fluid_rates_impl() {
       Real* __restrict sp = buf.data() + PR * room;
       Real* __restrict sm = buf.data() + M * room;
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
-      // The gather, vectorised (hence group < 0 for "fluid": an int32 gathers, the byte-wide
+      // The gather, vectorised (hence row < 0 for "fluid": an int32 gathers, the byte-wide
       // kind does not), in whole blocks of lanes.
       const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
       const std::uint32_t* __restrict nb = unpacked;
@@ -1064,7 +1067,7 @@ void FluidSystem::fluid_rates_impl() {
             // Against a marker the fluid's own tension is dropped (SolverSettings::wall_tension;
             // see compute_marker_forces).
             if constexpr (decltype(by_kind)::value)
-              sp[k] = (group[j] < 0 ? pri : pri_wall) + pr[j];
+              sp[k] = (row[j] < 0 ? pri : pri_wall) + pr[j];
             else
               sp[k] = pri + pr[j];
             sm[k] = mass[j];
@@ -1481,18 +1484,18 @@ void FluidSystem::reduce_group_forces() {
 
 void FluidSystem::index_group_slots() {
   // The markers' slots in their groups (reduce_group_forces), from the scene as built or restored.
-  group_id_lo_.assign(groups_.size(), std::numeric_limits<std::int64_t>::max());
+  group_id_lo_.assign(groups_.size(), std::numeric_limits<ParticleId>::max());
   group_ids_.assign(groups_.size(), {});
   {
-    std::vector<std::int64_t> hi(groups_.size(), std::numeric_limits<std::int64_t>::min());
+    std::vector<std::int64_t> hi(groups_.size(), -1);
     for (std::size_t i = 0; i < ps_.size(); ++i)
       if (ps_.kind[i] != Kind::Fluid) {
         const int g = ps_.group[i];
         group_id_lo_[g] = std::min(group_id_lo_[g], ps_.id[i]);
-        hi[g] = std::max(hi[g], ps_.id[i]);
+        hi[g] = std::max(hi[g], std::int64_t{ps_.id[i]});
       }
     for (std::size_t g = 0; g < groups_.size(); ++g) {
-      if (groups_[g].markers == 0 || hi[g] - group_id_lo_[g] + 1 == static_cast<std::int64_t>(groups_[g].markers))
+      if (groups_[g].markers == 0 || hi[g] - std::int64_t{group_id_lo_[g]} + 1 == static_cast<std::int64_t>(groups_[g].markers))
         continue;
       for (std::size_t i = 0; i < ps_.size(); ++i)
         if (ps_.kind[i] != Kind::Fluid && ps_.group[i] == static_cast<int>(g)) group_ids_[g].push_back(ps_.id[i]);
@@ -1501,8 +1504,8 @@ void FluidSystem::index_group_slots() {
   }
 }
 
-std::size_t FluidSystem::group_slot(int g, std::int64_t id) const {
-  const std::vector<std::int64_t>& ids = group_ids_[g];
+std::size_t FluidSystem::group_slot(int g, ParticleId id) const {
+  const std::vector<ParticleId>& ids = group_ids_[g];
   if (ids.empty()) return static_cast<std::size_t>(id - group_id_lo_[g]);
   return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
@@ -1578,7 +1581,7 @@ void FluidSystem::remove_outflow() {
   // What the error below would name, taken before the reorder; formatted only if it is thrown.
   // (A process with no particle leaving names none.)
   const bool named = first < ps_.size();
-  const std::int64_t first_id = named ? ps_.id[first] : -1;
+  const std::int64_t first_id = named ? std::int64_t{ps_.id[first]} : -1;
   const int first_reason = named ? outflow_reason(first, ps_.vvis[first]) : 0;
   const Vec3 first_pos = named ? ps_.pos[first] : Vec3::Zero();
   const Real first_speed = named ? ps_.vvis[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;

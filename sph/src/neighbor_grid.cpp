@@ -202,7 +202,7 @@ int NeighborGrid::neighbor_cells(int k, int c, std::array<int, 3>& out) const {
 }
 
 std::span<const std::uint32_t> NeighborGrid::sort(const std::vector<Vec3>& pos,
-                                                  const std::vector<std::int64_t>& id, int threads) {
+                                                  const std::vector<ParticleId>& id, int threads) {
   const std::size_t n = pos.size();
   // The staged positions' arrays lend their storage (NeighborGrid's members).
   static_assert(sizeof(float) == sizeof(std::uint32_t));
@@ -233,7 +233,7 @@ std::span<const std::uint32_t> NeighborGrid::sort(const std::vector<Vec3>& pos,
     const std::uint32_t b = cell_start_[c], e = cell_start_[c + 1];
     for (std::uint32_t k = b + 1; k < e; ++k) {
       const std::uint32_t v = o[k];
-      const std::int64_t key = id[v];
+      const ParticleId key = id[v];
       std::uint32_t q = k;
       while (q > b && id[o[q - 1]] > key) {
         o[q] = o[q - 1];

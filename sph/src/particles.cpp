@@ -104,7 +104,7 @@ void ParticleSet::shrink_to_fit() {
   reorder_.shrink_to_fit();
   row_order_.clear();
   row_order_.shrink_to_fit();
-  row_order_.reserve(markers());  // permute() fills it without allocating
+  if (!marker_fields_.empty()) row_order_.reserve(markers());  // permute() fills it without allocating
 }
 
 void ParticleSet::renumber_rows() {
@@ -120,6 +120,13 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   if (i >= std::numeric_limits<std::uint32_t>::max())
     throw InputError(internal::concat("the particles and markers must be fewer than ", std::numeric_limits<std::uint32_t>::max(),
                             " (32-bit indices), got one more at ", i));
+  if (k != Kind::Fluid && (grp < 0 || grp > std::numeric_limits<GroupIndex>::max()))
+    throw InputError(internal::concat("a marker's group must be in [0, ", std::numeric_limits<GroupIndex>::max(),
+                                      "], got ", grp));
+  if (next_id_ > std::numeric_limits<ParticleId>::max())
+    throw InputError(internal::concat("particle ids are 32-bit: no id is left for particle ", i, " after ", next_id_,
+                                      " particles were added in this run, the most is ",
+                                      std::uint64_t{std::numeric_limits<ParticleId>::max()} + 1));
   for (const Field& f : fields_) f.resize(i + 1);
   const std::size_t r = markers();
   if (k != Kind::Fluid) {
@@ -136,7 +143,7 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   p[i] = 0.0;
   mass[i] = m;
   kind[i] = k;
-  group[i] = k == Kind::Fluid ? -1 : grp;
+  group[i] = static_cast<GroupIndex>(k == Kind::Fluid ? -1 : grp);
   id[i] = next_id_++;
   acc[i].setZero();
   vvis[i] = v;
@@ -230,18 +237,22 @@ void ParticleSet::permute_fields(std::span<const std::uint32_t> order, int threa
   for (const Field& f : fields_)
     if (f.array != skip) f.permute(order, threads);
   // row[] moved with the particles: it lists the markers' old rows in their new order. A
-  // removal (of fluid) leaves that order as it was; a sort reorders the rows to match.
+  // removal (of fluid) leaves that order as it was; a sort reorders the rows to match. Without
+  // marker fields (a scene whose walls stand still, all of Approach 2) only the rows' numbers
+  // change, and the old rows need not be kept.
+  const bool gather = !marker_fields_.empty();
   row_order_.clear();
   bool same = true;
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < size(); ++i)
     if (row[i] >= 0) {
-      same = same && row[i] == static_cast<std::int32_t>(row_order_.size());
-      row_order_.push_back(static_cast<std::uint32_t>(row[i]));
+      same = same && row[i] == static_cast<std::int32_t>(kept);
+      ++kept;
+      if (gather) row_order_.push_back(static_cast<std::uint32_t>(row[i]));
     }
-  if (row_order_.size() != markers() && !drop_markers)
-    throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ",
-                                            row_order_.size(), " kept"));
-  if (same && row_order_.size() == markers()) return;
+  if (kept != markers() && !drop_markers)
+    throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ", kept, " kept"));
+  if (same && kept == markers()) return;
   for (const Field& f : marker_fields_) f.permute(row_order_, threads);
   renumber_rows();
 }

@@ -196,8 +196,8 @@ struct ParticleView {
   const double* density = nullptr;  // kg/m^3
   const double* mass = nullptr;     // kg
   const sph::Kind* kind = nullptr;
-  const std::int32_t* group = nullptr;  // a marker's group, -1 for fluid
-  const std::int64_t* id = nullptr;     // stable across reordering
+  const sph::GroupIndex* group = nullptr;  // a marker's group, -1 for fluid (int16)
+  const sph::ParticleId* id = nullptr;     // stable across reordering (uint32)
 };
 
 // The two-way coupling's state between steps, for checkpoints: the last coupled step (the next

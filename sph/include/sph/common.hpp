@@ -22,6 +22,12 @@ namespace sph {
 
 using Real = double;
 using Vec3 = Eigen::Vector3d;
+// A particle's stable id. 32 bits, as DualSPHysics's: a scene of four billion particles would
+// need a terabyte; ParticleSet::add refuses the id after the last.
+using ParticleId = std::uint32_t;
+// A marker's boundary group (a wall or a body; -1 for fluid), 16 bits a particle: a scene has
+// up to 32,767 groups (FluidSystem::add_group refuses the next).
+using GroupIndex = std::int16_t;
 
 // Thrown for bad user input: the message names the thing, the value and what was expected.
 class InputError : public std::invalid_argument {

@@ -344,7 +344,7 @@ class FluidSystem {
   // The place of each marker in its group, by id (for sums in an order that no decomposition or
   // sort changes): slot = id - group_id_lo_[g] where the group's ids are contiguous, else the
   // rank of its id in group_ids_[g].
-  std::size_t group_slot(int g, std::int64_t id) const;
+  std::size_t group_slot(int g, ParticleId id) const;
   void index_group_slots();
   // With a partition: the rebuild's migration and ghosts, before the sort.
   void redistribute(const std::vector<std::vector<Real>*>& extra = {});
@@ -377,8 +377,8 @@ class FluidSystem {
   int rank_ = 0;
   std::vector<std::int32_t> owner_;  // with a partition: each particle's rank; else empty
   std::size_t n_fluid_global_ = 0, n_markers_global_ = 0;
-  std::vector<std::int64_t> group_id_lo_;            // per group: its smallest marker id
-  std::vector<std::vector<std::int64_t>> group_ids_;  // per group: sorted ids (if not contiguous)
+  std::vector<ParticleId> group_id_lo_;              // per group: its smallest marker id
+  std::vector<std::vector<ParticleId>> group_ids_;    // per group: sorted ids (if not contiguous)
   std::vector<Real> reduce_terms_;                    // per tracked marker: force, torque terms
   std::vector<std::size_t> reduce_base_;              // per group: its first term in reduce_terms_
   std::vector<std::vector<Real>> xsph_split_;         // rebuild_lists: xsph_ as three arrays
@@ -471,7 +471,7 @@ void FluidSystem::visit_state(V& v) {
   v.array("markers/pos_body", p.pos_body, "m");
   v.array("markers/proj_body", p.proj_body, "m");
   v.array("markers/proj", p.proj, "m");
-  std::int64_t next_id = p.next_id();
+  std::uint64_t next_id = p.next_id();
   v.value("particles/next_id", next_id, "1");
   p.set_next_id(next_id);
   // The integrator's per-particle state beyond the arrays: m / rho of the last evaluation (the

@@ -138,7 +138,7 @@ class NeighborGrid {
   // The order is held in the staged positions' storage, which a sort makes stale (the next
   // build_list stages them again): it is valid until then, and until then moved_more_than
   // answers true.
-  std::span<const std::uint32_t> sort(const std::vector<Vec3>& pos, const std::vector<std::int64_t>& id,
+  std::span<const std::uint32_t> sort(const std::vector<Vec3>& pos, const std::vector<ParticleId>& id,
                                       int threads);
 
   // Neighbours within the radius (excluding i itself), visiting cells in a fixed order, for

@@ -33,8 +33,8 @@ class ParticleSet {
   std::vector<Real> p;            // pressure, Pa
   std::vector<Real> mass;         // mass, kg
   std::vector<Kind> kind;         // fluid, wall marker or body marker
-  std::vector<std::int32_t> group;  // boundary group index of a marker; -1 for fluid
-  std::vector<std::int64_t> id;   // stable id, survives reordering
+  std::vector<GroupIndex> group;  // boundary group index of a marker; -1 for fluid
+  std::vector<ParticleId> id;     // stable id, survives reordering
 
   // --- rates and integrator scratch ---
   std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
@@ -89,8 +89,8 @@ class ParticleSet {
   std::size_t add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m, std::int32_t grp = -1);
 
   // The id the next added particle gets (a checkpoint saves and restores it).
-  std::int64_t next_id() const { return next_id_; }
-  void set_next_id(std::int64_t n) { next_id_ = n; }
+  std::uint64_t next_id() const { return next_id_; }
+  void set_next_id(std::uint64_t n) { next_id_ = n; }
 
   // Bytes allocated for the reorder buffer (kept between sorts).
   std::size_t buffer_bytes() const;
@@ -136,7 +136,7 @@ class ParticleSet {
   // buffer holds the field's old array for the next field; smaller fields are gathered into its
   // bytes and copied back. A re-sort thus allocates nothing once the buffer has the set's size.
   std::vector<Vec3> reorder_;
-  std::int64_t next_id_ = 0;
+  std::uint64_t next_id_ = 0;  // the id of the next particle (ids are ParticleId; add() checks)
   std::size_t rows_ = 0;  // markers (rows of the marker fields)
   bool motion_ = true, projection_ = true;
 };
