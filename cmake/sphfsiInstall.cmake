@@ -31,7 +31,8 @@ foreach(module sph rigid fsi)
 endforeach()
 install(EXPORT sphfsiTargets NAMESPACE sphfsi:: DESTINATION ${SPHFSI_CMAKE_DIR})
 
-# A static link also needs the libraries' private dependencies (FCL, tinyobjloader, OpenMP).
+# A static link also needs the libraries' private dependencies (tinyobjloader, OpenMP, HDF5;
+# FCL is in the module libsphfsi_mesh_bvh, loaded at run time: fsi/CMakeLists.txt).
 if(BUILD_SHARED_LIBS)
   set(SPHFSI_STATIC_LIBS OFF)
 else()
@@ -52,8 +53,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sphfsiConfig.cmake
 file(RELATIVE_PATH SPHFSI_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 string(REGEX REPLACE "/$" "" SPHFSI_PC_TO_PREFIX "${SPHFSI_PC_TO_PREFIX}")
 string(REPLACE ";" " -D" SPHFSI_PC_DEFINITIONS "-D${SPHFSI_EIGEN_ABI_DEFINITIONS}")
-set(SPHFSI_PC_LIBS "-lsphfsi_fsi -lsphfsi_rigid -lsphfsi_sph")
-set(SPHFSI_PC_PRIVATE_LIBS "-lfcl -ltinyobjloader_double ${OpenMP_CXX_FLAGS}")
+# The runpath: the loader of the mesh module looks for it in ${libdir} (fsi/src/mesh_bvh.hpp).
+set(SPHFSI_PC_LIBS "-L\${libdir} -Wl,-rpath,\${libdir} -lsphfsi_fsi -lsphfsi_rigid -lsphfsi_sph")
+set(SPHFSI_PC_PRIVATE_LIBS "-ltinyobjloader_double ${OpenMP_CXX_FLAGS}")
+foreach(_lib IN LISTS CMAKE_DL_LIBS)  # dlopen (the mesh module)
+  string(APPEND SPHFSI_PC_PRIVATE_LIBS " -l${_lib}")
+endforeach()
 # HDF5 (checkpoints): Debian keeps it outside the linker's default path; its full paths.
 string(REPLACE ";" " " SPHFSI_PC_HDF5_LIBS "${HDF5_C_LIBRARIES}")
 string(APPEND SPHFSI_PC_PRIVATE_LIBS " ${SPHFSI_PC_HDF5_LIBS}")

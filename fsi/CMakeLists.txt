@@ -10,6 +10,7 @@ configure_file(src/default_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scen
 add_library(fsi
   src/bce_sampling.cpp
   src/mesh_query.cpp
+  src/mesh_bvh_load.cpp
   src/coupling.cpp
   src/scene_schema.cpp
   src/scene_read.cpp
@@ -27,7 +28,27 @@ add_library(fsi
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
 target_include_directories(fsi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE fcl HDF5::HDF5 $<BUILD_INTERFACE:sphfsi_warnings>)
+target_link_libraries(fsi PUBLIC sph rigid nlohmann_json::nlohmann_json PRIVATE HDF5::HDF5 ${CMAKE_DL_LIBS}
+                      $<BUILD_INTERFACE:sphfsi_warnings>)
+
+# FCL's bounding-volume tree, in a module that fsi loads the first time a mesh is queried
+# (src/mesh_bvh.hpp): a process that samples no mesh does not load FCL, 3 MB resident.
+set(SPHFSI_MESH_BVH_NAME ${CMAKE_SHARED_MODULE_PREFIX}sphfsi_mesh_bvh-${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}${CMAKE_SHARED_MODULE_SUFFIX})
+add_library(sphfsi_mesh_bvh MODULE src/mesh_bvh.cpp)
+set_target_properties(sphfsi_mesh_bvh PROPERTIES PREFIX "" SUFFIX "" OUTPUT_NAME ${SPHFSI_MESH_BVH_NAME}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# The mesh's layout (rigid/mesh.hpp, Eigen's ABI defines) from rigid; none of its code is linked.
+target_include_directories(sphfsi_mesh_bvh PRIVATE ${PROJECT_SOURCE_DIR}/rigid/include)
+target_compile_definitions(sphfsi_mesh_bvh PRIVATE ${SPHFSI_EIGEN_ABI_DEFINITIONS})
+target_link_libraries(sphfsi_mesh_bvh PRIVATE fcl Eigen3::Eigen sphfsi_warnings)
+set_source_files_properties(src/mesh_bvh.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+install(TARGETS sphfsi_mesh_bvh LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+add_dependencies(fsi sphfsi_mesh_bvh)
+# Where the loader looks (src/mesh_bvh.hpp): this build tree, and an installed program's
+# library directory, relative to the program.
+file(RELATIVE_PATH _sphfsi_bin_to_lib "/p/${CMAKE_INSTALL_BINDIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+set_source_files_properties(src/mesh_bvh_load.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SPHFSI_MESH_BVH_NAME=\"${SPHFSI_MESH_BVH_NAME}\";SPHFSI_MESH_BVH_BUILD_PATH=\"$<TARGET_FILE:sphfsi_mesh_bvh>\";SPHFSI_BIN_TO_LIB=\"${_sphfsi_bin_to_lib}\"")
 if(SPHFSI_MPI)
   target_link_libraries(fsi PRIVATE MPI::MPI_C)
   target_compile_definitions(fsi PRIVATE SPHFSI_HAVE_MPI=1)

@@ -14,11 +14,10 @@ set_target_properties(sphfsi PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT
 # /usr/lib/python3/dist-packages for /usr); never the multiarch CMAKE_INSTALL_LIBDIR.
 set(SPHFSI_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where cmake --install puts the sphfsi module, relative to the prefix")
-if(BUILD_SHARED_LIBS)
-  # The installed module finds the installed libsphfsi_*.so wherever the prefix is moved.
-  file(RELATIVE_PATH _sphfsi_py_to_lib "/p/${SPHFSI_PYTHON_INSTALL_DIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
-  set_target_properties(sphfsi PROPERTIES INSTALL_RPATH "$ORIGIN/${_sphfsi_py_to_lib}")
-endif()
+# The installed module finds the installed libsphfsi_*.so (a shared build) and the mesh module
+# libsphfsi_mesh_bvh (fsi/src/mesh_bvh.hpp) wherever the prefix is moved.
+file(RELATIVE_PATH _sphfsi_py_to_lib "/p/${SPHFSI_PYTHON_INSTALL_DIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+set_target_properties(sphfsi PROPERTIES INSTALL_RPATH "$ORIGIN/${_sphfsi_py_to_lib}")
 install(TARGETS sphfsi LIBRARY DESTINATION ${SPHFSI_PYTHON_INSTALL_DIR})
 
 if(SPHFSI_BUILD_TESTS)

@@ -149,6 +149,13 @@ add_test(NAME "vtk_read.py reads fsi-run's output (raw and base64)"
                  ${PROJECT_SOURCE_DIR}/demos/scenes/floating_heave_roll.json ${CMAKE_CURRENT_BINARY_DIR}/vtk_read_out)
 set_tests_properties("vtk_read.py reads fsi-run's output (raw and base64)" PROPERTIES LABELS fast)
 
+# FCL (3 MB resident) only in a process that queries a mesh (fsi/src/mesh_bvh.hpp).
+add_test(NAME "memory: FCL is loaded only for a scene with a mesh, through its module"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fcl_loaded.sh $<TARGET_FILE:fsi-run>
+                 ${PROJECT_SOURCE_DIR}/demos/scenes ${CMAKE_CURRENT_BINARY_DIR}/fcl_loaded)
+set_tests_properties("memory: FCL is loaded only for a scene with a mesh, through its module" PROPERTIES LABELS fast
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;OMP_NUM_THREADS=1")
+
 # The installed package used from a project of a user's own (tests/consumer/run.sh): install,
 # find_package(sphfsi), the embedding demo built with plain flags and with -march=native, and
 # pkg-config. About 40 s.

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "../fsi/src/mesh_bvh.hpp"
 #include "fsi/bce_sampling.hpp"
 #include "fsi/world.hpp"
 #include "rigid/mesh.hpp"
@@ -544,6 +545,27 @@ TEST_CASE("a mesh body in fluid: the same overlap removal and markers as the ana
   CHECK(removed_box == 1000);  // the 10^3 fluid particles of the 0.1 m cube
   CHECK(removed_mesh == removed_box);
   CHECK(markers_mesh == markers_box);
+}
+
+TEST_CASE("the mesh module: a path that does not load is named with the reason, and a mesh query loads FCL",
+          "[mesh][input]") {
+  std::string why;
+  const fsi::internal::BvhApi* none =
+      fsi::internal::load_bvh_module({"/nonexistent/libsphfsi_mesh_bvh.so", "/etc/hostname"}, why);
+  CHECK(none == nullptr);
+  CHECK_THAT(why, Catch::Contains("/nonexistent/libsphfsi_mesh_bvh.so: no such file") &&
+                      Catch::Contains("/etc/hostname: "));
+  // A query loads the module (from this build tree) and FCL with it; its tree answers as the
+  // analytic box does (a point 0.02 m above the cube of half-side 0.05 m).
+  BodyDesc mesh;
+  mesh.shape = ShapeKind::Mesh;
+  mesh.mesh = body_mesh("cube.obj");
+  const fsi::ShapeQuery q(mesh);
+  CHECK(q.signed_distance(Vec3(0.0, 0.0, 0.07)) == Approx(0.02).epsilon(1e-12));
+  std::ifstream maps("/proc/self/maps");
+  const std::string all((std::istreambuf_iterator<char>(maps)), std::istreambuf_iterator<char>());
+  CHECK(all.find(fsi::internal::bvh_module_name()) != std::string::npos);
+  CHECK(all.find("libfcl") != std::string::npos);
 }
 
 TEST_CASE("bad meshes are refused naming the file and the problem", "[mesh][input]") {

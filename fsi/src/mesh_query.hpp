@@ -1,11 +1,8 @@
 // Internal: distance and inside queries on a closed triangle mesh, for marker sampling and the
 // overlap test of the coupling.
 //
-// Unsigned distance and nearest point: a bounding-volume tree of FCL (fcl::BVHModel<OBBRSSd>,
-// built once), searched depth first, nearer child first, with an exact point-triangle distance
-// at the leaves (Ericson, Real-Time Collision Detection, Sec. 5.1.5). fcl::distance against a
-// sphere is not used: in FCL 0.7 its sphere-triangle test leaves the distance unset when the
-// point touches a triangle, and its distance loses half the digits near the surface.
+// Unsigned distance and nearest point: a bounding-volume tree of FCL, built once, in a module
+// loaded when the first mesh is queried (mesh_bvh.hpp, mesh_bvh.cpp).
 //
 // Inside or outside: the winding number along the line through the point parallel to x, from
 // the signed crossings of the triangles (a crossing counts -1 where the line enters the solid,

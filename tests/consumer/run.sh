@@ -15,6 +15,12 @@ cmake --install "$build" --prefix "$prefix" >"$work/install.log" \
   || { cat "$work/install.log"; echo "consumer test: cmake --install failed" >&2; exit 1; }
 echo "install: ${SECONDS} s"
 
+# The mesh module (FCL) is installed in the library directory, where a consumer's program finds
+# it through the runpath that the package gives it (fsi/src/mesh_bvh.hpp).
+module="$(find "$prefix" -name 'libsphfsi_mesh_bvh-*.so' | head -1)"
+[ -n "$module" ] || { echo "consumer test: the mesh module was not installed" >&2; exit 1; }
+libdir="$(dirname "$module")"
+
 # 0.2 s of simulated time: the crate is then within 20% of its draft (demos/embed_bullet.cpp).
 run_args=(--threads 1 --end-time 0.2 --tolerance 0.2)
 for flavour in plain native; do
@@ -27,6 +33,8 @@ for flavour in plain native; do
     && cmake --build "$work/$flavour" >>"$work/$flavour.log" 2>&1 \
     || { cat "$work/$flavour.log"; echo "consumer test: the $flavour consumer ('$flags') did not configure or build" >&2; exit 1; }
   echo "$flavour consumer ('$flags'): configured and built in ${SECONDS} s"
+  readelf -d "$work/$flavour/embed_bullet" | grep -E "R(UN)?PATH" | grep -q "$libdir" \
+    || { echo "consumer test: the $flavour consumer has no runpath to $libdir (the mesh module's directory)" >&2; exit 1; }
   SECONDS=0
   "$work/$flavour/embed_bullet" "${run_args[@]}" \
     || { echo "consumer test: the $flavour consumer ('$flags') failed (exit $?)" >&2; exit 1; }
