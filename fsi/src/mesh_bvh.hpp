@@ -35,7 +35,8 @@ const char* bvh_module_name();
 // place it looked and why each failed. The places, in order: the file named by the environment
 // variable SPHFSI_MESH_BVH; the module in this build tree; the name alone (the runpath of the
 // program or library that holds this code, LD_LIBRARY_PATH, the system's directories); the
-// directory of that program or library, and an installed program's library directory beside it.
+// directories of that program or library and of the running program, and an installed
+// program's library directory beside each.
 const BvhApi& bvh_api();
 
 // The same search over `paths` alone, without keeping what it loads (for tests): nullptr and

@@ -12,13 +12,20 @@ namespace fsi::internal {
 
 namespace {
 
-// The directory of the program or shared library that holds this code.
-std::string own_directory() {
-  Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&bvh_module_name), &info) == 0 || !info.dli_fname) return {};
+// The directories of the program or shared library that holds this code, and of the running
+// program (for the program itself dladdr may give the name it was started by, relative to a
+// directory it has since left).
+std::vector<std::string> own_directories() {
+  std::vector<std::string> dirs;
   std::error_code ec;
-  const std::filesystem::path p = std::filesystem::canonical(info.dli_fname, ec);
-  return ec ? std::string() : p.parent_path().string();
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&bvh_module_name), &info) != 0 && info.dli_fname && *info.dli_fname) {
+    const std::filesystem::path p = std::filesystem::canonical(info.dli_fname, ec);
+    if (!ec) dirs.push_back(p.parent_path().string());
+  }
+  const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
+  if (!ec && (dirs.empty() || dirs.front() != exe.parent_path().string())) dirs.push_back(exe.parent_path().string());
+  return dirs;
 }
 
 std::vector<std::string> search_paths() {
@@ -28,7 +35,7 @@ std::vector<std::string> search_paths() {
   paths.emplace_back(SPHFSI_MESH_BVH_BUILD_PATH);
 #endif
   paths.emplace_back(bvh_module_name());
-  if (const std::string dir = own_directory(); !dir.empty()) {
+  for (const std::string& dir : own_directories()) {
     paths.push_back(dir + "/" + bvh_module_name());
     paths.push_back(dir + "/" SPHFSI_BIN_TO_LIB "/" + bvh_module_name());
   }
