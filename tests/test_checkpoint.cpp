@@ -304,6 +304,25 @@ TEST_CASE("checkpoint: another engine version or another scene is refused", "[ch
                       Catch::Contains(path) && Catch::Contains("engine version") && Catch::Contains("99.0.0"));
     CHECK_THROWS_AS(fsi::read_checkpoint_info(path), fsi::InputError);
   }
+  SECTION("ids stored as int64, as builds before 32-bit ids wrote them") {
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    hid_t ds = H5Dopen2(f, "particles/id", H5P_DEFAULT);
+    REQUIRE(ds >= 0);
+    hid_t space = H5Dget_space(ds);
+    const hssize_t n = H5Sget_simple_extent_npoints(space);
+    std::vector<std::uint32_t> ids(static_cast<std::size_t>(n));
+    REQUIRE(H5Dread(ds, H5T_NATIVE_UINT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data()) >= 0);
+    H5Dclose(ds);
+    H5Ldelete(f, "particles/id", H5P_DEFAULT);
+    const std::vector<std::int64_t> wide(ids.begin(), ids.end());
+    ds = H5Dcreate2(f, "particles/id", H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, wide.data()) >= 0);
+    H5Dclose(ds), H5Sclose(space), H5Fclose(f);
+    fsi::World w = fsi::build_world(scene);
+    CHECK_THROWS_WITH(fsi::read_checkpoint(w, path, text),
+                      Catch::Contains(path) && Catch::Contains("particles/id holds int64 where this build reads uint32"));
+  }
   SECTION("another scene") {
     fsi::Json other = small_dam_break();
     other["bodies"][0]["density"] = 500;

@@ -257,6 +257,7 @@ class Reader {
     if (rank != want_rank || H5Sget_simple_extent_dims(space, dims, nullptr) < 0 ||
         (rank == 2 && dims[1] != static_cast<hsize_t>(Elem<T>::n)))
       fail(name, "has the wrong shape");
+    same_type(ds, name, Elem<T>::type());
     a.resize(static_cast<std::size_t>(dims[0]));
     if (!a.empty() && H5Dread(ds, Elem<T>::type(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()) < 0)
       fail(name, "cannot be read (damaged: checksum error?)");
@@ -296,6 +297,25 @@ class Reader {
   [[noreturn]] void fail(const std::string& name, const std::string& what) const {
     throw IoError("the checkpoint " + path_ + ": " + name + " " + what);
   }
+  // "int64", "uint32", "float64", ... of an integer or floating-point type.
+  static std::string type_name(hid_t t) {
+    const H5T_class_t c = H5Tget_class(t);
+    const std::string bits = std::to_string(8 * H5Tget_size(t));
+    if (c == H5T_FLOAT) return "float" + bits;
+    if (c == H5T_INTEGER) return (H5Tget_sign(t) == H5T_SGN_NONE ? "uint" : "int") + bits;
+    return "a type of class " + std::to_string(static_cast<int>(c)) + ", " + bits + " bits";
+  }
+  // The stored elements must be of the type read: HDF5 would convert between integer types,
+  // and a checkpoint of another build (ids of 64 bits before 2026-12-22) would then be refused
+  // only by its checksum, as if damaged.
+  void same_type(hid_t ds, const std::string& name, hid_t want) const {
+    Handle stored(H5Dget_type(ds), H5Tclose);
+    if (!stored.ok()) fail(name, "cannot be read (damaged?)");
+    Handle native(H5Tget_native_type(stored, H5T_DIR_DEFAULT), H5Tclose);
+    if (!native.ok() || H5Tequal(native, want) <= 0)
+      fail(name, "holds " + type_name(native.ok() ? native.id : stored.id) + " where this build reads " +
+                     type_name(want) + " (a checkpoint written by another build of the engine: restart it with that build)");
+  }
   Handle open(const std::string& name) {
     // H5Lexists on a path needs each intermediate link; check them one by one.
     for (std::size_t k = name.find('/'); ; k = name.find('/', k + 1)) {
@@ -311,6 +331,7 @@ class Reader {
     Handle ds = open(name);
     Handle space(H5Dget_space(ds), H5Sclose);
     if (H5Sget_simple_extent_npoints(space) != comps) fail(name, "has the wrong size");
+    same_type(ds, name, type);
     if (H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) fail(name, "cannot be read (damaged?)");
     sum_.add(name);
     sum_.add(out, bytes);
