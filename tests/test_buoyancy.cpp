@@ -63,7 +63,9 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
   // sit, below the box's mid-height (the bottom and the lower sides) or above, and by layer.
   const int grp = fsi.group(b);
   const double zc = d.position.z();
-  double f_low = 0.0, f_high = 0.0, p_bottom = 0.0;
+  double f_low = 0.0, f_high = 0.0, p_bottom = 0.0, col_low[8] = {}, col_high[8] = {};
+  double lay_p[6] = {}, lay_m[6] = {}, lay_r[6] = {};
+  int lay_n[6] = {};
   int n_bottom = 0;
   while (fluid.time() < 1.0) {
     fsi.step();
@@ -73,9 +75,20 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
     if (g_faces) {
       const auto& ps = fluid.particles();
       for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != sph::Kind::Fluid && std::abs(ps.pos[i].x() - 0.1) < 0.02 - 2 * dx) {
+          const int layer = static_cast<int>(std::floor((ps.pos[i].z() - (zc - 0.02)) / dx + 3.0));
+          if (layer >= 0 && layer < 6) {
+            lay_p[layer] += ps.p[i] / (1000.0 * g * (H - ps.pos[i].z()));
+            lay_m[layer] += ps.mass[i] / (1000.0 * dx * dx * dx);
+            lay_r[layer] += ps.rho[i] / 1000.0;
+            ++lay_n[layer];
+          }
+        }
         if (ps.group[i] != grp) continue;
         const double fz = ps.mass[i] * ps.acc[i].z();
         (ps.pos[i].z() < zc ? f_low : f_high) += fz;
+        const int col = static_cast<int>(std::floor((ps.pos[i].x() - 0.08) / dx));
+        if (col >= 0 && col < 8) (ps.pos[i].z() < zc ? col_low : col_high)[col] += fz;
         if (ps.pos[i].z() < zc - 0.02 + dx && std::abs(ps.pos[i].x() - 0.1) < 0.02 - 2 * dx) {
           p_bottom += ps.p[i];
           ++n_bottom;
@@ -85,9 +98,24 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
   }
   if (g_faces) {
     const double depth = H - (zc - 0.02);
-    std::printf("faces %s gap %.4f: lower half %.5f N, upper half %.5f N (per step); bottom layer's inner markers p %.1f Pa against rho g depth %.1f Pa (%.2f%%)\n",
-                sph::to_string(approach), gap, f_low / n, f_high / n, p_bottom / std::max(1, n_bottom),
-                1000.0 * g * depth, 100.0 * (p_bottom / std::max(1, n_bottom) / (1000.0 * g * depth) - 1.0));
+    // Against rho g times the faces' depths times their area, and, for the markers' pressure,
+    // rho g times the depth of the bottom layer (half a spacing above the face).
+    const double area = 0.04 * ly, depth_top = depth - 0.04, depth_layer = depth - 0.5 * dx;
+    std::printf("faces %s gap %.4f: lower half %.5f N (%.2f%% of rho g depth A), upper half %.5f N (%.2f%%) (per step); bottom layer's inner markers p %.1f Pa against rho g depth %.1f Pa (%.2f%%)\n",
+                sph::to_string(approach), gap, f_low / n, 100.0 * (f_low / n / (1000.0 * g * depth * area) - 1.0),
+                f_high / n, 100.0 * (-f_high / n / (1000.0 * g * depth_top * area) - 1.0), p_bottom / std::max(1, n_bottom),
+                1000.0 * g * depth_layer, 100.0 * (p_bottom / std::max(1, n_bottom) / (1000.0 * g * depth_layer) - 1.0));
+    // Per column of markers across the box: its lower and upper halves' force against the
+    // bottom's and the top's rho g depth dx ly; then, per layer of markers (the box's and the
+    // floor's) under the box's inner columns, pressure, mass and density.
+    const double a = dx * ly;
+    std::printf("columns (lower, upper) against rho g depth dx ly:");
+    for (int c = 0; c < 8; ++c)
+      std::printf(" (%.3f, %.3f)", col_low[c] / n / (1000.0 * g * depth * a), -col_high[c] / n / (1000.0 * g * depth_top * a));
+    std::printf("\n");
+    for (int l = 0; l < 6; ++l)
+      std::printf("layer %d below/above the bottom: p / (rho g depth) %.4f, mass / (rho0 dx^3) %.4f, rho / rho0 %.5f (%d)\n", l - 3,
+                  lay_p[l] / std::max(1, lay_n[l]), lay_m[l] / std::max(1, lay_n[l]), lay_r[l] / std::max(1, lay_n[l]), lay_n[l]);
   }
   const double V = 0.04 * ly * 0.04;
   Result r{F / n, T / n, 1000.0 * g * V};
@@ -127,14 +155,17 @@ TEST_CASE("buoyancy of a fixed box one spacing above the floor", "[validation][b
   }
 }
 
-TEST_CASE("buoyancy of a fixed box resting on the floor", "[long][buoyancy][near_wall][!mayfail]") {
+TEST_CASE("buoyancy of a fixed box resting on the floor", "[long][buoyancy][near_wall]") {
   // No fluid under the box: its bottom markers and the floor's press on each other with the
-  // pressure carried in from the wetted rim. Target 5%; measured -5.8% (Approach 2), so the
-  // hard bound is 8% below (docs/VALIDATION.md).
-  const Result r = submerged_box(sph::BceApproach::Adami, 0.0);
-  HARD_CHECK(r.force.z() > 0.92 * r.expected);
-  HARD_CHECK(r.force.z() < 1.05 * r.expected);
-  CHECK(r.force.z() == Approx(r.expected).epsilon(0.05));
+  // pressure carried in from the wetted rim. Measured +0.79% (Approach 2) and -3.76%
+  // (Approach 1) since the contact pairs weigh the markers by their lattice volumes m / rho0
+  // (-6.4% and -10.7% with m / rho: docs/VALIDATION.md).
+  for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
+    DYNAMIC_SECTION(sph::to_string(approach)) {
+      const Result r = submerged_box(approach, 0.0);
+      CHECK(r.force.z() == Approx(r.expected).epsilon(0.05));
+    }
+  }
 }
 
 // The same with the marker contacts off, for docs/VALIDATION.md (hidden: run by name).
@@ -144,17 +175,14 @@ TEST_CASE("buoyancy near the floor without marker contacts", "[.][near_wall_off]
   }
 }
 
-// Approach 1's box resting on the floor, for docs/VALIDATION.md (hidden: run by name).
-TEST_CASE("buoyancy of a fixed box resting on the floor Approach 1", "[.][near_wall_a1]") {
-  submerged_box(sph::BceApproach::Projection, 0.0);
-}
-
 // Where the force on a box resting on the floor comes from, both approaches (hidden: run by
-// name, for docs/VALIDATION.md): the vertical force on its lower and upper halves and the
-// pressure of its bottom layer's inner markers against rho g times their depth.
+// name, for docs/VALIDATION.md): the vertical force on its lower and upper halves, whole and
+// per column, the pressure of its bottom layer's inner markers against rho g times their
+// depth, and the markers' state per layer under the box; at mid-depth, on the floor and one
+// spacing above it.
 TEST_CASE("face breakdown of a fixed box resting on the floor", "[.][near_wall_faces]") {
   g_faces = true;
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
-    for (double gap : {0.0, 0.005}) submerged_box(approach, gap);
+    for (double gap : {-1.0, 0.0, 0.005}) submerged_box(approach, gap);
   g_faces = false;
 }

@@ -172,9 +172,10 @@ Force3D cube_near_floor(sph::BceApproach approach, double gap) {
 
 TEST_CASE("a light box started on the floor lifts off and floats at its draft",
           "[long][near_wall][liftoff][!mayfail]") {
-  // Target: the Archimedes draft within 2%. Measured +3.13% (draft over t = 2.5-3.5 s, below the
-  // measured surface; the box still rising by 0.1 mm per 0.3 s), lift-off at 0.235 s: hard
-  // bound 5%. Without closing the contact gap (FluidSystem::contact_separation) it hovered
+  // Target: the Archimedes draft within 2%. Measured +4.86% (draft over t = 2.5-3.5 s, below the
+  // measured surface; the box still heaving by +-0.5 mm and rising), lift-off at 0.203 s: hard
+  // bound 5%. (+3.13% and 0.235 s before the contact pairs took the markers' lattice volumes;
+  // carried to 7 s the draft is +2.77%, against +2.54% before: docs/VALIDATION.md.) Without closing the contact gap (FluidSystem::contact_separation) it hovered
   // 0.3 mm above the floor for good.
   const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 3.5);
   HARD_CHECK(r.lift_time > 0.0);
@@ -188,7 +189,7 @@ TEST_CASE("a light box started on the floor lifts off and floats at its draft",
 
 TEST_CASE("a 3D cube one spacing above and resting on the floor feels rho g V",
           "[long][near_wall][near_wall_3d]") {
-  // Measured: Approach 2 -0.35% (one spacing), -1.78% (resting); Approach 1 +0.96% (one spacing).
+  // Measured: Approach 2 -0.22% (one spacing), +1.60% (resting); Approach 1 -1.22% (one spacing).
   for (auto [approach, gap_dx] : {std::pair{sph::BceApproach::Adami, 1.0}, std::pair{sph::BceApproach::Adami, 0.0},
                                   std::pair{sph::BceApproach::Projection, 1.0}}) {
     DYNAMIC_SECTION(sph::to_string(approach) << ", gap " << gap_dx << " dx") {
@@ -198,11 +199,11 @@ TEST_CASE("a 3D cube one spacing above and resting on the floor feels rho g V",
   }
 }
 
-TEST_CASE("a 3D cube resting on the floor feels rho g V Approach 1", "[long][near_wall][near_wall_3d][!mayfail]") {
-  // Target 5%; measured -5.55% since Approach 1's projection points take the hydrostatic term
-  // (-7.95% before: docs/VALIDATION.md), hard bound 8%.
+TEST_CASE("a 3D cube resting on the floor feels rho g V Approach 1", "[long][near_wall][near_wall_3d]") {
+  // Measured -2.34% since the contact pairs weigh the markers by their lattice volumes
+  // (-5.55% before, -7.95% before the projection points took the hydrostatic term:
+  // docs/VALIDATION.md).
   const Force3D r = cube_near_floor(sph::BceApproach::Projection, 0.0);
-  HARD_CHECK(r.fz == Approx(r.expected).epsilon(0.08));
   CHECK(r.fz == Approx(r.expected).epsilon(0.05));
 }
 

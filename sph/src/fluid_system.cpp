@@ -239,6 +239,7 @@ FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& setting
         if (r > 0.0 && r < kernel_.support()) m -= dx * dx * dx * (dx * i) * (dx * i) * kernel_.F(r);
       }
   contact_scale_ = m > 0.0 ? 1.0 / m : 1.0;
+  inv_rho0_sq_ = 1.0 / (fluid_.rho0 * fluid_.rho0);
   // The marker fields that some pass reads (add_group turns on the rest as groups need them):
   // the projection points for the marker contacts and the linear no-slip.
   ps_.keep_marker_fields(false, settings_.marker_contact || settings_.no_slip == NoSlip::Linear);
@@ -1400,11 +1401,20 @@ void FluidSystem::marker_forces_impl() {
         const Vec3 d = contact_separation(static_cast<std::uint32_t>(i), j);
         const Real r2 = d.squaredNorm();
         if (!(r2 < support2)) continue;
-        a -= (contact_scale_ * ps_.mass[j] * (pri + p_over_rho2_[j]) * K.F(std::sqrt(r2))) * d;
+        a -= (contact_scale_ * ps_.mass[j] * contact_pressures(i, j) * K.F(std::sqrt(r2))) * d;
       }
     ps_.acc[i] = a;
     pair_moment_[ps_.row[i]] = 0.5 * moment;
   }
+}
+
+Real FluidSystem::contact_pressures(std::size_t i, std::size_t j) const {
+  // Markers sit on lattices of fixed spacing whatever their pressure, so a marker's volume is
+  // m / rho0, not m / rho: the pair term m_i m_j (p_i / rho_i^2 + p_j / rho_j^2) with the
+  // markers' equation-of-state densities gave the contact (rho0 / rho)^2 of p A, 1.9% short
+  // under 0.15 m of water at c0 = 10 sqrt(g H) (docs/VALIDATION.md, "Bodies near and on
+  // walls"). The fluid's own pairs keep rho: a compressed fluid's particles are closer.
+  return (ps_.p[i] + ps_.p[j]) * inv_rho0_sq_;
 }
 
 Vec3 FluidSystem::contact_separation(std::uint32_t i, std::uint32_t j) const {
@@ -1461,7 +1471,7 @@ void FluidSystem::reduce_group_forces() {
         const Vec3 d = contact_separation(j, static_cast<std::uint32_t>(i));
         const Real r2 = d.squaredNorm();
         if (!(r2 < kernel_.support() * kernel_.support())) continue;
-        F += (contact_scale_ * ps_.mass[j] * ps_.mass[i] * (p_over_rho2_[j] + p_over_rho2_[i]) *
+        F += (contact_scale_ * ps_.mass[j] * ps_.mass[i] * contact_pressures(j, static_cast<std::uint32_t>(i)) *
               kernel_.F(std::sqrt(r2))) * d;
       }
     Real* slot = reduce_terms_.data() + base[ps_.group[i]] + 6 * group_slot(ps_.group[i], ps_.id[i]);

@@ -356,6 +356,8 @@ class FluidSystem {
   // The separation x_i - x_j of body marker i from another group's marker j across a contact,
   // with the gap between their surfaces closed where neither marker sees fluid.
   Vec3 contact_separation(std::uint32_t i, std::uint32_t j) const;
+  // (p_i + p_j) / rho0^2: the pressure factor of a marker contact pair.
+  Real contact_pressures(std::size_t i, std::size_t j) const;
   void shepard_filter();
   // One pass over the particles: the first bad one (-1: none) and the largest fluid |v|^2
   // and |a|^2, which give the free step.
@@ -413,6 +415,7 @@ class FluidSystem {
   // 1 / (-sum_d V d_x dW/dx(d)) over the lattice: the marker-marker pressure force across a
   // contact is that sum times p A, 3.2% short at h = 1.2 dx (cubic spline); this restores it.
   Real contact_scale_ = 1.0;
+  Real inv_rho0_sq_ = 0.0;  // 1 / rho0^2
   Real skin_ = 0.07;           // the neighbour list's skin (SolverSettings::neighbor_skin or lattice_skin)
   std::vector<BoundaryGroup> groups_;
   // The XSPH velocity correction of the last evaluation per particle, m/s, which the next drift
