@@ -5,6 +5,7 @@
 #include "hard_bound.hpp"
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "fsi/world.hpp"
 #include "sph/walls.hpp"
@@ -63,7 +64,10 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
   // sit, below the box's mid-height (the bottom and the lower sides) or above, and by layer.
   const int grp = fsi.group(b);
   const double zc = d.position.z();
-  double f_low = 0.0, f_high = 0.0, p_bottom = 0.0, col_low[8] = {}, col_high[8] = {};
+  double f_low = 0.0, f_high = 0.0, p_bottom = 0.0;
+  const double x_lo = d.position.x() - d.half_extents.x();
+  const int columns = static_cast<int>(std::lround(2.0 * d.half_extents.x() / dx));
+  std::vector<double> col_low(columns), col_high(columns);
   double lay_p[6] = {}, lay_m[6] = {}, lay_r[6] = {};
   int lay_n[6] = {};
   int n_bottom = 0;
@@ -75,7 +79,9 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
     if (g_faces) {
       const auto& ps = fluid.particles();
       for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != sph::Kind::Fluid && std::abs(ps.pos[i].x() - 0.1) < 0.02 - 2 * dx) {
+        // The box's inner columns, two spacings in from its sides.
+        const bool inner = std::abs(ps.pos[i].x() - d.position.x()) < d.half_extents.x() - 2 * dx;
+        if (ps.kind[i] != sph::Kind::Fluid && inner) {
           const int layer = static_cast<int>(std::floor((ps.pos[i].z() - (zc - 0.02)) / dx + 3.0));
           if (layer >= 0 && layer < 6) {
             lay_p[layer] += ps.p[i] / (1000.0 * g * (H - ps.pos[i].z()));
@@ -87,9 +93,9 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
         if (ps.group[i] != grp) continue;
         const double fz = ps.mass[i] * ps.acc[i].z();
         (ps.pos[i].z() < zc ? f_low : f_high) += fz;
-        const int col = static_cast<int>(std::floor((ps.pos[i].x() - 0.08) / dx));
-        if (col >= 0 && col < 8) (ps.pos[i].z() < zc ? col_low : col_high)[col] += fz;
-        if (ps.pos[i].z() < zc - 0.02 + dx && std::abs(ps.pos[i].x() - 0.1) < 0.02 - 2 * dx) {
+        const int col = static_cast<int>(std::floor((ps.pos[i].x() - x_lo) / dx));
+        if (col >= 0 && col < columns) (ps.pos[i].z() < zc ? col_low : col_high)[col] += fz;
+        if (ps.pos[i].z() < zc - 0.02 + dx && inner) {
           p_bottom += ps.p[i];
           ++n_bottom;
         }
@@ -110,11 +116,11 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
     // floor's) under the box's inner columns, pressure, mass and density.
     const double a = dx * ly;
     std::printf("columns (lower, upper) against rho g depth dx ly:");
-    for (int c = 0; c < 8; ++c)
+    for (int c = 0; c < columns; ++c)
       std::printf(" (%.3f, %.3f)", col_low[c] / n / (1000.0 * g * depth * a), -col_high[c] / n / (1000.0 * g * depth_top * a));
     std::printf("\n");
     for (int l = 0; l < 6; ++l)
-      std::printf("layer %d below/above the bottom: p / (rho g depth) %.4f, mass / (rho0 dx^3) %.4f, rho / rho0 %.5f (%d)\n", l - 3,
+      std::printf("layer %d below/above the bottom: p / (rho g depth) %.4f, mass / (rho0 dx^3) %.4f, rho / rho0 %.5f (%d marker-steps)\n", l - 3,
                   lay_p[l] / std::max(1, lay_n[l]), lay_m[l] / std::max(1, lay_n[l]), lay_r[l] / std::max(1, lay_n[l]), lay_n[l]);
   }
   const double V = 0.04 * ly * 0.04;

@@ -1471,7 +1471,7 @@ void FluidSystem::reduce_group_forces() {
         const Vec3 d = contact_separation(j, static_cast<std::uint32_t>(i));
         const Real r2 = d.squaredNorm();
         if (!(r2 < kernel_.support() * kernel_.support())) continue;
-        F += (contact_scale_ * ps_.mass[j] * ps_.mass[i] * contact_pressures(j, static_cast<std::uint32_t>(i)) *
+        F += (contact_scale_ * ps_.mass[j] * ps_.mass[i] * contact_pressures(j, i) *
               kernel_.F(std::sqrt(r2))) * d;
       }
     Real* slot = reduce_terms_.data() + base[ps_.group[i]] + 6 * group_slot(ps_.group[i], ps_.id[i]);
