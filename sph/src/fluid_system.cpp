@@ -939,7 +939,7 @@ namespace {
 // lane loop (gathers on AVX2/AVX-512); the summation order is fixed by the list alone, so the
 // result does not depend on alignment, vector width or thread count.
 using internal::kLanes;
-constexpr int kStagedFields = 10;  // the pair loops' staged neighbour fields, at most
+constexpr int kStagedFields = 9;  // the pair loops' staged neighbour fields, at most
 
 using internal::min_image;
 using internal::separation_1d;
@@ -1244,9 +1244,8 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
       Real* __restrict sw = sv + room;
       Real* __restrict svol = sw + room;
       Real* __restrict sdr = svol + room;   // rho_a - rho_b
-      Real* __restrict ssl = sdr + room;    // s_a + s_b
-      Real* __restrict svf = ssl + room;    // V_b of fluid, 0 for markers
-      static_assert(kStagedFields >= 10);
+      Real* __restrict ssl = sdr + room;    // s_b (negative for a marker, which does not diffuse)
+      static_assert(kStagedFields >= 9);
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       const std::size_t nn = fluid_neighbours(list_, *grid_, ii, cache, unpacked);
       const std::uint32_t* __restrict nb = unpacked;
@@ -1265,8 +1264,7 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
             svol[k] = vol[j];
             if constexpr (kDiffuse) {
               sdr[k] = rhoi - rho[j];
-              ssl[k] = slopei + slope[j];
-              svf[k] = slope[j] >= 0.0 ? vol[j] : 0.0;  // markers do not diffuse
+              ssl[k] = slope[j];  // one field fewer: the pair loop tells a marker by its sign
             }
           }
         }
@@ -1276,7 +1274,7 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
       // Padding that contributes exactly zero (separation, velocity and volumes 0).
       for (std::size_t k = nn; k < padded; ++k) {
         sx[k] = sy[k] = sz[k] = su[k] = sv[k] = sw[k] = svol[k] = 0.0;
-        sdr[k] = ssl[k] = svf[k] = 0.0;
+        sdr[k] = ssl[k] = 0.0;
       }
       Real acc[kLanes] = {};
       Real dif[kLanes] = {};
@@ -1300,8 +1298,10 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
             const Real F = num * (D * r2e);
             const Real term = svol[k] * F * vdot;
             acc[l] += in ? term : 0.0;
-            const Real drho = sdr[k] - ssl[k] * (ghx * dx + ghy * dy + ghz * dz);
-            const Real dterm = svf[k] * num * D * drho * r2;  // V_b F drho r^2 / (r^2 + eta^2)
+            const Real slopej = ssl[k];
+            const Real vf = slopej >= 0.0 ? svol[k] : 0.0;  // V_b of fluid, 0 for a marker
+            const Real drho = sdr[k] - (slopei + slopej) * (ghx * dx + ghy * dy + ghz * dz);
+            const Real dterm = vf * num * D * drho * r2;  // V_b F drho r^2 / (r^2 + eta^2)
             dif[l] += in ? dterm : 0.0;
           } else {
             const Real term = svol[k] * (num / den) * vdot;
