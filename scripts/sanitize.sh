@@ -13,19 +13,21 @@ cd "$here"
 build="${SANITIZE_BUILD_DIR:-build-sanitize}"
 fuzz_seconds="${SANITIZE_FUZZ_SECONDS:-30}"
 start=$(date +%s)
-# -O2 with line tables only: the reports keep file and line, the build and the tests fit CI's
-# time. Python and the install test are left out (the extension module would need the
+# -O1 with line tables only: the reports keep file and line, the build and the tests fit CI's
+# time; the solver (sph/) and the test programs at -O2, for the tests' time (its CMakeLists).
+# On 2026-12-22 (fast day, 2 cores, fresh build directory): 289 s in all, the build 152 s;
+# everything at -O2 took 304 s (build 170 s), everything at -O1 about 320 s. Python and the install test are left out (the extension module would need the
 # sanitizer runtime preloaded into the interpreter).
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -gline-tables-only" \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
       -DSPHFSI_SANITIZE=address,undefined -DSPHFSI_FUZZ=ON -DSPHFSI_FUZZ_SECONDS="$fuzz_seconds" \
       -DSPHFSI_PYTHON=OFF >/dev/null
 # SANITIZE_ALL=1: also the checkpoint tests and the long ones left out below.
 all="${SANITIZE_ALL:-0}"
-extra=""
-[ "$all" = 1 ] && extra="checkpoint_tests"
-cmake --build "$build" -j"$(nproc)" --target fsi-run unit_tests scene_tests $extra \
-      fuzz_scene fuzz_set fuzz_obj fuzz_stl
+# One target for all the stage's programs (tests/CMakeLists.txt: make builds goals named one by
+# one in turn).
+cmake --build "$build" -j"$(nproc)" --target sanitize_stage
+if [ "$all" = 1 ]; then cmake --build "$build" -j"$(nproc)" --target checkpoint_tests; fi
 echo "sanitize: built in $(( $(date +%s) - start )) s"
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1

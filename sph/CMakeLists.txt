@@ -19,3 +19,8 @@ set(SPHFSI_DEFAULT_DENSITY_DIFFUSION "" CACHE STRING "default of solver.density_
 if(SPHFSI_DEFAULT_DENSITY_DIFFUSION)
   target_compile_definitions(sph PRIVATE SPHFSI_DEFAULT_DENSITY_DIFFUSION="${SPHFSI_DEFAULT_DENSITY_DIFFUSION}")
 endif()
+# The sanitizer stage (scripts/sanitize.sh) compiles at -O1 for its build's time, all but the
+# solver, whose loops set its tests' time.
+if(SPHFSI_SANITIZE)
+  target_compile_options(sph PRIVATE -O2)
+endif()

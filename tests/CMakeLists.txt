@@ -4,9 +4,9 @@ include(Catch)
 
 add_library(test_main OBJECT test_main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2)
-# Catch2's runner (the whole of test_main) runs no physics: -O1 compiles it in 12.9 s of CPU
-# instead of 19.7.
-target_compile_options(test_main PRIVATE -O1)
+# Catch2's runner (the whole of test_main) runs no physics: -O0 compiles it in 9.5 s of CPU
+# instead of 11.3 at -O1 (19.7 at -O3), and in 10.1 s instead of 22.7 in the sanitizer stage.
+target_compile_options(test_main PRIVATE -O0)
 # One precompiled header for the test programs, built once (test_pch) and reused by each:
 # Catch2's single header and the engine's (with Eigen's and Bullet's) are most of a test
 # file's compile time (test_floating.cpp: 5.2 s of CPU without it, 1.8 s with it). test_main
@@ -177,6 +177,15 @@ if(SPHFSI_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# The sanitizer stage's programs (scripts/sanitize.sh) as one target, so that one make builds
+# them all with its jobs overlapping: goals named one by one on make's command line are built
+# one after another (CMake's top-level Makefile is .NOTPARALLEL), 206 s against about 165.
+add_custom_target(sanitize_stage)
+add_dependencies(sanitize_stage fsi-run unit_tests scene_tests)
+if(SPHFSI_FUZZ)
+  add_dependencies(sanitize_stage fuzz_scene fuzz_set fuzz_obj fuzz_stl)
+endif()
+
 # MPI (issue #12): the same scene on 1-4 processes, and on 2 processes of 2 threads, ends in the
 # same bytes as one process alone (tests/mpi_identical.sh).
 if(SPHFSI_MPI)
@@ -210,4 +219,12 @@ if(SPHFSI_MPI)
                          "mpi: every demo scene runs on 3 processes with the output of one"
                          PROPERTIES LABELS fast)
   endif()
+endif()
+
+# The sanitizer stage compiles at -O1 (scripts/sanitize.sh), but the tests' own loops (the brute
+# force the neighbour lists are checked against) at -O2, as the solver's (sph/CMakeLists.txt).
+if(SPHFSI_SANITIZE)
+  foreach(t unit_tests scene_tests)
+    target_compile_options(${t} PRIVATE -O2)
+  endforeach()
 endif()
