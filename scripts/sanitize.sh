@@ -16,8 +16,9 @@ start=$(date +%s)
 # -O1 with line tables only: the reports keep file and line, the build and the tests fit CI's
 # time; the solver (sph/) and the test programs at -O2, for the tests' time (its CMakeLists).
 # On 2026-12-22 (fast day, 2 cores, fresh build directory): 289 s in all, the build 152 s;
-# everything at -O2 took 304 s (build 170 s), everything at -O1 about 320 s. Python and the install test are left out (the extension module would need the
-# sanitizer runtime preloaded into the interpreter).
+# everything at -O2 took 304 s (build 170 s), everything at -O1 about 320 s.
+# Python and the install test are left out (the extension module would need the sanitizer
+# runtime preloaded into the interpreter).
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
       -DSPHFSI_SANITIZE=address,undefined -DSPHFSI_FUZZ=ON -DSPHFSI_FUZZ_SECONDS="$fuzz_seconds" \
