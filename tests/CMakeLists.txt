@@ -179,7 +179,8 @@ endif()
 
 # The sanitizer stage's programs (scripts/sanitize.sh) as one target, so that one make builds
 # them all with its jobs overlapping: goals named one by one on make's command line are built
-# one after another (CMake's top-level Makefile is .NOTPARALLEL), 206 s against about 165.
+# one after another (CMake's top-level Makefile is .NOTPARALLEL): 206 s named one by one, 170 s
+# as one target (the same -O2 build, 2026-12-22, 2 cores).
 add_custom_target(sanitize_stage)
 add_dependencies(sanitize_stage fsi-run unit_tests scene_tests)
 if(SPHFSI_FUZZ)
