@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <set>
@@ -19,9 +20,13 @@ using sph::Vec3;
 
 namespace {
 
-// Brute-force neighbours within r by the explicit nearest image (all 27 shifts).
-std::set<std::uint32_t> brute(const std::vector<Vec3>& x, std::size_t i, double r, const Domain& d) {
-  std::set<std::uint32_t> out;
+// Brute-force neighbours by the explicit nearest image (all 27 shifts): those within r, and
+// those within reach >= r, from one pass over the particles (the sanitizer stage's time).
+struct Brute {
+  std::set<std::uint32_t> within, reach;
+};
+Brute brute(const std::vector<Vec3>& x, std::size_t i, double r, double reach, const Domain& d) {
+  Brute out;
   const Vec3 L = d.length();
   for (std::size_t j = 0; j < x.size(); ++j) {
     if (j == i) continue;
@@ -36,9 +41,10 @@ std::set<std::uint32_t> brute(const std::vector<Vec3>& x, std::size_t i, double 
             if (!d.periodic[k] && s[k] != 0) ok = false;
             shift[k] = s[k] * L[k];
           }
-          if (ok) best = std::min(best, (x[i] - x[j] + shift).norm());
+          if (ok) best = std::min(best, (x[i] - x[j] + shift).squaredNorm());
         }
-    if (best < r) out.insert(static_cast<std::uint32_t>(j));
+    if (best < r * r) out.within.insert(static_cast<std::uint32_t>(j));
+    if (best < reach * reach) out.reach.insert(static_cast<std::uint32_t>(j));
   }
   return out;
 }
@@ -68,11 +74,15 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   // The order is a permutation that groups cells, ascending in id within a cell.
   std::vector<std::uint32_t> check = order;
   std::sort(check.begin(), check.end());
-  for (int i = 0; i < n; ++i) REQUIRE(check[i] == std::uint32_t(i));
+  std::vector<std::uint32_t> identity(n);
+  std::iota(identity.begin(), identity.end(), 0u);
+  REQUIRE(check == identity);
+  long out_of_order = 0;  // neighbours in the order within a cell whose ids descend
   for (int i = 1; i < n; ++i) {
     const auto a = grid.cell_of(sorted[i - 1]), b = grid.cell_of(sorted[i]);
-    if (a == b) REQUIRE(id[order[i - 1]] < id[order[i]]);
+    if (a == b && !(id[order[i - 1]] < id[order[i]])) ++out_of_order;
   }
+  REQUIRE(out_of_order == 0);
   NeighborList list;
   grid.build_list(sorted, nullptr, list, 2);
   if (form != Form::Any) {
@@ -89,8 +99,9 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
     got.insert(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m));
     // Every particle within r, each once; the build's single-precision filter may add some
     // within its rounding beyond r (a millionth of the domain's size), no farther.
-    const auto want = brute(sorted, i, r, dom);
-    const auto reach = brute(sorted, i, r + 1e-6 * dom.length().maxCoeff(), dom);
+    const Brute b = brute(sorted, i, r, r + 1e-6 * dom.length().maxCoeff(), dom);
+    const std::set<std::uint32_t>& want = b.within;
+    const std::set<std::uint32_t>& reach = b.reach;
     INFO("particle " << i);
     const std::set<std::uint32_t> once(got.begin(), got.end());
     REQUIRE(once.size() == got.size());
@@ -112,15 +123,23 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   REQUIRE(one.compact == list.compact);
   REQUIRE(one.start == list.start);
   REQUIRE(one.end == list.end);
+  // One assertion for all particles (the first that differs named), not two per particle: the
+  // sanitizer stage's time.
+  long first_differing = -1, differing = 0;
+  std::vector<std::uint32_t> a, b;
   for (int i = 0; i < n; ++i) {
-    INFO("particle " << i);
-    std::vector<std::uint32_t> a(list.count(i) + NeighborGrid::kUnpackSlack), b(a.size());
+    a.resize(list.count(i) + NeighborGrid::kUnpackSlack);
+    b.resize(a.size());
     const std::size_t ma = grid.neighbours(list, static_cast<std::uint32_t>(i), true, a.data(), cache);
-    NeighborGrid::RunCache cache2;
+    NeighborGrid::RunCache cache2;  // fresh each time: the decoder without a cached cell too
     const std::size_t mb = scalar.neighbours(one, static_cast<std::uint32_t>(i), true, b.data(), cache2);
-    REQUIRE(ma == mb);
-    REQUIRE(std::equal(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(ma), b.begin()));
+    if (ma != mb || !std::equal(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(ma), b.begin())) {
+      if (first_differing < 0) first_differing = i;
+      ++differing;
+    }
   }
+  INFO(differing << " particles' lists differ, the first particle " << first_differing);
+  REQUIRE(differing == 0);
 }
 
 }  // namespace
