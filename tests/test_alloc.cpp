@@ -19,6 +19,7 @@
 #include <string>
 
 #include "fsi/scene.hpp"
+#include "sph/neighbor_grid.hpp"
 #include "fsi/world.hpp"
 #include "scenes.hpp"
 
@@ -64,10 +65,14 @@ Counts count_in(F&& f) {
   // Bullet's memory before the hook was set came from malloc too: freeing it here is safe.
   btAlignedAllocSetCustom(bullet_alloc, bullet_free);
   news = new_bytes = bullet_allocs = bullet_bytes = 0;
+  // The neighbour lists' entries come from their own allocator (mmap or calloc, not operator
+  // new: sph::ZeroedAllocator), which counts its allocations: they are added to news.
+  const std::int64_t zeroed = sph::internal::zeroed_allocations();
   counting = true;
   f();
   counting = false;
-  return Counts{news.load(), new_bytes.load(), bullet_allocs.load(), bullet_bytes.load()};
+  const long lists = static_cast<long>(sph::internal::zeroed_allocations() - zeroed);
+  return Counts{news.load() + lists, new_bytes.load(), bullet_allocs.load(), bullet_bytes.load()};
 }
 
 void print(const std::string& what, const Counts& c, int steps) {
@@ -170,6 +175,9 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 TEST_CASE("the counting hook sees an allocation", "[alloc]") {
   CHECK(count_in([] { allocate_once(); }).news == 1);
   CHECK(count_in([] {}).news == 0);
+  // A list's entries, small (calloc) and large (mapped pages), are counted too.
+  CHECK(count_in([] { sph::ListArray<std::uint32_t> v(10); }).news == 1);
+  CHECK(count_in([] { sph::ListArray<std::uint32_t> v(sph::internal::kMappedBytes); }).news == 1);
 }
 
 TEST_CASE("a fluid tank with walls allocates nothing in 100 steps with list rebuilds", "[alloc]") {

@@ -3,11 +3,17 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <random>
 #include <set>
+#include <string>
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 #include "scenes.hpp"
 #include "sph/fluid_system.hpp"
@@ -279,4 +285,38 @@ TEST_CASE("the default skin leaves out the lattice shell past the support", "[ne
   CHECK(radius_07 > std::sqrt(13.0));
   CHECK(held_07 == lattice_points(13));
   CHECK(held_07 - held == 24);
+}
+
+TEST_CASE("a list's storage is zero when it grows from empty, and its unwritten room takes no memory",
+          "[neighbours][memory]") {
+  // 8 MiB of entries, of which the first quarter is written, as a list laid out with room to
+  // grow writes the front of each segment.
+  const std::size_t n = 8 * sph::internal::kMappedBytes / sizeof(std::uint32_t);
+  sph::ListArray<std::uint32_t> v(n);
+  std::fill(v.begin(), v.begin() + n / 4, 7u);
+#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
+  // The array's resident pages (mincore): about a quarter, those written. (Not with transparent
+  // huge pages always on, where a write takes a whole 2 MB page.)
+  std::string thp;
+  if (std::FILE* f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r")) {
+    char buf[128] = {};
+    thp = std::fgets(buf, sizeof buf, f) ? buf : "";
+    std::fclose(f);
+  }
+  const long page = sysconf(_SC_PAGESIZE);
+  const auto lo = reinterpret_cast<std::uintptr_t>(v.data()) / page * page;
+  const auto hi = reinterpret_cast<std::uintptr_t>(v.data() + n);
+  std::vector<unsigned char> in((hi - lo + page - 1) / page);
+  REQUIRE(mincore(reinterpret_cast<void*>(lo), hi - lo, in.data()) == 0);
+  const long pages = static_cast<long>(in.size());
+  const long resident = std::count_if(in.begin(), in.end(), [](unsigned char c) { return c & 1; });
+  INFO(resident << " of " << pages << " pages resident; transparent huge pages " << thp);
+  if (thp.find("[always]") == std::string::npos) {
+    CHECK(resident <= pages / 4 + 2);
+    CHECK(resident >= pages / 4 - 1);
+  }
+#endif
+  // The zeros are checked last: reading the room maps the kernel's shared zero page, which
+  // mincore counts as resident (the process's resident set does not).
+  CHECK(std::all_of(v.begin() + n / 4, v.end(), [](std::uint32_t e) { return e == 0; }));
 }

@@ -188,8 +188,8 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  template <class T>
-  void array(const std::string& name, const std::vector<T>& a, const char* units) {
+  template <class T, class A>
+  void array(const std::string& name, const std::vector<T, A>& a, const char* units) {
     write(name, Elem<T>::type(), Elem<T>::n, a.data(), a.size(), sizeof(T) * a.size(), units, true);
   }
   template <class T>
@@ -247,8 +247,8 @@ class Reader {
  public:
   Reader(hid_t file, std::string path) : file_(file), path_(std::move(path)) {}
 
-  template <class T>
-  void array(const std::string& name, std::vector<T>& a, const char*) {
+  template <class T, class A>
+  void array(const std::string& name, std::vector<T, A>& a, const char*) {
     Handle ds = open(name);
     Handle space(H5Dget_space(ds), H5Sclose);
     const int rank = H5Sget_simple_extent_ndims(space);

@@ -1,10 +1,24 @@
 #include "sph/neighbor_grid.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <cstdlib>
+#include <new>
 #include <stdexcept>
 #include <omp.h>
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/mman.h>
+#define SPHFSI_MMAP 1
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define SPHFSI_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SPHFSI_ASAN 1
+#endif
+#endif
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512VBMI2__)
 #include <immintrin.h>
 #define SPHFSI_LIST_AVX512 1
@@ -13,6 +27,46 @@
 namespace sph {
 
 using internal::concat;
+
+namespace internal {
+// Under AddressSanitizer every size comes from calloc, whose bounds it checks.
+#if defined(SPHFSI_MMAP) && !defined(SPHFSI_ASAN)
+constexpr bool kMapped = true;
+#else
+constexpr bool kMapped = false;
+#endif
+
+std::atomic<std::int64_t> zeroed_count{0};
+
+std::int64_t zeroed_allocations() { return zeroed_count.load(std::memory_order_relaxed); }
+
+void* allocate_zeroed(std::size_t bytes) {
+  zeroed_count.fetch_add(1, std::memory_order_relaxed);
+  if (bytes == 0) bytes = 1;
+#ifdef SPHFSI_MMAP
+  if (kMapped && bytes >= kMappedBytes) {
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    return p;
+  }
+#endif
+  void* p = std::calloc(bytes, 1);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+
+void free_zeroed(void* p, std::size_t bytes) {
+  if (p == nullptr) return;
+  if (bytes == 0) bytes = 1;
+#ifdef SPHFSI_MMAP
+  if (kMapped && bytes >= kMappedBytes) {
+    ::munmap(p, bytes);
+    return;
+  }
+#endif
+  std::free(p);
+}
+}  // namespace internal
 
 namespace {
 
@@ -559,15 +613,15 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     return packed ? list.packed_entries.size() : marker_storage();
   };
   const auto free_all = [&] {
-    std::vector<std::uint8_t>().swap(list.packed_entries);
-    std::vector<std::uint16_t>().swap(list.offset);
-    std::vector<std::uint32_t>().swap(list.index);
+    ListArray<std::uint8_t>().swap(list.packed_entries);
+    ListArray<std::uint16_t>().swap(list.offset);
+    ListArray<std::uint32_t>().swap(list.index);
   };
   {
     // Keep the arrays of this build's forms (at their capacity), free the others.
-    std::vector<std::uint8_t> p8;
-    std::vector<std::uint16_t> p16;
-    std::vector<std::uint32_t> p32;
+    ListArray<std::uint8_t> p8;
+    ListArray<std::uint16_t> p16;
+    ListArray<std::uint32_t> p32;
     if (packed) p8.swap(list.packed_entries);
     if (compact) p16.swap(list.offset);
     else p32.swap(list.index);

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "sph/common.hpp"
@@ -44,6 +45,48 @@ struct Domain {
   bool contains(const Vec3& x) const;
 };
 
+namespace internal {
+// Zeroed storage straight from the kernel for arrays of at least kMappedBytes (mmap: its pages
+// are zero and take no memory until written; munmap gives them back when freed), calloc below.
+void* allocate_zeroed(std::size_t bytes);
+void free_zeroed(void* p, std::size_t bytes);
+// How many allocations allocate_zeroed has made in this process (every thread's), for the
+// allocation tests: they bypass operator new.
+std::int64_t zeroed_allocations();
+inline constexpr std::size_t kMappedBytes = std::size_t(1) << 20;
+}  // namespace internal
+
+// The allocator of the lists' entries. A list is laid out with room to grow (an eighth of each
+// segment), which the builds that follow fill as the flow compresses. Its storage is zeroed by
+// the allocation (internal::allocate_zeroed) and its elements are default-initialised rather
+// than zeroed, so the room a list has not yet written is not resident: the peak memory of a run
+// is that of its largest list, not of its largest layout. A vector grown from empty holds zeros,
+// as with std::allocator; grown within its capacity it keeps what was there, and the list build
+// writes every entry it reads (its padding included) before a pair loop reads it.
+template <class T>
+struct ZeroedAllocator {
+  using value_type = T;
+  ZeroedAllocator() = default;
+  template <class U>
+  ZeroedAllocator(const ZeroedAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(internal::allocate_zeroed(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { internal::free_zeroed(p, n * sizeof(T)); }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;  // default-initialised: a trivial U is left as it is
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  template <class U>
+  bool operator==(const ZeroedAllocator<U>&) const noexcept {
+    return true;
+  }
+};
+template <class T>
+using ListArray = std::vector<T, ZeroedAllocator<T>>;
+
 // Neighbours of particle i: entries start[i] .. end[i]). The ranges do not overlap and need not
 // be in particle order (the list build puts the fluid's lists first and the markers' after them).
 // The entries are held in one of three forms:
@@ -71,9 +114,9 @@ struct NeighborList {
   static void check_size(std::uint64_t entries, const char* which);
   bool packed = false;                // the fluid's lists are in packed_entries
   bool compact = false;               // the other lists are in offset, else in index
-  std::vector<std::uint8_t> packed_entries;
-  std::vector<std::uint16_t> offset;  // compact form
-  std::vector<std::uint32_t> index;   // plain form
+  ListArray<std::uint8_t> packed_entries;
+  ListArray<std::uint16_t> offset;  // compact form
+  ListArray<std::uint32_t> index;   // plain form
   // Entries held for particle i (packed: bytes, counts included, so at least its neighbours).
   std::size_t count(std::size_t i) const { return end[i] - start[i]; }
   std::size_t entries() const { return compact ? offset.size() : index.size(); }
