@@ -128,7 +128,7 @@ void check_against_brute(const Domain& dom, double r, int n, unsigned seed, int 
   REQUIRE(one.packed == list.packed);
   REQUIRE(one.compact == list.compact);
   REQUIRE(one.start == list.start);
-  REQUIRE(one.end == list.end);
+  REQUIRE(one.counts == list.counts);
   // One assertion for all particles (the first that differs named), not two per particle: the
   // sanitizer stage's time.
   long first_differing = -1, differing = 0;
@@ -244,6 +244,42 @@ TEST_CASE("a neighbour list beyond its 32-bit ranges is refused, naming it", "[n
                           Catch::Matchers::Contains("fewer particles per process"));
 }
 
+TEST_CASE("a list longer than its 16-bit count is refused, naming the particle", "[neighbours][input]") {
+  CHECK_NOTHROW(NeighborList::check_count(NeighborList::kMaxCount, "neighbour list", 3));
+  REQUIRE_THROWS_WITH(NeighborList::check_count(65536, "neighbour list", 3),
+                      Catch::Matchers::StartsWith("the neighbour list of particle 3 would hold at least 65536 entries, "
+                                                  "more than the 65535"));
+  // A fluid particle inside a cloud of markers within its radius (markers do not scan: the
+  // fluid's list holds them all, and each marker's list the one fluid particle): with 65,536
+  // markers the build refuses it rather than wrap its count; with 65,535 the count is exact.
+  const double r = 0.1;
+  const Domain d{Vec3(-1, -1, -1), Vec3(1, 1, 1), {false, false, false}};
+  const auto build = [&](int markers, NeighborList& list) {
+    std::vector<Vec3> x(markers + 1, Vec3::Zero());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);  // all within 0.0866 < r of each other
+    for (int k = 1; k <= markers; ++k) x[k] = Vec3(u(rng), u(rng), u(rng));
+    std::vector<std::uint32_t> id(x.size());
+    std::iota(id.begin(), id.end(), 0u);
+    NeighborGrid grid(d, r, r);
+    const auto order = grid.sort(x, id, 1);
+    std::vector<Vec3> sorted(x.size());
+    std::vector<std::uint8_t> marker(x.size());
+    std::size_t fluid = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      sorted[i] = x[order[i]];
+      marker[i] = order[i] != 0;
+      if (order[i] == 0) fluid = i;
+    }
+    grid.build_list(sorted, marker.data(), list, 1);
+    return fluid;
+  };
+  NeighborList list;
+  REQUIRE_THROWS_WITH(build(65536, list), Catch::Matchers::Contains("would hold at least 65536 entries"));
+  const std::size_t fluid = build(65535, list);
+  CHECK(list.count(fluid) == NeighborList::kMaxCount);
+}
+
 // The default skin (sph::lattice_skin) keeps the list radius just inside the first shell of the
 // particles' cubic lattice past the support: at h = 1.73 dx the 24 lattice points at sqrt(13) dx
 // (1.042 supports) are left out, which a skin of 0.07 holds though no step uses them while the
@@ -294,9 +330,10 @@ TEST_CASE("a list's storage is zero when it grows from empty, and its unwritten 
   const std::size_t n = 8 * sph::internal::kMappedBytes / sizeof(std::uint32_t);
   sph::ListArray<std::uint32_t> v(n);
   std::fill(v.begin(), v.begin() + n / 4, 7u);
-#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__linux__)
   // The array's resident pages (mincore): about a quarter, those written. (Not with transparent
-  // huge pages always on, where a write takes a whole 2 MB page.)
+  // huge pages always on, where a write takes a whole 2 MB page, nor from AddressSanitizer's
+  // allocator, in the sanitizer stage.)
   std::string thp;
   if (std::FILE* f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r")) {
     char buf[128] = {};
@@ -311,7 +348,7 @@ TEST_CASE("a list's storage is zero when it grows from empty, and its unwritten 
   const long pages = static_cast<long>(in.size());
   const long resident = std::count_if(in.begin(), in.end(), [](unsigned char c) { return c & 1; });
   INFO(resident << " of " << pages << " pages resident; transparent huge pages " << thp);
-  if (thp.find("[always]") == std::string::npos) {
+  if (sph::internal::zeroed_pages_mapped() && thp.find("[always]") == std::string::npos) {
     CHECK(resident <= pages / 4 + 2);
     CHECK(resident >= pages / 4 - 1);
   }

@@ -114,7 +114,7 @@ void FluidSystem::compute_bce() {
     const std::int32_t row = ps_.row[i];  // the marker's row in the marker fields
     const bool spin = grp.state.w_WG.squaredNorm() > 0.0;  // a rotating wall (or body)
     const Vec3 xi = ps_.pos[i];
-    const std::uint64_t b = list_.start[i], e = list_.end[i];
+    const std::uint64_t b = list_.start[i], e = list_.end(i);
     Real p = 0.0;
     Vec3 vvis = ps_.vel[i];
     Real sw_fluid = e == b ? 0.0 : -1.0;  // the fluid's kernel sum at the marker; -1: not yet summed
@@ -183,7 +183,7 @@ void FluidSystem::compute_bce() {
         Real sw = 0.0, spw = 0.0;
         Vec3 srw = Vec3::Zero();
         const std::int32_t slot = proj_slot_[i];
-        for (std::uint64_t k = proj_list_.start[slot]; k < proj_list_.end[slot]; ++k) {
+        for (std::uint64_t k = proj_list_.start[slot]; k < proj_list_.end(slot); ++k) {
           const std::uint32_t j = proj_list_.index[k];
           const Vec3 r = grid.separation(xp, ps_.pos[j]);
           const Real W = K.W(r.norm());
@@ -208,7 +208,7 @@ void FluidSystem::compute_bce() {
         }
       }
     }
-    if (contacts && contact_.end[i] == contact_.start[i]) {
+    if (contacts && contact_.counts[i] == 0) {
       // No marker of another group near: wet where the fluid reaches the marker.
       if (sw_fluid < 0.0) {
         sw_fluid = 0.0;
@@ -240,7 +240,7 @@ void FluidSystem::compute_bce() {
                      ? ps_.proj[ps_.row[m]] : ps_.pos[m];
         };
         const Vec3 yi = site(static_cast<std::uint32_t>(i));
-        for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
+        for (std::uint64_t k = contact_.start[i]; k < contact_.end(i); ++k) {
           const std::uint32_t j = contact_.index[k];
           const Real W = K.W(grid.separation(xi, ps_.pos[j]).norm());
           w_all += W;

@@ -107,12 +107,12 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   for (const ParticleSet::Field& f : ps_.marker_fields()) parts.push_back({"markers/" + f.name, f.bytes()});
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  parts.push_back({"neighbours/start, end", bytes(list_.start) + bytes(list_.end)});
+  parts.push_back({"neighbours/start, counts", bytes(list_.start) + bytes(list_.counts)});
   // The packed fluid lists, and the other lists (the markers', or all of an unpacked list).
   parts.push_back({"neighbours/packed", bytes(list_.packed_entries)});
   parts.push_back({"neighbours/index", bytes(list_.index) + bytes(list_.offset)});
   parts.push_back({"neighbours/grid scratch", grid_ ? grid_->scratch_bytes() : 0});
-  parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.end) + bytes(contact_.index) + bytes(contact_count_) +
+  parts.push_back({"contacts", bytes(contact_.start) + bytes(contact_.counts) + bytes(contact_.index) + bytes(contact_count_) +
                                    bytes(contact_body_start_) + bytes(contact_body_index_) +
                                    bytes(contact_fill_) + bytes(wet_) + bytes(wet_prev_) +
                                    bytes(p_prev_) + bytes(wet_scratch_)});
@@ -120,8 +120,9 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   parts.push_back({"pair moments", bytes(pair_moment_)});
   parts.push_back({"xsph", bytes(xsph_)});
   parts.push_back({"projection lists (Approach 1)", bytes(proj_markers_) + bytes(proj_slot_) +
-                                                       bytes(proj_list_.start) + bytes(proj_list_.end) +
-                                                       bytes(proj_list_.index) + bytes(proj_at_build_)});
+                                                       bytes(proj_list_.start) + bytes(proj_list_.counts) +
+                                                       bytes(proj_list_.index) + bytes(proj_at_build_) +
+                                                       bytes(proj_found_)});
   std::size_t staging = 0;
   for (const auto& b : staging_) staging += bytes(b);
   for (const auto& b : unpacked_) staging += bytes(b);
@@ -767,28 +768,31 @@ void FluidSystem::build_projection_list() {
   for (std::size_t k = 0; k < m; ++k) proj_slot_[proj_markers_[k]] = static_cast<std::int32_t>(k);
   proj_at_build_.resize(m);
   proj_list_.start.assign(m, 0);
-  proj_list_.end.assign(m, 0);
+  proj_list_.counts.assign(m, 0);
+  std::vector<std::uint32_t>& found = proj_found_;  // each point's fluid, counted
+  found.assign(m, 0);
   const std::int64_t mi = static_cast<std::int64_t>(m);
   // Count, then fill each marker's own range: each list is in the grid's fixed cell order.
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
   for (std::int64_t k = 0; k < mi; ++k) {
     const Vec3 xp = ps_.proj[ps_.row[proj_markers_[k]]];
     proj_at_build_[k] = xp;
-    std::uint64_t c = 0;
+    std::uint32_t c = 0;
     grid_->for_each_near(xp, ps_.pos, [&](std::uint32_t j, const Vec3&) { c += ps_.kind[j] == Kind::Fluid; });
-    proj_list_.end[k] = c;
+    found[k] = c;
   }
   std::uint64_t entries = 0;
   for (std::size_t k = 0; k < m; ++k) {
+    NeighborList::check_count(found[k], "Approach 1 projection list", proj_markers_[k]);
     proj_list_.start[k] = entries;
-    entries += proj_list_.end[k];
-    proj_list_.end[k] = proj_list_.start[k];
+    proj_list_.counts[k] = static_cast<NeighborList::Count>(found[k]);
+    entries += found[k];
   }
   NeighborList::check_size(entries, "Approach 1 projection list");
   internal::resize_with_headroom(proj_list_.index, entries);
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads_)
   for (std::int64_t k = 0; k < mi; ++k) {
-    NeighborList::Range& at = proj_list_.end[k];
+    std::uint64_t at = proj_list_.start[k];
     grid_->for_each_near(proj_at_build_[k], ps_.pos, [&](std::uint32_t j, const Vec3&) {
       if (ps_.kind[j] == Kind::Fluid) proj_list_.index[at++] = j;
     });
@@ -808,7 +812,7 @@ void FluidSystem::build_contact_list() {
     return;
   }
   contact_.start.assign(n, 0);
-  contact_.end.assign(n, 0);
+  contact_.counts.assign(n, 0);
   contact_.index.clear();
   const std::int64_t ni = static_cast<std::int64_t>(n);
   const auto other = [&](std::size_t i, std::uint32_t j) {
@@ -845,9 +849,10 @@ void FluidSystem::build_contact_list() {
         if (ps_.kind[body_index[k]] == Kind::Wall) ++count[body_index[k]];
   std::uint64_t entries = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    NeighborList::check_count(count[i], "marker contact list", i);
     contact_.start[i] = entries;
+    contact_.counts[i] = static_cast<NeighborList::Count>(count[i]);
     entries += count[i];
-    contact_.end[i] = entries;
   }
   NeighborList::check_size(entries, "marker contact list");
   internal::resize_with_headroom(contact_.index, entries);
@@ -956,7 +961,7 @@ inline std::size_t fluid_neighbours(const NeighborList& l, const NeighborGrid& g
   } else {
     nn = with_entries(l, [&](const auto* entries, auto decode) {
       const auto* __restrict nb = entries + l.start[i];
-      const std::size_t m = l.end[i] - l.start[i];
+      const std::size_t m = l.end(i) - l.start[i];
       for (std::size_t k = 0; k < m; ++k) buf[k] = decode(i, nb[k]);
       return m;
     });
@@ -1368,7 +1373,7 @@ void FluidSystem::marker_forces_impl() {
     const Vec3 w = groups_[ps_.group[i]].state.w_WG;
     const bool spin = w.squaredNorm() > 0.0;
     Vec3 a = Vec3::Zero(), moment = Vec3::Zero();
-    for (std::uint64_t k = list_.start[i]; k < list_.end[i]; ++k) {
+    for (std::uint64_t k = list_.start[i]; k < list_.end(i); ++k) {
       const std::uint32_t j = list_.at(i, k);  // fluid only
       const Vec3 d = grid.separation(xi, ps_.pos[j]);
       const Real r2 = d.squaredNorm();
@@ -1396,7 +1401,7 @@ void FluidSystem::marker_forces_impl() {
     // Other groups' markers in a body marker's support press on it as the fluid they displace
     // would: the pressure term of Eq. (5) alone (friction is Bullet's contact).
     if (!contact_.start.empty() && ps_.kind[i] == Kind::Body)
-      for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
+      for (std::uint64_t k = contact_.start[i]; k < contact_.end(i); ++k) {
         const std::uint32_t j = contact_.index[k];
         const Vec3 d = contact_separation(static_cast<std::uint32_t>(i), j);
         const Real r2 = d.squaredNorm();
@@ -1466,7 +1471,7 @@ void FluidSystem::reduce_group_forces() {
     Vec3 F = ps_.mass[i] * ps_.acc[i];
     // A wall marker takes the reaction of the body markers pressing on it (compute_marker_forces).
     if (ps_.kind[i] == Kind::Wall && !contact_.start.empty())
-      for (std::uint64_t k = contact_.start[i]; k < contact_.end[i]; ++k) {
+      for (std::uint64_t k = contact_.start[i]; k < contact_.end(i); ++k) {
         const std::uint32_t j = contact_.index[k];
         const Vec3 d = contact_separation(j, static_cast<std::uint32_t>(i));
         const Real r2 = d.squaredNorm();
@@ -1742,25 +1747,25 @@ void FluidSystem::restored() {
   // start <= end within the index, whose entries are particle indices.
   const auto check_list = [&](const std::string& name, const NeighborList& l) {
     same((name + "/start").c_str(), l.start.size(), n);
-    same((name + "/end").c_str(), l.end.size(), n);
+    same((name + "/counts").c_str(), l.counts.size(), n);
     const char* entries = l.compact ? "/offset" : "/index";
     if (l.compact && !l.index.empty())
       throw InputError(concat("restored ", name, " is compact, so ", name, "/index must be empty, got ",
                               l.index.size(), " entries"));
     for (std::size_t i = 0; i < n; ++i) {
       if (l.packed && ps_.kind[i] == Kind::Fluid) {
-        if (!(l.start[i] < l.end[i] && l.end[i] <= l.packed_entries.size()))
+        if (!(l.start[i] < l.end(i) && l.end(i) <= l.packed_entries.size()))
           throw InputError(concat("restored ", name, " range of fluid particle ", i, " must lie within the ",
                                   l.packed_entries.size(), " entries of ", name, "/packed_entries, got ", l.start[i],
-                                  " to ", l.end[i]));
+                                  " to ", l.end(i)));
         grid_->check_packed(l, static_cast<std::uint32_t>(i));
         continue;
       }
-      if (!(l.start[i] <= l.end[i] && l.end[i] <= l.entries()))
+      if (!(l.start[i] <= l.end(i) && l.end(i) <= l.entries()))
         throw InputError(concat("restored ", name, " range of particle ", i, " must lie within the ",
                                 l.entries(), " entries of ", name, entries, ", got ", l.start[i], " to ",
-                                l.end[i]));
-      for (std::uint64_t k = l.start[i]; k < l.end[i]; ++k)
+                                l.end(i)));
+      for (std::uint64_t k = l.start[i]; k < l.end(i); ++k)
         if (l.at(i, k) >= n)
           throw InputError(concat("restored ", name, entries, " entries must give particles < ", n,
                                   ", got ", l.at(i, k), " for particle ", i));
@@ -1770,16 +1775,16 @@ void FluidSystem::restored() {
     const std::size_t m = proj_markers_.size();
     same("projections/at_build", proj_at_build_.size(), m);
     same("projections/start", proj_list_.start.size(), m);
-    same("projections/end", proj_list_.end.size(), m);
+    same("projections/counts", proj_list_.counts.size(), m);
     same("projections/slot", proj_slot_.size(), m == 0 ? 0 : n);
     for (std::size_t k = 0; k < m; ++k) {
       if (proj_markers_[k] >= n || proj_slot_[proj_markers_[k]] != static_cast<std::int32_t>(k))
         throw InputError(concat("restored projections/markers entry ", k, " must be a particle whose slot is ", k,
                                 ", got particle ", proj_markers_[k]));
-      if (!(proj_list_.start[k] <= proj_list_.end[k] && proj_list_.end[k] <= proj_list_.index.size()))
+      if (!(proj_list_.start[k] <= proj_list_.end(k) && proj_list_.end(k) <= proj_list_.index.size()))
         throw InputError(concat("restored projections range ", k, " must lie within the ", proj_list_.index.size(),
-                                " entries of projections/index, got ", proj_list_.start[k], " to ", proj_list_.end[k]));
-      for (std::uint64_t e = proj_list_.start[k]; e < proj_list_.end[k]; ++e)
+                                " entries of projections/index, got ", proj_list_.start[k], " to ", proj_list_.end(k)));
+      for (std::uint64_t e = proj_list_.start[k]; e < proj_list_.end(k); ++e)
         if (proj_list_.index[e] >= n)
           throw InputError(concat("restored projections/index entries must be < ", n, ", got ", proj_list_.index[e]));
     }

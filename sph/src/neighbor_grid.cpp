@@ -40,6 +40,8 @@ std::atomic<std::int64_t> zeroed_count{0};
 
 std::int64_t zeroed_allocations() { return zeroed_count.load(std::memory_order_relaxed); }
 
+bool zeroed_pages_mapped() { return kMapped; }
+
 void* allocate_zeroed(std::size_t bytes) {
   zeroed_count.fetch_add(1, std::memory_order_relaxed);
   if (bytes == 0) bytes = 1;
@@ -119,6 +121,13 @@ void NeighborList::check_size(std::uint64_t entries, const char* which) {
     throw InputError(internal::concat("the ", which, " would hold ", entries, " entries, more than the ",
                                       std::numeric_limits<Range>::max(),
                                       " its 32-bit ranges reach: run fewer particles per process (mpirun -np N)"));
+}
+
+void NeighborList::check_count(std::uint64_t entries, const char* which, std::size_t i) {
+  if (entries > kMaxCount)
+    throw std::runtime_error(internal::concat("the ", which, " of particle ", i, " would hold at least ", entries,
+                                              " entries, more than the ", kMaxCount,
+                                              " a list holds: particles piled onto each other (a state gone bad)"));
 }
 
 NeighborGrid::NeighborGrid(const Domain& domain, Real support, Real radius)
@@ -354,7 +363,7 @@ void NeighborGrid::check_packed(const NeighborList& l, std::uint32_t i) const {
   RunCache cache;
   find_runs(i, cache);
   std::uint64_t at = l.start[i];
-  const std::uint64_t end = l.end[i];
+  const std::uint64_t end = l.end(i);
   int r = 0;
   while (r < cache.runs && at < end) {
     const unsigned c = l.packed_entries[at++];
@@ -405,7 +414,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   const std::size_t n = pos.size();
   const int nt = std::max(1, threads);
   list.start.resize(n);  // every entry is written below
-  list.end.resize(n);
+  list.counts.resize(n);
 
   // Positions staged as three arrays of floats, from the domain's lower corner, for the
   // distance filter below (sixteen lanes of AVX-512 instead of eight, half the bytes).
@@ -467,8 +476,10 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
   bool short_all = true;   // every run of at most 255 candidates (last scan)
   const auto scan = [&](bool write) {
     bool fits = true, narrow = true, short_runs = true;
+    std::uint64_t over = n;  // the first particle whose list outgrows its count
     to_markers = 0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(&& : fits, narrow, short_runs) reduction(+ : to_markers)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(&& : fits, narrow, short_runs) \
+    reduction(+ : to_markers) reduction(min : over)
     for (int t = 0; t < nseg; ++t) {
       const std::size_t b = n * t / segs, e = n * (t + 1) / segs;
       const std::uint64_t base = seg_begin_[t];
@@ -481,7 +492,7 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
       for (std::size_t i = b; i < e; ++i) {
         list.start[i] = base + used;
         if (is_marker && is_marker[i]) {
-          list.end[i] = base + used;
+          list.counts[i] = 0;
           continue;
         }
         const float xi = X[i], yi = Y[i], zi = Z[i];
@@ -593,11 +604,16 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
             }
           }
         }
-        list.end[i] = base + used;
+        const std::uint64_t count = base + used - list.start[i];
+        list.counts[i] = static_cast<NeighborList::Count>(count);
+        if (count > NeighborList::kMaxCount) over = std::min<std::uint64_t>(over, i);
       }
       seg_used_[t] = used;
       fits = fits && write && cap > 0 && used <= seg_cap_[t];
     }
+    // (A scan that does not fit is redone in the form that does, whose counts are checked:
+    // a sizing scan's packed count holds a byte per run more than a compact list.)
+    if (fits && over < n) NeighborList::check_count(NeighborList::kMaxCount + 1, "neighbour list", over);
     narrow_all = narrow;
     short_all = short_runs;
     if (!narrow) compact = false;
@@ -738,7 +754,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
         tcount[t][i] = static_cast<std::uint32_t>(total - list.start[i]);  // thread t's offset
         total += c;
       }
-      list.end[i] = total;
+      NeighborList::check_count(total - list.start[i], "neighbour list", i);
+      list.counts[i] = static_cast<NeighborList::Count>(total - list.start[i]);
     }
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < team; ++t) {

@@ -402,11 +402,13 @@ class FluidSystem {
   std::vector<std::uint32_t> contact_body_index_, contact_fill_;
   // Projection lists (build_projection_list): proj_markers_[k] is the k-th Approach 1 marker
   // with a projection point (ascending particle index), proj_slot_[i] that k for particle i
-  // (-1: none; empty when there is no such marker), proj_list_ its fluid (start and end by k),
-  // proj_at_build_[k] its projection point when the list was built.
+  // (-1: none; empty when there is no such marker), proj_list_ its fluid (start and count by
+  // k), proj_at_build_[k] its projection point when the list was built (proj_found_: the
+  // build's count of it).
   std::vector<std::uint32_t> proj_markers_;
   std::vector<std::int32_t> proj_slot_;
   NeighborList proj_list_;
+  std::vector<std::uint32_t> proj_found_;
   std::vector<Vec3> proj_at_build_;
   std::vector<Real> wet_, wet_prev_;  // 1: a marker with fluid in its support; else the
                                       // confidence of its pressure carried across a contact
@@ -497,7 +499,7 @@ void FluidSystem::visit_state(V& v) {
   v.value("integrator/removed_density_out_of_band", removed_by_reason_[2], "1");
   // The neighbour lists (reused across steps until a rebuild) and what decides the rebuild.
   v.array("neighbors/start", list_.start, "index into neighbors/index");
-  v.array("neighbors/end", list_.end, "index into neighbors/index");
+  v.array("neighbors/counts", list_.counts, "entries of the list from neighbors/start");
   v.value("neighbors/packed", list_.packed, "bool: the fluid's lists in neighbors/packed_entries");
   v.array("neighbors/packed_entries", list_.packed_entries,
           "per run of candidate cells: a count, then each neighbour's place in the run (packed lists)");
@@ -512,11 +514,11 @@ void FluidSystem::visit_state(V& v) {
   v.array("projections/markers", proj_markers_, "particle index of each Approach 1 marker with a projection point");
   v.array("projections/slot", proj_slot_, "index into projections/markers per particle, -1: none");
   v.array("projections/start", proj_list_.start, "index into projections/index");
-  v.array("projections/end", proj_list_.end, "index into projections/index");
+  v.array("projections/counts", proj_list_.counts, "entries of the list from projections/start");
   v.array("projections/index", proj_list_.index, "particle index");
   v.array("projections/at_build", proj_at_build_, "m");
   v.array("contacts/start", contact_.start, "index into contacts/index");
-  v.array("contacts/end", contact_.end, "index into contacts/index");
+  v.array("contacts/counts", contact_.counts, "entries of the list from contacts/start");
   v.array("contacts/index", contact_.index, "particle index");
   v.array("contacts/wet", wet_, "1");
   v.array("contacts/wet_prev", wet_prev_, "1");

@@ -53,6 +53,9 @@ void free_zeroed(void* p, std::size_t bytes);
 // How many allocations allocate_zeroed has made in this process (every thread's), for the
 // allocation tests: they bypass operator new.
 std::int64_t zeroed_allocations();
+// Whether arrays of kMappedBytes and more are mapped pages (not under AddressSanitizer, whose
+// bounds checks need its own allocator, or where mmap is missing).
+bool zeroed_pages_mapped();
 inline constexpr std::size_t kMappedBytes = std::size_t(1) << 20;
 }  // namespace internal
 
@@ -87,7 +90,7 @@ struct ZeroedAllocator {
 template <class T>
 using ListArray = std::vector<T, ZeroedAllocator<T>>;
 
-// Neighbours of particle i: entries start[i] .. end[i]). The ranges do not overlap and need not
+// Neighbours of particle i: entries start[i] .. end(i)) = start[i] + counts[i]. The ranges do not overlap and need not
 // be in particle order (the list build puts the fluid's lists first and the markers' after them).
 // The entries are held in one of three forms:
 //  - packed (the fluid's lists, when no run of candidate cells holds more than 255 particles):
@@ -109,7 +112,15 @@ struct NeighborList {
   // with their state. check_size() refuses a larger one.
   using Range = std::uint32_t;
   std::vector<Range> start;
-  std::vector<Range> end;
+  // Each list's entries, 16-bit (2 bytes a particle, where an end would take 4): a list holds
+  // at most kMaxCount entries, some 250 times a particle's neighbours at h = 2 dx. The list
+  // builds refuse a longer one (check_count), which only particles piled onto each other give.
+  using Count = std::uint16_t;
+  static constexpr std::uint64_t kMaxCount = 65535;
+  std::vector<Count> counts;
+  std::uint64_t end(std::size_t i) const { return std::uint64_t(start[i]) + counts[i]; }
+  // Throws std::runtime_error unless `entries` fit a list's count, naming the list and particle.
+  static void check_count(std::uint64_t entries, const char* which, std::size_t i);
   // Throws InputError unless a list of `entries` entries (padding included) fits the ranges.
   static void check_size(std::uint64_t entries, const char* which);
   bool packed = false;                // the fluid's lists are in packed_entries
@@ -118,7 +129,7 @@ struct NeighborList {
   ListArray<std::uint16_t> offset;  // compact form
   ListArray<std::uint32_t> index;   // plain form
   // Entries held for particle i (packed: bytes, counts included, so at least its neighbours).
-  std::size_t count(std::size_t i) const { return end[i] - start[i]; }
+  std::size_t count(std::size_t i) const { return counts[i]; }
   std::size_t entries() const { return compact ? offset.size() : index.size(); }
   // Neighbour k (start[i] <= k < end[i]) of particle i, when i's list is not packed (a marker's,
   // or any of a list that is not).
@@ -220,7 +231,7 @@ class NeighborGrid {
   // scanned: i is not a marker (build_list's marker_flags), so its list is packed if l is.
   std::size_t neighbours(const NeighborList& l, std::uint32_t i, bool scanned, std::uint32_t* out,
                          RunCache& cache) const {
-    const std::uint64_t b = l.start[i], e = l.end[i];
+    const std::uint64_t b = l.start[i], e = l.end(i);
     if (l.packed && scanned) return unpack(l, i, out, cache);
     std::size_t m = 0;
     for (std::uint64_t k = b; k < e; ++k) out[m++] = l.at(i, k);
