@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <stdexcept>
 #include <omp.h>

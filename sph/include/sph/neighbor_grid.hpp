@@ -90,8 +90,9 @@ struct ZeroedAllocator {
 template <class T>
 using ListArray = std::vector<T, ZeroedAllocator<T>>;
 
-// Neighbours of particle i: entries start[i] .. end(i)) = start[i] + counts[i]. The ranges do not overlap and need not
-// be in particle order (the list build puts the fluid's lists first and the markers' after them).
+// Neighbours of particle i: entries start[i] .. end(i) = start[i] + counts[i]). The ranges do
+// not overlap and need not be in particle order (the list build puts the fluid's lists first
+// and the markers' after them).
 // The entries are held in one of three forms:
 //  - packed (the fluid's lists, when no run of candidate cells holds more than 255 particles):
 //    the neighbours of a fluid particle lie in the runs of cells around its cell (a run is up
