@@ -9,8 +9,10 @@
 #include <catch2/catch.hpp>
 
 #include "hard_bound.hpp"
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "cases/tank.hpp"
 
@@ -95,5 +97,55 @@ TEST_CASE("hydrostatic tank settles with water's viscosity and density diffusion
                 100 * noise / pH, 100 * e.max_speed / std::sqrt(spec.g * spec.depth), e.crossed);
     CHECK(e.max_layer_error < 0.01 * pH);
     CHECK(e.crossed == 0);
+  }
+}
+
+// Hidden diagnostic (docs/VALIDATION.md, "Approach 1's contact, per layer"): the pressure of the
+// fluid's bottom layers and of the floor's markers in open water, against rho0 g times the depth
+// where each stands (a marker of Approach 1 at its projection point on the floor, of Approach 2
+// at itself), in the tank of the buoyancy tests (0.2 m wide, water 0.15 m deep, dx = 5 mm),
+// averaged over t = 0.8-1.0 s. Away from the side walls (x within 0.05-0.15 m).
+TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers]") {
+  for (bool shepard : {true, false})
+  for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
+    const double H = 0.15, W = 0.2;
+    auto spec = cases::damped_tank(W, H, H + 0.02, 30, approach);
+    if (!shepard) {  // Fourtakas density diffusion in place of the Shepard filter
+      spec.shepard_every = 0;
+      spec.diffusion = sph::DensityDiffusion::Fourtakas;
+    }
+    std::printf("%s\n", shepard ? "Shepard filter every 20 steps" : "Fourtakas diffusion, no filter");
+    auto sys = cases::make_tank(spec);
+    const double dx = sys->dx(), rho0 = sys->fluid().rho0, g = spec.g;
+    std::map<long, std::array<double, 4>> fluid, marker;  // layer: sum p, sum rho0 g depth, count, sum z
+    sys->advance_to(0.8);
+    for (int s = 0; s <= 10; ++s) {
+      sys->advance_to(0.8 + 0.02 * s);
+      const auto& ps = sys->particles();
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        const sph::Vec3& x = ps.pos[i];
+        if (x.x() < 0.05 || x.x() > 0.15) continue;
+        if (ps.kind[i] == sph::Kind::Fluid) {
+          if (x.z() > 6 * dx) continue;
+          auto& l = fluid[static_cast<long>(std::floor(x.z() / dx))];
+          l[0] += ps.p[i];
+          l[1] += rho0 * g * (H - x.z());
+          l[2] += 1;
+          l[3] += x.z();
+        } else if (x.z() < 0.0) {
+          const sph::Vec3 site = approach == sph::BceApproach::Projection ? ps.proj[ps.row[i]] : x;
+          auto& l = marker[static_cast<long>(std::floor(x.z() / dx))];
+          l[0] += ps.p[i];
+          l[1] += rho0 * g * (H - site.z());
+          l[2] += 1;
+        }
+      }
+    }
+    for (const auto& [k, l] : marker)
+      std::printf("%s marker layer %ld (z %.4f m): p / (rho0 g depth at its site) %.5f (%g samples)\n",
+                  sph::to_string(approach), k, (k + 0.5) * dx, l[0] / l[1], l[2]);
+    for (const auto& [k, l] : fluid)
+      std::printf("%s fluid layer %ld: mean z %.5f m, p / (rho0 g depth) %.5f (%g samples)\n",
+                  sph::to_string(approach), k, l[3] / l[2], l[0] / l[1], l[2]);
   }
 }
