@@ -687,7 +687,8 @@ void NeighborGrid::build_list(const std::vector<Vec3>& pos,
     compact = narrow_all;
     packed = short_all;
     lay_out(to_markers);
-    scan(true);
+    if (!scan(true))  // (its counts are checked only by a scan that fits)
+      throw std::logic_error("neighbour list: a scan of a fresh layout must fit it");
   }
   wide_ = !compact;
   long_ = !packed;
