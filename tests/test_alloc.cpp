@@ -19,9 +19,9 @@
 #include <string>
 
 #include "fsi/scene.hpp"
-#include "sph/neighbor_grid.hpp"
 #include "fsi/world.hpp"
 #include "scenes.hpp"
+#include "sph/neighbor_grid.hpp"
 
 namespace {
 

@@ -105,7 +105,11 @@ TEST_CASE("hydrostatic tank settles with water's viscosity and density diffusion
 // where each stands (a marker of Approach 1 at its projection point on the floor, of Approach 2
 // at itself), in the tank of the buoyancy tests (0.2 m wide, water 0.15 m deep, dx = 5 mm),
 // averaged over t = 0.8-1.0 s. Away from the side walls (x within 0.05-0.15 m).
-TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers]") {
+// Asserted: the floor's two marker layers within a support of the fluid carry rho0 g depth
+// within 1% (Approach 2 with the filter 0.9975-0.9978; both approaches with Fourtakas diffusion
+// 0.9940-0.9946); Approach 1 with the filter carries 0.9790 (the filter reads its markers' face
+// density), hence [!mayfail], with a hard bound of 3% (2.1% reached plus a margin).
+TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers][!mayfail]") {
   for (bool shepard : {true, false})
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
     const double H = 0.15, W = 0.2;
@@ -147,5 +151,12 @@ TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers
     for (const auto& [k, l] : fluid)
       std::printf("%s fluid layer %ld: mean z %.5f m, p / (rho0 g depth) %.5f (%g samples)\n",
                   sph::to_string(approach), k, l[3] / l[2], l[0] / l[1], l[2]);
+    for (long k : {-1L, -2L}) {  // the layers within a support of the fluid
+      const double ratio = marker.at(k)[0] / marker.at(k)[1];
+      INFO(sph::to_string(approach) << (shepard ? ", Shepard" : ", Fourtakas") << ", marker layer " << k
+                                    << ": p / (rho0 g depth) " << ratio);
+      CHECK(std::abs(ratio - 1.0) < 0.01);
+      HARD_CHECK(std::abs(ratio - 1.0) < 0.03);
+    }
   }
 }
