@@ -151,8 +151,9 @@ TEST_CASE("buoyancy of a fixed submerged box Approach 1", "[long][buoyancy]") {
 }
 
 TEST_CASE("buoyancy of a fixed box one spacing above the floor", "[validation][buoyancy][near_wall]") {
-  // Issue #8: a body within two spacings of a wall feels rho g V within 5%. Without the marker
-  // contacts: see docs/VALIDATION.md.
+  // Issue #8: a body within two spacings of a wall feels rho g V within 5%. Measured -2.27%
+  // (Approach 2) and +4.75% (Approach 1; -2.07% before the Shepard filter read its markers at
+  // the density of their own depth). Without the marker contacts: see docs/VALIDATION.md.
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
     DYNAMIC_SECTION(sph::to_string(approach)) {
       const Result r = submerged_box(approach, 0.005);
@@ -163,9 +164,10 @@ TEST_CASE("buoyancy of a fixed box one spacing above the floor", "[validation][b
 
 TEST_CASE("buoyancy of a fixed box resting on the floor", "[long][buoyancy][near_wall]") {
   // No fluid under the box: its bottom markers and the floor's press on each other with the
-  // pressure carried in from the wetted rim. Measured +0.79% (Approach 2) and -3.76%
-  // (Approach 1) since the contact pairs weigh the markers by their lattice volumes m / rho0
-  // (-6.4% and -10.7% with m / rho: docs/VALIDATION.md).
+  // pressure carried in from the wetted rim. Measured +0.79% (Approach 2) and +0.80%
+  // (Approach 1; -3.76% while the Shepard filter read Approach 1's markers at the density of
+  // their projection points; -6.4% and -10.7% with m / rho in the contact pairs:
+  // docs/VALIDATION.md).
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
     DYNAMIC_SECTION(sph::to_string(approach)) {
       const Result r = submerged_box(approach, 0.0);

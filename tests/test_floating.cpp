@@ -1,8 +1,7 @@
 // A box of half the density of water floats at half its height (validation-data.md Sec. 4),
-// and stays there: Approach 2 must, Approach 1 is reported.
+// and stays there, in both approaches.
 #include <catch2/catch.hpp>
 
-#include "hard_bound.hpp"
 #include <cmath>
 #include <cstdio>
 
@@ -73,14 +72,12 @@ TEST_CASE("floating box settles at half its height Approach 2", "[validation][fl
   CHECK(r.max_speed < 0.05);
 }
 
-TEST_CASE("floating box settles at half its height Approach 1", "[validation][floating][long][!mayfail]") {
-  // Reported (issue #3 asks what Approach 1 does), held to the Approach 2 bounds.
+TEST_CASE("floating box settles at half its height Approach 1", "[validation][floating][long]") {
+  // Held to the Approach 2 bounds. Measured: draft -1.85%, range 5.2% of the draft, 0.015 m/s
+  // (a reported case, [!mayfail], until the Shepard filter read Approach 1's markers at the
+  // density of their own depth: docs/VALIDATION.md).
   const auto r = floating_box(sph::BceApproach::Projection, 3.0);
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.03));
   CHECK(r.max_draft - r.min_draft < 0.1 * r.expected);
   CHECK(r.max_speed < 0.05);
-  // Hard bounds: measured -2.78%, range 7%, 0.023 m/s before issue #8.
-  HARD_CHECK(r.mean_draft == Approx(r.expected).epsilon(0.045));
-  HARD_CHECK(r.max_draft - r.min_draft < 0.15 * r.expected);
-  HARD_CHECK(r.max_speed < 0.06);
 }

@@ -1,5 +1,5 @@
 // Water at rest in an open tank: hydrostatic pressure, no motion, no leak (validation-data.md
-// Sec. 3). Approach 2 must pass; Approach 1's figures are reported (docs/VALIDATION.md).
+// Sec. 3), both approaches (docs/VALIDATION.md).
 //
 // The tank starts in the hydrostatic state on the lattice. The lattice is not the particles'
 // equilibrium arrangement: they rearrange in the first 0.1 s and the motion this releases is
@@ -8,7 +8,6 @@
 // most of the pressure noise. Pressure is compared layer by layer (means over dx-thick slices).
 #include <catch2/catch.hpp>
 
-#include "hard_bound.hpp"
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -54,16 +53,15 @@ TEST_CASE("hydrostatic tank Approach 2: pressure rho g (H - z) at rest and no le
   CHECK(e.crossed == 0);
 }
 
-TEST_CASE("hydrostatic tank Approach 1 (reported)", "[long][hydrostatic][!mayfail]") {
+// Label long (41 s). Measured: max layer error 0.860% of rho g H, max speed 0.818% of sqrt(gH)
+// (7.47% and 7.22% while the Shepard filter read Approach 1's markers' density at their
+// projection points: docs/VALIDATION.md).
+TEST_CASE("hydrostatic tank Approach 1", "[long][hydrostatic]") {
   const auto spec = quasi_2d(sph::BceApproach::Projection);
   const auto e = settle(spec, kSettle);
   CHECK(e.max_layer_error < 0.02 * 1000.0 * spec.g * spec.depth);
   CHECK(e.max_speed < 0.01 * std::sqrt(spec.g * spec.depth));
   CHECK(e.crossed == 0);
-  // Hard bounds at the figures reached (7.47% and 7.22%) plus a margin.
-  HARD_CHECK(e.max_layer_error < 0.10 * 1000.0 * spec.g * spec.depth);
-  HARD_CHECK(e.max_speed < 0.10 * std::sqrt(spec.g * spec.depth));
-  HARD_CHECK(e.crossed == 0);
 }
 
 TEST_CASE("hydrostatic tank in 3D Approach 2", "[validation][hydrostatic][3d]") {
@@ -106,10 +104,10 @@ TEST_CASE("hydrostatic tank settles with water's viscosity and density diffusion
 // at itself), in the tank of the buoyancy tests (0.2 m wide, water 0.15 m deep, dx = 5 mm),
 // averaged over t = 0.8-1.0 s. Away from the side walls (x within 0.05-0.15 m).
 // Asserted: the floor's two marker layers within a support of the fluid carry rho0 g depth
-// within 1% (Approach 2 with the filter 0.9975-0.9978; both approaches with Fourtakas diffusion
-// 0.9940-0.9946); Approach 1 with the filter carries 0.9790 (the filter reads its markers' face
-// density), hence [!mayfail], with a hard bound of 3% (2.1% reached plus a margin).
-TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers][!mayfail]") {
+// within 1% (with the filter: Approach 2 0.9975-0.9978, Approach 1 0.9955; with Fourtakas
+// diffusion both 0.9940-0.9946). Approach 1 with the filter carried 0.9790 while the filter read
+// its markers' density at the projection point, not at the marker.
+TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers]") {
   for (bool shepard : {true, false})
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection}) {
     const double H = 0.15, W = 0.2;
@@ -156,7 +154,6 @@ TEST_CASE("the floor's pressure layer by layer in open water", "[.][floor_layers
       INFO(sph::to_string(approach) << (shepard ? ", Shepard" : ", Fourtakas") << ", marker layer " << k
                                     << ": p / (rho0 g depth) " << ratio);
       CHECK(std::abs(ratio - 1.0) < 0.01);
-      HARD_CHECK(std::abs(ratio - 1.0) < 0.03);
     }
   }
 }

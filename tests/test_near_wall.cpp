@@ -189,7 +189,8 @@ TEST_CASE("a light box started on the floor lifts off and floats at its draft",
 
 TEST_CASE("a 3D cube one spacing above and resting on the floor feels rho g V",
           "[long][near_wall][near_wall_3d]") {
-  // Measured: Approach 2 -0.22% (one spacing), +1.60% (resting); Approach 1 -1.22% (one spacing).
+  // Measured: Approach 2 -0.22% (one spacing), +1.60% (resting); Approach 1 +0.18% (one spacing;
+  // -1.22% before the Shepard filter read its markers at the density of their own depth).
   for (auto [approach, gap_dx] : {std::pair{sph::BceApproach::Adami, 1.0}, std::pair{sph::BceApproach::Adami, 0.0},
                                   std::pair{sph::BceApproach::Projection, 1.0}}) {
     DYNAMIC_SECTION(sph::to_string(approach) << ", gap " << gap_dx << " dx") {
@@ -200,8 +201,9 @@ TEST_CASE("a 3D cube one spacing above and resting on the floor feels rho g V",
 }
 
 TEST_CASE("a 3D cube resting on the floor feels rho g V Approach 1", "[long][near_wall][near_wall_3d]") {
-  // Measured -2.34% since the contact pairs weigh the markers by their lattice volumes
-  // (-5.55% before, -7.95% before the projection points took the hydrostatic term:
+  // Measured -0.17% since the Shepard filter reads Approach 1's markers at the density of their
+  // own depth (-2.34% before; -5.55% before the contact pairs weighed the markers by their
+  // lattice volumes, -7.95% before the projection points took the hydrostatic term:
   // docs/VALIDATION.md).
   const Force3D r = cube_near_floor(sph::BceApproach::Projection, 0.0);
   CHECK(r.fz == Approx(r.expected).epsilon(0.05));

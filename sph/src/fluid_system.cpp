@@ -1531,16 +1531,41 @@ void FluidSystem::shepard_filter() {
   std::vector<Real>& out = shepard_scratch_;
   out.resize(ps_.size());
   const Real w0 = kernel_.W(0.0);
-  for_each_fluid_list([&](std::size_t i, const std::uint32_t* nb, std::size_t nn) {
-    Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
-    for (std::size_t k = 0; k < nn; ++k) {
-      const std::uint32_t j = nb[k];
-      const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
-      num += ps_.mass[j] * W;
-      den += ps_.mass[j] / ps_.rho[j] * W;
+  const auto filter = [&](const auto& rho_of) {
+    for_each_fluid_list([&](std::size_t i, const std::uint32_t* nb, std::size_t nn) {
+      Real num = ps_.mass[i] * w0, den = ps_.mass[i] / ps_.rho[i] * w0;
+      for (std::size_t k = 0; k < nn; ++k) {
+        const std::uint32_t j = nb[k];
+        const Real W = kernel_.W(grid_->separation(ps_.pos[i], ps_.pos[j]).norm());
+        num += ps_.mass[j] * W;
+        den += ps_.mass[j] / rho_of(j) * W;
+      }
+      out[i] = num / den;
+    });
+  };
+  if (proj_markers_.empty()) {
+    filter([&](std::uint32_t j) { return ps_.rho[j]; });
+  } else {
+    // An Approach 1 marker holds the pressure at its projection point on the surface (and the
+    // density of that pressure), not at its own place inside the wall: taken as it is, the
+    // filter counts each marker's volume too large and takes the fluid's density down next to
+    // the wall (the floor's first layers 2.1% under rho0 g depth, docs/VALIDATION.md). Here a
+    // marker's density is that of its pressure carried back to the marker with Eq. (11)'s
+    // hydrostatic term, p + rho0 (g - a_w) . (x_m - x_p). The markers' slots of `out` hold it
+    // (the filter writes only the fluid's). Scenes without Approach 1 take the plain path, so
+    // their results stay bit for bit.
+    const Vec3 g = body_force_at(time_);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (ps_.kind[i] == Kind::Fluid) continue;
+      const std::int32_t row = ps_.row[i];
+      const Vec3& xp = ps_.proj[row];
+      out[i] = proj_slot_[i] >= 0 && std::isfinite(xp.x())
+                   ? eos_.density(ps_.p[i] + fluid_.rho0 * (g - ps_.wall_acc(row)).dot(grid_->separation(ps_.pos[i], xp)))
+                   : ps_.rho[i];
     }
-    out[i] = num / den;
-  });
+    filter([&](std::uint32_t j) { return ps_.kind[j] == Kind::Fluid ? ps_.rho[j] : out[j]; });
+  }
   if (partition_) partition_->refresh({{out.data(), sizeof(Real)}});
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
