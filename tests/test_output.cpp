@@ -291,6 +291,11 @@ TEST_CASE("a run writes a valid .pvd series and run.json, and a stopped run stay
   CHECK(run["engine"]["version"] == fsi::engine_version());
   CHECK(run["simulated_time"].get<double>() == sim.time());
   CHECK(fsi::parse_scene(run["scene"]).solver.dx == 0.01);  // the resolved scene reads back
+  // The fluid in the walls, looked at with every frame: none in a tank at rest.
+  CHECK(run["fluid_in_solids"]["frames_checked"] == out.frames());
+  CHECK(run["fluid_in_solids"]["entered_most"] == 0);
+  CHECK(run["fluid_in_solids"]["through_most"] == 0);
+  CHECK(run["fluid_in_solids"]["deepest"].is_null());
   for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().extension() != ".tmp");
   fs::remove_all(dir);
 }

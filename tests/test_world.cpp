@@ -178,3 +178,51 @@ TEST_CASE("World: a scene's names find the ids of its bodies, walls and probes",
   CHECK(w.body_of_group(w.group(b)) == b);
   CHECK(!w.body_of_group(w.group(w.find_wall("tank"))).valid());
 }
+
+TEST_CASE("World: solid_depth measures how deep a point lies in walls and bodies", "[world][solids]") {
+  // An open tank (fluid region 0.2 m cube, walls 0.2 m high), a solid box on its floor and a
+  // sphere of radius 0.03 m at (0.05, 0.15, 0.1); dx = 0.02 m.
+  fsi::World w(small_def());
+  w.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = Vec3::Zero(), .hi = Vec3::Constant(0.2), .layers = 2});
+  w.add_wall({.name = "block", .type = fsi::WallType::SolidBox, .lo = Vec3(0.12, 0.02, 0.0), .hi = Vec3(0.18, 0.08, 0.06)});
+  fsi::BodyDef ball;
+  ball.name = "ball";
+  ball.shape = rigid::ShapeKind::Sphere;
+  ball.radius = 0.03;
+  ball.density = 800.0;
+  ball.position = Vec3(0.05, 0.15, 0.1);
+  w.add_body(ball);
+  std::string in;
+  // In the fluid region, a spacing from every solid: outside them all.
+  CHECK(w.solid_depth(Vec3(0.1, 0.15, 0.15), &in) < 0.0);
+  // 0.7 dx below the floor, 0.3 dx behind a side wall, and in the corner the deeper of the two.
+  CHECK(w.solid_depth(Vec3(0.1, 0.15, -0.014), &in) == Approx(0.014));
+  CHECK(in == "tank");
+  CHECK(w.solid_depth(Vec3(0.206, 0.15, 0.15), &in) == Approx(0.006));
+  CHECK(w.solid_depth(Vec3(-0.01, 0.15, -0.03), &in) == Approx(0.03));
+  // Beyond the tank's two marker layers (0.04 m): deeper than the wall's thickness, which
+  // fluid_in_solids counts as through.
+  CHECK(w.solid_depth(Vec3(0.1, 0.15, -0.05)) == Approx(0.05));
+  // Above the open tank's walls, outside its plan: spilled over them, in no solid.
+  CHECK(w.solid_depth(Vec3(0.25, 0.15, 0.21)) < 0.0);
+  // Inside the solid box: the distance to its nearest face.
+  CHECK(w.solid_depth(Vec3(0.15, 0.05, 0.05), &in) == Approx(0.01));
+  CHECK(in == "block");
+  // Inside the sphere: radius less the distance from its centre.
+  CHECK(w.solid_depth(Vec3(0.05, 0.15, 0.12), &in) == Approx(0.01).margin(1e-9));
+  CHECK(in == "ball");
+  // Fluid placed in them is counted: 0.7 dx under the floor and 0.6 dx inside the sphere count
+  // as entered, 0.3 dx behind the side wall does not (its centre is before the first marker
+  // layer's plane); one 2.5 dx under the floor has gone through the floor's two layers.
+  sph::FluidSystem& f = w.fluid_system();
+  const double rho0 = f.fluid().rho0;
+  for (const Vec3& x : {Vec3(0.1, 0.15, 0.1), Vec3(0.1, 0.15, -0.014), Vec3(0.05, 0.15, 0.118),
+                        Vec3(0.206, 0.15, 0.15), Vec3(0.1, 0.15, -0.05)})
+    f.add_fluid(x, Vec3::Zero(), rho0);
+  const fsi::SolidEntries e = w.fluid_in_solids();
+  CHECK(e.checked == f.fluid_count());
+  CHECK(e.entered == 3);
+  CHECK(e.through == 1);
+  CHECK(e.deepest == Approx(0.05));
+  CHECK(e.deepest_in == "tank");
+}

@@ -1,5 +1,6 @@
 // The files of a run besides the VTK frames: bodies.csv, probes.csv and run.json
 // (OutputWriter), and the atomic write every output file goes through.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -239,6 +240,7 @@ void OutputWriter::write_frame() {
   if (o.probes_csv)
     for (int i = 0; i < world_.probe_count(); ++i) readings.push_back(world_.read_probe(world_.probe(i)));
   if (ranks_ > 1) gather_stats();
+  check_solids();
   if (!lead()) {
     ++frames_;
     last_time_ = t;
@@ -295,6 +297,32 @@ void OutputWriter::gather_stats() {
                      {"process0_halo_messages", st.halo_messages}};
 }
 
+void OutputWriter::check_solids() {
+  const SolidEntries e = world_.fluid_in_solids();
+  const double dx = world_.fluid_system().dx();
+  ++solids_frames_;
+  solids_entered_most_ = std::max(solids_entered_most_, e.entered);
+  solids_through_most_ = std::max(solids_through_most_, e.through);
+  if (e.deepest > solids_deepest_) {
+    solids_deepest_ = e.deepest;
+    solids_deepest_time_ = world_.time();
+    solids_deepest_in_ = e.deepest_in;
+    solids_deepest_at_ = e.deepest_at;
+  }
+  Json deepest = nullptr;
+  if (solids_deepest_ > 0.0)
+    deepest = {{"depth_dx", solids_deepest_ / dx},
+               {"in", solids_deepest_in_},
+               {"time", solids_deepest_time_},
+               {"position", {solids_deepest_at_.x(), solids_deepest_at_.y(), solids_deepest_at_.z()}}};
+  solids_info_ = {{"frames_checked", solids_frames_},
+                  {"entered_now", e.entered},
+                  {"through_now", e.through},
+                  {"entered_most", solids_entered_most_},
+                  {"through_most", solids_through_most_},
+                  {"deepest", deepest}};
+}
+
 void OutputWriter::write_run_info(const std::string& status, const std::string& error, double wall) {
   if (!lead()) return;
   const sph::FluidSystem& f = world_.fluid_system();
@@ -326,6 +354,9 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
     walls.push_back({{"name", g.name()}, {"force", {g.force.x(), g.force.y(), g.force.z()}}});
   }
   j["wall_forces"] = walls;
+  // Fluid centres past the first marker layer of a wall or body (deeper than dx/2), looked at
+  // with every frame; `deepest` over this run's frames (this process's particles).
+  if (!solids_info_.is_null()) j["fluid_in_solids"] = solids_info_;
   if (!partition_info_.is_null()) j["partition"] = partition_info_;
   if (!restarts_.empty()) {
     j["restart"] = restarts_.back();  // this run continues from it

@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
+#include <utility>
 
 #include "coupling.hpp"
 #include "fsi/bce_sampling.hpp"
@@ -82,10 +84,16 @@ struct World::Impl {
     FsiBodyId fid;  // index -1: not coupled
     rigid::BodyDesc shape;
     int group = -1;
+    mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid_depth
   };
   struct Wall {
     std::string name;
     int group = -1;
+    // Where its markers stand (the solid's counter, World::solid_depth): the definition, with
+    // hi at the markers' extent (a whole number of spacings from lo, as the walls sample it),
+    // and the markers' depth behind the surface, m.
+    WallDef def{};
+    double thickness = 0.0;
   };
   struct Joint {
     std::string name;
@@ -159,6 +167,9 @@ struct World::Impl {
   // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
   void add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi);
   std::size_t fill_mesh(const MeshDef& m, const Vec3& velocity, double& top);
+  // The deepest solid at x (World::solid_depth): its depth (-inf in none), and which (a wall's
+  // index, or walls.size() plus a body's index).
+  std::pair<double, std::size_t> deepest_solid(const Vec3& x) const;
 };
 
 namespace {
@@ -345,7 +356,13 @@ WallId World::add_wall(const WallDef& def) {
     throw InputError("WallDef::type must be Tank, Plane or SolidBox, got " +
                      std::to_string(static_cast<int>(d.type)));
   });
-  w.walls.push_back({d.name, group});
+  Impl::Wall rec{d.name, group, d, 0.0};
+  const double dx = w.fluid->dx();
+  rec.thickness = (d.layers > 0 ? d.layers : sph::layers_for_support(*w.fluid)) * dx;
+  for (int a = 0; a < 3; ++a)  // sph/src/walls.cpp: lround((hi - lo) / dx) cells, at least one
+    if (d.type != WallType::Plane || a != d.axis)
+      rec.def.hi[a] = d.lo[a] + dx * static_cast<double>(std::max(1L, std::lround((d.hi[a] - d.lo[a]) / dx)));
+  w.walls.push_back(std::move(rec));
   return w.make_id<WallTag>(w.walls.size() - 1);
 }
 
@@ -517,6 +534,116 @@ std::size_t World::marker_count(BodyId b) const {
 std::size_t World::fluid_removed_by_bodies() const { return impl_->fsi->removed_fluid(); }
 std::size_t World::fluid_removed_by_outflow() const { return impl_->fluid->removed_total(); }
 double World::coupling_seconds() const { return impl_->fsi->coupling_seconds(); }
+
+namespace {
+
+constexpr double kOutside = -std::numeric_limits<double>::infinity();
+
+// x's depth into a tank's walls: how far it lies outside the fluid region along the worst
+// walled axis (the markers fill the shell's edges and corners, so this is the depth into the
+// lattice there too). Above an open tank's walls there is no wall.
+double tank_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x) {
+  if (!d.closed_top && !dom.periodic[2] && x.z() > d.hi.z()) return kOutside;
+  double depth = kOutside;
+  for (int k = 0; k < 3; ++k) {
+    if (dom.periodic[k]) continue;
+    depth = std::max(depth, d.lo[k] - x[k]);
+    if (k != 2 || d.closed_top) depth = std::max(depth, x[k] - d.hi[k]);
+  }
+  return depth;
+}
+
+// x's depth behind a plane wall (fluid on its `side`), within its extent over the other axes.
+double plane_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x) {
+  for (int k = 0; k < 3; ++k)
+    if (k != d.axis && !dom.periodic[k] && !(x[k] >= d.lo[k] && x[k] <= d.hi[k])) return kOutside;
+  return d.side > 0 ? d.offset - x[d.axis] : x[d.axis] - d.offset;
+}
+
+// x's depth inside a solid box: the distance to its nearest face (< 0 outside).
+double box_depth(const Vec3& lo, const Vec3& hi, const Vec3& x) {
+  double depth = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) depth = std::min({depth, x[k] - lo[k], hi[k] - x[k]});
+  return depth;
+}
+
+}  // namespace
+
+double World::solid_depth(const Vec3& x, std::string* in) const {
+  const Impl& w = *impl_;
+  const auto [depth, which] = w.deepest_solid(x);
+  if (in && depth > kOutside)
+    *in = which < w.walls.size() ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
+  return depth;
+}
+
+std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
+  const Impl& w = *this;
+  const sph::Domain& dom = w.fluid->settings().domain;
+  const double t = w.fluid->time();
+  double deepest = kOutside;
+  std::size_t which = 0;
+  const auto take = [&](double depth, std::size_t k) {
+    if (depth > deepest) {
+      deepest = depth;
+      which = k;
+    }
+  };
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const WallDef& d = w.walls[k].def;
+    const Vec3 shift = d.velocity * t;  // a sliding plane or box has moved with its markers
+    switch (d.type) {
+      case WallType::Tank: take(tank_depth(d, dom, x), k); break;
+      case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
+      case WallType::SolidBox: take(box_depth(d.lo + shift, d.hi + shift, x), k); break;
+    }
+  }
+  const Vec3 period = dom.hi - dom.lo;
+  for (std::size_t k = 0; k < w.bodies.size(); ++k) {
+    const Body& b = w.bodies[k];
+    if (b.group < 0) continue;  // a Bullet-only body keeps no fluid out
+    if (!b.query) b.query = std::make_shared<const ShapeQuery>(b.shape);
+    const rigid::BodyState s = b.fid.index >= 0 ? w.fsi->body_state(b.fid) : w.rigid->state(b.rid);
+    Vec3 r = x - s.position;
+    for (int a = 0; a < 3; ++a)  // the nearest image along periodic axes
+      if (dom.periodic[a]) r[a] -= period[a] * std::round(r[a] / period[a]);
+    const Vec3 x_B = s.orientation.conjugate() * r;
+    if (!b.query->bounds().contains(x_B)) continue;
+    take(-b.query->signed_distance(x_B), w.walls.size() + k);
+  }
+  return {deepest, which};
+}
+
+SolidEntries World::fluid_in_solids() const {
+  const Impl& w = *impl_;
+  const sph::FluidSystem& f = *w.fluid;
+  const auto& ps = f.particles();
+  const double dx = f.dx();
+  SolidEntries e;
+  std::int64_t entered = 0, through = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != sph::Kind::Fluid || !f.owned(i)) continue;
+    ++e.checked;
+    const auto [depth, which] = w.deepest_solid(ps.pos[i]);
+    if (!(depth > 0.5 * dx)) continue;
+    ++entered;
+    const bool wall = which < w.walls.size();
+    if (depth > e.deepest) {
+      e.deepest = depth;
+      e.deepest_in = wall ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
+      e.deepest_at = ps.pos[i];
+    }
+    // Beyond every marker layer of a tank or plane wall (a solid box and a body are filled).
+    if (wall && w.walls[which].def.type != WallType::SolidBox && depth > w.walls[which].thickness) ++through;
+  }
+  if (sph::Partition* part = f.partition()) {
+    entered = part->sum(entered);
+    through = part->sum(through);
+  }
+  e.entered = static_cast<std::size_t>(entered);
+  e.through = static_cast<std::size_t>(through);
+  return e;
+}
 
 int World::body_count() const { return static_cast<int>(impl_->bodies.size()); }
 int World::wall_count() const { return static_cast<int>(impl_->walls.size()); }

@@ -144,6 +144,14 @@ class OutputWriter {
   const World& world_;
   int rank_ = 0, ranks_ = 1;
   Json partition_info_;  // the partition's figures at the last frame (null without one)
+  // The fluid inside walls and bodies (World::fluid_in_solids), looked at with every frame:
+  // the last frame's figures and the worst of this run's frames, for run.json.
+  Json solids_info_;
+  std::size_t solids_frames_ = 0, solids_entered_most_ = 0, solids_through_most_ = 0;
+  double solids_deepest_ = 0.0, solids_deepest_time_ = 0.0;
+  std::string solids_deepest_in_;
+  Vec3 solids_deepest_at_ = Vec3::Zero();
+  void check_solids();  // collective with a partition
   OutputSpec spec_;
   const Scene* scene_;
   std::string dir_;

@@ -181,6 +181,20 @@ struct BodyState {
   Vec3 angular_velocity = Vec3::Zero();      // rad/s
 };
 
+// Fluid inside the solids (issue #8, "walls that hold"): the depth of each fluid centre beyond
+// the surface of the walls and the coupled bodies. A wall's or body's first marker layer stands
+// dx/2 inside its surface, so a centre deeper than that has entered the solid; one beyond all of
+// a wall's marker layers has gone through it (nothing holds it there any more). Fluid above an
+// open tank's walls, outside its plan, has spilled over them and is in no solid.
+struct SolidEntries {
+  std::size_t checked = 0;   // fluid particles looked at (owned by this process)
+  std::size_t entered = 0;   // centres deeper than dx/2 in a wall or a coupled body (all processes)
+  std::size_t through = 0;   // beyond every marker layer of a wall (all processes)
+  double deepest = 0.0;      // the deepest centre, m (0: none inside a solid; this process's)
+  std::string deepest_in;    // the wall or body that holds it
+  Vec3 deepest_at = Vec3::Zero();
+};
+
 struct ProbeReading {
   std::string quantity;  // pressure (Pa), vx, vy, vz (m/s), elevation (m), front (m)
   double value = 0.0;    // NaN where the probe sees no fluid
@@ -256,6 +270,13 @@ class World {
   // Fluid particles removed: inside bodies when they were added, and by the outflow policy.
   std::size_t fluid_removed_by_bodies() const;
   std::size_t fluid_removed_by_outflow() const;
+  // The fluid inside walls and coupled bodies now (see SolidEntries): a pass over the fluid,
+  // one distance query per particle and solid near it. With a domain decomposition every
+  // process must call it (the counts are summed over them).
+  SolidEntries fluid_in_solids() const;
+  // How deep the point x (world frame) lies beyond the surfaces of the walls and coupled bodies,
+  // m: > 0 inside one (the deepest of them; `in` its name), <= 0 in the fluid region.
+  double solid_depth(const Vec3& x, std::string* in = nullptr) const;
   // Wall seconds spent in the coupling outside the fluid step (forces to Bullet, the Bullet
   // step, body states to the markers).
   double coupling_seconds() const;
