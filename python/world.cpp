@@ -267,6 +267,29 @@ void bind_world(py::module_& m) {
           py::arg("body"))
       .def_property_readonly("fluid_removed_by_bodies", &World::fluid_removed_by_bodies)
       .def_property_readonly("fluid_removed_by_outflow", &World::fluid_removed_by_outflow)
+      .def(
+          "fluid_in_solids",
+          [](const World& w) {
+            const fsi::SolidEntries e = w.fluid_in_solids();
+            py::dict d;
+            d["checked"] = e.checked;
+            d["entered"] = e.entered;
+            d["through"] = e.through;
+            d["deepest"] = e.deepest;
+            d["deepest_in"] = e.deepest_in;
+            d["deepest_at"] = vec_out(e.deepest_at);
+            return d;
+          },
+          "fluid centres inside walls and coupled bodies now: entered (deeper than dx/2), through "
+          "(beyond a wall's marker layers), the deepest (m), its solid's name and position")
+      .def(
+          "solid_depth",
+          [](const World& w, py::handle x) {
+            std::string in;
+            const double depth = w.solid_depth(vec_in(x, "solid_depth x"), &in);
+            return py::make_tuple(depth, depth > 0.0 ? py::object(py::str(in)) : py::object(py::none()));
+          },
+          py::arg("x"), "(depth, name): how deep x lies inside the walls and coupled bodies, m (<= 0 outside)")
       .def_property_readonly("coupling_seconds", &World::coupling_seconds, "wall time in the coupling, s")
       .def_property_readonly("bodies", [](const World& w) { return all_ids(w, &World::body_count, &World::body); }, "in the order added")
       .def_property_readonly("walls", [](const World& w) { return all_ids(w, &World::wall_count, &World::wall); }, "in the order added")

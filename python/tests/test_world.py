@@ -100,6 +100,13 @@ def test_hydrostatic_pressure_is_rho_g_depth(tank):
     reading = w.read_probe(probe)
     assert set(reading) == {"pressure", "vx", "vy", "vz"}
     assert w.read_probe("mid") == reading
+    # No fluid in the tank's walls; a point 3 mm under its floor is 3 mm deep in them.
+    solids = w.fluid_in_solids()
+    assert solids["checked"] == w.fluid_count and solids["entered"] == 0 and solids["through"] == 0
+    assert solids["deepest"] == 0.0
+    depth, name = w.solid_depth((0.03, 0.015, -0.003))
+    assert depth == pytest.approx(0.003) and name is not None
+    assert w.solid_depth((0.03, 0.015, 0.025))[0] < 0 and w.solid_depth((0.03, 0.015, 0.025))[1] is None
 
 
 def test_body_state_and_fluid_force_units(tank):
