@@ -281,7 +281,7 @@ void bind_world(py::module_& m) {
             return d;
           },
           "fluid centres inside walls and coupled bodies now: entered (deeper than dx/2), through "
-          "(beyond a wall's marker layers), the deepest (m), its solid's name and position")
+          "(beyond a wall's marker layers), the deepest beyond a surface (m), its solid's name and position")
       .def(
           "solid_depth",
           [](const World& w, py::handle x) {

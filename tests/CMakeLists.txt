@@ -59,6 +59,7 @@ add_executable(validation_tests
   test_resolution.cpp
   test_stokes_drag.cpp
   test_leaks.cpp
+  test_scene_leaks.cpp
   test_soak.cpp
 )
 target_link_libraries(validation_tests PRIVATE test_main sphcases fsicases fsi sphfsi_warnings Catch2::Catch2)

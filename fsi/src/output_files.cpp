@@ -355,7 +355,8 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
   }
   j["wall_forces"] = walls;
   // Fluid centres past the first marker layer of a wall or body (deeper than dx/2), looked at
-  // with every frame; `deepest` over this run's frames (this process's particles).
+  // with every frame; `deepest`, the deepest centre beyond a surface (entered or not) over this
+  // run's frames (this process's particles).
   if (!solids_info_.is_null()) j["fluid_in_solids"] = solids_info_;
   if (!partition_info_.is_null()) j["partition"] = partition_info_;
   if (!restarts_.empty()) {

@@ -625,14 +625,15 @@ SolidEntries World::fluid_in_solids() const {
     if (ps.kind[i] != sph::Kind::Fluid || !f.owned(i)) continue;
     ++e.checked;
     const auto [depth, which] = w.deepest_solid(ps.pos[i]);
-    if (!(depth > 0.5 * dx)) continue;
-    ++entered;
+    if (!(depth > 0.0)) continue;  // in the fluid region
     const bool wall = which < w.walls.size();
-    if (depth > e.deepest) {
+    if (depth > e.deepest) {  // the deepest beyond a surface, entered or not
       e.deepest = depth;
       e.deepest_in = wall ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
       e.deepest_at = ps.pos[i];
     }
+    if (!(depth > 0.5 * dx)) continue;
+    ++entered;
     // Beyond every marker layer of a tank or plane wall (a solid box and a body are filled).
     if (wall && w.walls[which].def.type != WallType::SolidBox && depth > w.walls[which].thickness) ++through;
   }
