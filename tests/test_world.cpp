@@ -225,4 +225,8 @@ TEST_CASE("World: solid_depth measures how deep a point lies in walls and bodies
   CHECK(e.through == 1);
   CHECK(e.deepest == Approx(0.05));
   CHECK(e.deepest_in == "tank");
+  // Such a world does not start: fluid inside a solid is an input error, named.
+  CHECK_THROWS_WITH(w.step(), Contains("fluid must not start inside a wall or body, got 3 fluid particles") &&
+                                  Contains("2.5 spacings inside 'tank'"));
+  CHECK(w.steps() == 0);
 }

@@ -270,6 +270,11 @@ int main(int argc, char** argv) {
     std::printf("%s: t = %.6g s, %lld steps, %.1f s wall, %d frames in %s\n", r.status.c_str(),
                 sim.time(), static_cast<long long>(sim.steps()), r.wall_seconds, out.frames(),
                 out.directory().c_str());
+    if (out.solids_entered_most() > 0 && mpi.rank() == 0)
+      std::printf("warning: at one frame %zu fluid particles stood past the first marker layer of a wall or body "
+                  "(the deepest %.2f spacings inside %s; run.json fluid_in_solids)\n",
+                  out.solids_entered_most(), out.solids_deepest() / sim.fluid_system().dx(),
+                  out.solids_deepest_in().c_str());
     if (r.status == "failed") {
       if (mpi.ranks() > 1 && !r.on_every_process) {
         // Only this process failed: the others wait for it in an exchange. Its message, then stop all.

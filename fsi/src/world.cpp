@@ -170,6 +170,10 @@ struct World::Impl {
   // The deepest solid at x (World::solid_depth): its depth (-inf in none), and which (a wall's
   // index, or walls.size() plus a body's index).
   std::pair<double, std::size_t> deepest_solid(const Vec3& x) const;
+  SolidEntries solid_entries() const;  // World::fluid_in_solids
+  // Before the first step: no fluid may start inside a wall or body (an InputError).
+  void check_start();
+  bool start_checked = false;
 };
 
 namespace {
@@ -448,15 +452,32 @@ void World::set_motion(BodyId b, const rigid::KinematicMotion& m) {
   });
 }
 
+void World::Impl::check_start() {
+  if (start_checked || fluid->step_count() > 0) return;  // a restored run started long ago
+  start_checked = true;
+  const SolidEntries e = solid_entries();
+  if (e.entered == 0) return;
+  std::ostringstream os;
+  os << "fluid must not start inside a wall or body, got " << e.entered
+     << " fluid particles past the first marker layer (half a spacing inside the surface); the deepest "
+     << e.deepest / fluid->dx() << " spacings inside '" << e.deepest_in << "' at " << fmt(e.deepest_at)
+     << " m (move the fluid block or the solid)";
+  throw InputError(os.str());
+}
+
 void World::initialize() {
   translated("", [&] {
+    impl_->check_start();
     impl_->fluid->initialize();
     return 0;
   });
 }
 
 double World::step() {
-  return translated("", [&] { return impl_->fsi->step(); });
+  return translated("", [&] {
+    impl_->check_start();
+    return impl_->fsi->step();
+  });
 }
 
 void World::advance_to(double t) {
@@ -614,8 +635,8 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
   return {deepest, which};
 }
 
-SolidEntries World::fluid_in_solids() const {
-  const Impl& w = *impl_;
+SolidEntries World::Impl::solid_entries() const {
+  const Impl& w = *this;
   const sph::FluidSystem& f = *w.fluid;
   const auto& ps = f.particles();
   const double dx = f.dx();
@@ -645,6 +666,8 @@ SolidEntries World::fluid_in_solids() const {
   e.through = static_cast<std::size_t>(through);
   return e;
 }
+
+SolidEntries World::fluid_in_solids() const { return impl_->solid_entries(); }
 
 int World::body_count() const { return static_cast<int>(impl_->bodies.size()); }
 int World::wall_count() const { return static_cast<int>(impl_->walls.size()); }

@@ -122,6 +122,11 @@ class OutputWriter {
   void write_run_info(const std::string& status, const std::string& error, double wall_seconds);
 
   int frames() const { return frames_; }
+  // The fluid inside walls and bodies over the run's frames (run.json's fluid_in_solids): the
+  // most fluid centres past dx/2 at one frame, and the deepest beyond a surface (m, its solid).
+  std::size_t solids_entered_most() const { return solids_entered_most_; }
+  double solids_deepest() const { return solids_deepest_; }
+  const std::string& solids_deepest_in() const { return solids_deepest_in_; }
   double last_frame_time() const { return last_time_; }
   const std::string& directory() const { return dir_; }
   const OutputSpec& spec() const { return spec_; }
