@@ -5,6 +5,7 @@
 #include "hard_bound.hpp"
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "fsi/world.hpp"
@@ -21,6 +22,8 @@ struct Result {
 };
 
 bool g_faces = false;  // print the face breakdown (the hidden diagnostic case below)
+// With g_faces: each column's (lower, upper) half against rho g depth dx ly, last call's.
+std::vector<std::pair<double, double>> g_columns;
 
 // gap: the box's bottom above the floor, m; < 0: at mid-depth as the original test.
 Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact = true) {
@@ -116,8 +119,11 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
     // floor's) under the box's inner columns, pressure, mass and density.
     const double a = dx * ly;
     std::printf("columns (lower, upper) against rho g depth dx ly:");
-    for (int c = 0; c < columns; ++c)
-      std::printf(" (%.3f, %.3f)", col_low[c] / n / (1000.0 * g * depth * a), -col_high[c] / n / (1000.0 * g * depth_top * a));
+    g_columns.clear();
+    for (int c = 0; c < columns; ++c) {
+      g_columns.emplace_back(col_low[c] / n / (1000.0 * g * depth * a), -col_high[c] / n / (1000.0 * g * depth_top * a));
+      std::printf(" (%.3f, %.3f)", g_columns.back().first, g_columns.back().second);
+    }
     std::printf("\n");
     for (int l = 0; l < 6; ++l)
       std::printf("layer %d below/above the bottom: p / (rho g depth) %.4f, mass / (rho0 dx^3) %.4f, rho / rho0 %.5f (%d marker-steps)\n", l - 3,
@@ -188,9 +194,21 @@ TEST_CASE("buoyancy near the floor without marker contacts", "[.][near_wall_off]
 // per column, the pressure of its bottom layer's inner markers against rho g times their
 // depth, and the markers' state per layer under the box; at mid-depth, on the floor and one
 // spacing above it.
+// Asserted: every inner column's halves carry rho g depth dx ly within 3% (measured 2026-12-24:
+// within 1.6%, but Approach 1's lower halves one spacing above the floor, 1.012-1.023). The
+// two edge columns carry 0.80-0.83 below and 0.67-0.74 above in every case: reported.
 TEST_CASE("face breakdown of a fixed box resting on the floor", "[.][near_wall_faces]") {
   g_faces = true;
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
-    for (double gap : {-1.0, 0.0, 0.005}) submerged_box(approach, gap);
+    for (double gap : {-1.0, 0.0, 0.005}) {
+      submerged_box(approach, gap);
+      REQUIRE(g_columns.size() == 8);
+      for (std::size_t c = 1; c + 1 < g_columns.size(); ++c) {
+        INFO(sph::to_string(approach) << ", gap " << gap << ", column " << c << ": (" << g_columns[c].first << ", "
+                                      << g_columns[c].second << ")");
+        CHECK(std::abs(g_columns[c].first - 1.0) < 0.03);
+        CHECK(std::abs(g_columns[c].second - 1.0) < 0.03);
+      }
+    }
   g_faces = false;
 }
