@@ -17,12 +17,12 @@ void smoke(const std::string& path) {
   scene.threads = scene.solver.threads = 1;
   fsi::World sim = fsi::build_world(scene);
   CHECK(sim.fluid_system().fluid_count() > 0);
-  // No fluid starts inside a wall or a body (past the first marker layer's plane), nor gets
-  // there in the first steps.
+  // No fluid starts beyond the surface of a wall or a body (build_world refuses it only past
+  // the first marker layer's plane), nor gets past that plane in the first steps.
   const fsi::SolidEntries e0 = sim.fluid_in_solids();
   CHECK(e0.checked == sim.fluid_system().fluid_count());
   INFO("deepest " << e0.deepest << " m in " << e0.deepest_in);
-  CHECK(e0.entered == 0);
+  CHECK(e0.deepest == 0.0);
   for (int k = 0; k < 3; ++k) sim.step();
   CHECK(sim.time() > 0.0);
   CHECK(std::isfinite(sim.fluid_system().max_fluid_speed()));

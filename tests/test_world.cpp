@@ -229,4 +229,18 @@ TEST_CASE("World: solid_depth measures how deep a point lies in walls and bodies
   CHECK_THROWS_WITH(w.step(), Contains("fluid must not start inside a wall or body, got 3 fluid particles") &&
                                   Contains("2.5 spacings inside 'tank'"));
   CHECK(w.steps() == 0);
+  // Not once only, and not around it by advance_to.
+  CHECK_THROWS_WITH(w.step(), Contains("fluid must not start inside a wall or body"));
+  CHECK_THROWS_WITH(w.advance_to(0.01), Contains("fluid must not start inside a wall or body"));
+  CHECK(w.steps() == 0);
+}
+
+TEST_CASE("World: a solid box takes out the fluid inside it, as a body does", "[world][solids]") {
+  fsi::World w(small_def());
+  w.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.1}});
+  const std::size_t before = w.fluid_count();
+  w.add_wall({.name = "block", .type = fsi::WallType::SolidBox, .lo = {0.04, 0.04, 0.02}, .hi = {0.1, 0.08, 0.06}});
+  // 3 x 2 x 2 lattice cells of 2 cm.
+  CHECK(before - w.fluid_count() == 12);
+  CHECK(w.fluid_in_solids().deepest == 0.0);
 }

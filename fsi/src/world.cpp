@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <utility>
 
@@ -77,6 +78,44 @@ void load_mesh(MeshDef& m, bool hull) {
   });
 }
 
+namespace {
+
+constexpr double kOutside = -std::numeric_limits<double>::infinity();
+
+// x's depth into a tank's walls: how far it lies outside the fluid region along the worst
+// walled axis (the markers fill the shell's edges and corners, so this is the depth into the
+// lattice there too). Above an open tank's walls there is no wall; outside an open tank's plan
+// beyond its walls' thickness is fluid that spilled over them, not in a wall. (A closed tank's
+// fluid there, or any under the floor, has gone through.)
+double tank_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x, double thickness) {
+  const bool open = !d.closed_top && !dom.periodic[2];
+  if (open && x.z() > d.hi.z()) return kOutside;
+  double depth = kOutside, plan = kOutside;  // plan: outside the tank's plan, along x or y
+  for (int k = 0; k < 3; ++k) {
+    if (dom.periodic[k]) continue;
+    const double out = std::max(d.lo[k] - x[k], k != 2 || d.closed_top ? x[k] - d.hi[k] : kOutside);
+    depth = std::max(depth, out);
+    if (k != 2) plan = std::max(plan, out);
+  }
+  return open && plan > thickness ? kOutside : depth;
+}
+
+// x's depth behind a plane wall (fluid on its `side`), within its extent over the other axes.
+double plane_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x) {
+  for (int k = 0; k < 3; ++k)
+    if (k != d.axis && !dom.periodic[k] && !(x[k] >= d.lo[k] && x[k] <= d.hi[k])) return kOutside;
+  return d.side > 0 ? d.offset - x[d.axis] : x[d.axis] - d.offset;
+}
+
+// x's depth inside a solid box: the distance to its nearest face (< 0 outside).
+double box_depth(const Vec3& lo, const Vec3& hi, const Vec3& x) {
+  double depth = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) depth = std::min({depth, x[k] - lo[k], hi[k] - x[k]});
+  return depth;
+}
+
+}  // namespace
+
 struct World::Impl {
   struct Body {
     std::string name;
@@ -84,7 +123,8 @@ struct World::Impl {
     FsiBodyId fid;  // index -1: not coupled
     rigid::BodyDesc shape;
     int group = -1;
-    mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid_depth
+    Eigen::Quaterniond q_BS = Eigen::Quaterniond::Identity();  // the shape's frame in the body's
+    mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid_depth (queries())
   };
   struct Wall {
     std::string name;
@@ -131,6 +171,8 @@ struct World::Impl {
   }
   const Body& body(BodyId b) const { return bodies[check(b, bodies.size(), "BodyId")]; }
   BodyId insert(Body b) {
+    start_checked = false;  // a new solid: look at the fluid again before the first step
+    queries_built = false;
     if (b.group >= 0) {
       if (group_body.size() <= static_cast<std::size_t>(b.group)) group_body.resize(b.group + 1, -1);
       group_body[b.group] = static_cast<int>(bodies.size());
@@ -170,8 +212,15 @@ struct World::Impl {
   // The deepest solid at x (World::solid_depth): its depth (-inf in none), and which (a wall's
   // index, or walls.size() plus a body's index).
   std::pair<double, std::size_t> deepest_solid(const Vec3& x) const;
-  SolidEntries solid_entries() const;  // World::fluid_in_solids
-  // Before the first step: no fluid may start inside a wall or body (an InputError).
+  // World::fluid_in_solids: fluid centres deeper than `entered_at` count as entered.
+  SolidEntries solid_entries(double entered_at) const;
+  // The coupled bodies' distance queries, built once (a mesh's search structures) on first use,
+  // under a lock so that concurrent const queries may build them.
+  void build_queries() const;
+  mutable std::mutex query_mutex;
+  mutable std::atomic<bool> queries_built{false};
+  // Before the first step: no fluid may start on or past a wall's or body's first marker layer
+  // (an InputError). Anything added before the first step makes it look again.
   void check_start();
   bool start_checked = false;
 };
@@ -283,6 +332,7 @@ std::size_t World::add_fluid(const FluidBlockDef& d) {
       added = fl.add_fluid_box(d.lo, d.hi, d.velocity);
     }
     ++w.blocks;
+    w.start_checked = false;
     // Each block at its own hydrostatic pressure (not with a gravity ramp: the fluid then starts
     // weightless).
     const double g = -fl.settings().body_force.z();
@@ -352,6 +402,12 @@ WallId World::add_wall(const WallDef& def) {
         return g;
       }
       case WallType::SolidBox: {
+        // As a body does, the box takes out the fluid inside it (where its markers go).
+        Vec3 top = d.lo;
+        for (int a = 0; a < 3; ++a)
+          top[a] += fl.dx() * static_cast<double>(std::max(1L, std::lround((d.hi[a] - d.lo[a]) / fl.dx())));
+        const double tol = 1e-9 * fl.dx();
+        fl.remove_fluid_if([&](const Vec3& x) { return box_depth(d.lo, top, x) > tol; });
         const int g = sph::add_solid_box(fl, d.lo, d.hi, o);
         if (d.collide) w.add_wall_box(d, d.lo, d.hi);
         return g;
@@ -367,6 +423,7 @@ WallId World::add_wall(const WallDef& def) {
     if (d.type != WallType::Plane || a != d.axis)
       rec.def.hi[a] = d.lo[a] + dx * static_cast<double>(std::max(1L, std::lround((d.hi[a] - d.lo[a]) / dx)));
   w.walls.push_back(std::move(rec));
+  w.start_checked = false;
   return w.make_id<WallTag>(w.walls.size() - 1);
 }
 
@@ -407,7 +464,9 @@ BodyId World::add_body(const BulletBodyDef& d) {
     b.fid = w.fsi->add_body(d.body, d.name, Impl::coupling(d.approach, d.layers, d.remove_overlap));
     b.rid = w.fsi->rigid_id(b.fid);
     b.group = w.fsi->group(b.fid);
-    b.shape = w.rigid->shape_of(b.rid).desc;
+    const rigid::RigidWorld::ShapeOf shape = w.rigid->shape_of(b.rid);
+    b.shape = shape.desc;
+    b.q_BS = shape.q_BS;
     return 0;
   });
   return w.insert(std::move(b));
@@ -454,12 +513,16 @@ void World::set_motion(BodyId b, const rigid::KinematicMotion& m) {
 
 void World::Impl::check_start() {
   if (start_checked || fluid->step_count() > 0) return;  // a restored run started long ago
-  start_checked = true;
-  const SolidEntries e = solid_entries();
-  if (e.entered == 0) return;
+  // On the first layer's plane counts too: fluid on the lattice that overlaps a wall stands on
+  // its markers, exactly half a spacing in.
+  const SolidEntries e = solid_entries(0.5 * fluid->dx() * (1.0 - 1e-6));
+  if (e.entered == 0) {
+    start_checked = true;
+    return;
+  }
   std::ostringstream os;
   os << "fluid must not start inside a wall or body, got " << e.entered
-     << " fluid particles past the first marker layer (half a spacing inside the surface); the deepest "
+     << " fluid particles on or past the first marker layer (half a spacing inside the surface); the deepest "
      << e.deepest / fluid->dx() << " spacings inside '" << e.deepest_in << "' at " << fmt(e.deepest_at)
      << " m (move the fluid block or the solid)";
   throw InputError(os.str());
@@ -483,6 +546,7 @@ double World::step() {
 void World::advance_to(double t) {
   if (!std::isfinite(t)) throw InputError("advance_to: the time must be finite, got " + std::to_string(t));
   translated("", [&] {
+    impl_->check_start();
     impl_->fsi->advance_to(t);
     return 0;
   });
@@ -556,50 +620,18 @@ std::size_t World::fluid_removed_by_bodies() const { return impl_->fsi->removed_
 std::size_t World::fluid_removed_by_outflow() const { return impl_->fluid->removed_total(); }
 double World::coupling_seconds() const { return impl_->fsi->coupling_seconds(); }
 
-namespace {
-
-constexpr double kOutside = -std::numeric_limits<double>::infinity();
-
-// x's depth into a tank's walls: how far it lies outside the fluid region along the worst
-// walled axis (the markers fill the shell's edges and corners, so this is the depth into the
-// lattice there too). Above an open tank's walls there is no wall.
-double tank_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x) {
-  if (!d.closed_top && !dom.periodic[2] && x.z() > d.hi.z()) return kOutside;
-  double depth = kOutside;
-  for (int k = 0; k < 3; ++k) {
-    if (dom.periodic[k]) continue;
-    depth = std::max(depth, d.lo[k] - x[k]);
-    if (k != 2 || d.closed_top) depth = std::max(depth, x[k] - d.hi[k]);
-  }
-  return depth;
-}
-
-// x's depth behind a plane wall (fluid on its `side`), within its extent over the other axes.
-double plane_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x) {
-  for (int k = 0; k < 3; ++k)
-    if (k != d.axis && !dom.periodic[k] && !(x[k] >= d.lo[k] && x[k] <= d.hi[k])) return kOutside;
-  return d.side > 0 ? d.offset - x[d.axis] : x[d.axis] - d.offset;
-}
-
-// x's depth inside a solid box: the distance to its nearest face (< 0 outside).
-double box_depth(const Vec3& lo, const Vec3& hi, const Vec3& x) {
-  double depth = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) depth = std::min({depth, x[k] - lo[k], hi[k] - x[k]});
-  return depth;
-}
-
-}  // namespace
 
 double World::solid_depth(const Vec3& x, std::string* in) const {
   const Impl& w = *impl_;
   const auto [depth, which] = w.deepest_solid(x);
-  if (in && depth > kOutside)
+  if (in && depth > 0.0)
     *in = which < w.walls.size() ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
   return depth;
 }
 
 std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
   const Impl& w = *this;
+  build_queries();
   const sph::Domain& dom = w.fluid->settings().domain;
   const double t = w.fluid->time();
   double deepest = kOutside;
@@ -614,7 +646,7 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
     const WallDef& d = w.walls[k].def;
     const Vec3 shift = d.velocity * t;  // a sliding plane or box has moved with its markers
     switch (d.type) {
-      case WallType::Tank: take(tank_depth(d, dom, x), k); break;
+      case WallType::Tank: take(tank_depth(d, dom, x, w.walls[k].thickness), k); break;
       case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
       case WallType::SolidBox: take(box_depth(d.lo + shift, d.hi + shift, x), k); break;
     }
@@ -623,23 +655,29 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
   for (std::size_t k = 0; k < w.bodies.size(); ++k) {
     const Body& b = w.bodies[k];
     if (b.group < 0) continue;  // a Bullet-only body keeps no fluid out
-    if (!b.query) b.query = std::make_shared<const ShapeQuery>(b.shape);
     const rigid::BodyState s = b.fid.index >= 0 ? w.fsi->body_state(b.fid) : w.rigid->state(b.rid);
     Vec3 r = x - s.position;
     for (int a = 0; a < 3; ++a)  // the nearest image along periodic axes
       if (dom.periodic[a]) r[a] -= period[a] * std::round(r[a] / period[a]);
-    const Vec3 x_B = s.orientation.conjugate() * r;
-    if (!b.query->bounds().contains(x_B)) continue;
-    take(-b.query->signed_distance(x_B), w.walls.size() + k);
+    const Vec3 x_S = (s.orientation * b.q_BS).conjugate() * r;  // in the shape's frame
+    if (!b.query->bounds().contains(x_S)) continue;
+    take(-b.query->signed_distance(x_S), w.walls.size() + k);
   }
   return {deepest, which};
 }
 
-SolidEntries World::Impl::solid_entries() const {
+void World::Impl::build_queries() const {
+  if (queries_built.load(std::memory_order_acquire)) return;
+  const std::lock_guard<std::mutex> lock(query_mutex);
+  for (const Body& b : bodies)
+    if (b.group >= 0 && !b.query) b.query = std::make_shared<const ShapeQuery>(b.shape);
+  queries_built.store(true, std::memory_order_release);
+}
+
+SolidEntries World::Impl::solid_entries(double entered_at) const {
   const Impl& w = *this;
   const sph::FluidSystem& f = *w.fluid;
   const auto& ps = f.particles();
-  const double dx = f.dx();
   SolidEntries e;
   std::int64_t entered = 0, through = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -653,7 +691,7 @@ SolidEntries World::Impl::solid_entries() const {
       e.deepest_in = wall ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
       e.deepest_at = ps.pos[i];
     }
-    if (!(depth > 0.5 * dx)) continue;
+    if (!(depth > entered_at)) continue;
     ++entered;
     // Beyond every marker layer of a tank or plane wall (a solid box and a body are filled).
     if (wall && w.walls[which].def.type != WallType::SolidBox && depth > w.walls[which].thickness) ++through;
@@ -667,7 +705,7 @@ SolidEntries World::Impl::solid_entries() const {
   return e;
 }
 
-SolidEntries World::fluid_in_solids() const { return impl_->solid_entries(); }
+SolidEntries World::fluid_in_solids() const { return impl_->solid_entries(0.5 * impl_->fluid->dx()); }
 
 int World::body_count() const { return static_cast<int>(impl_->bodies.size()); }
 int World::wall_count() const { return static_cast<int>(impl_->walls.size()); }

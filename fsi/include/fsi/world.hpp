@@ -184,8 +184,11 @@ struct BodyState {
 // Fluid inside the solids (issue #8, "walls that hold"): the depth of each fluid centre beyond
 // the surface of the walls and the coupled bodies. A wall's or body's first marker layer stands
 // dx/2 inside its surface, so a centre deeper than that has entered the solid; one beyond all of
-// a wall's marker layers has gone through it (nothing holds it there any more). Fluid above an
-// open tank's walls, outside its plan, has spilled over them and is in no solid.
+// a closed tank's or a plane wall's marker layers has gone through it (nothing holds it there
+// any more). Fluid above an open tank's walls, or outside its plan beyond their thickness, has
+// spilled over them and is in no solid (so an open tank's "through" is seen only while the
+// fluid is still in its walls, as entered). A world whose fluid starts on or past a first
+// marker layer is refused before its first step (InputError).
 struct SolidEntries {
   std::size_t checked = 0;   // fluid particles looked at (owned by this process)
   std::size_t entered = 0;   // centres deeper than dx/2 in a wall or a coupled body (all processes)
