@@ -87,7 +87,7 @@ const EnumTable<BlockShape>& block_shapes() {
 const EnumTable<WallType>& wall_types() {
   static const EnumTable<WallType> t({entry("tank", WallType::Tank, "walls around the fluid region"),
                                       entry("plane", WallType::Plane, "one plane"),
-                                      entry("solid_box", WallType::SolidBox, "a solid block")});
+                                      entry("solid_box", WallType::SolidBox, "a solid block; like a body, it takes out the fluid inside it")});
   return t;
 }
 const EnumTable<int>& signed_axes() {
