@@ -124,7 +124,7 @@ struct World::Impl {
     rigid::BodyDesc shape;
     int group = -1;
     Eigen::Quaterniond q_BS = Eigen::Quaterniond::Identity();  // the shape's frame in the body's
-    mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid_depth (queries())
+    mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid pass (build_queries)
   };
   struct Wall {
     std::string name;
@@ -209,9 +209,17 @@ struct World::Impl {
   // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
   void add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi);
   std::size_t fill_mesh(const MeshDef& m, const Vec3& velocity, double& top);
+  // The solids as they stand now, for a pass of deepest_solid: each wall's displacement since
+  // the start (sliding walls) and each coupled body's pose (its shape's frame in the world's).
+  struct SolidPoses {
+    std::vector<Vec3> wall_shift;
+    std::vector<Eigen::Quaterniond> q_WS;  // per body (unused for uncoupled ones)
+    std::vector<Vec3> p_WS;
+  };
+  SolidPoses solid_poses() const;
   // The deepest solid at x (World::solid_depth): its depth (-inf in none), and which (a wall's
   // index, or walls.size() plus a body's index).
-  std::pair<double, std::size_t> deepest_solid(const Vec3& x) const;
+  std::pair<double, std::size_t> deepest_solid(const SolidPoses& poses, const Vec3& x) const;
   // World::fluid_in_solids: fluid centres deeper than `entered_at` count as entered.
   SolidEntries solid_entries(double entered_at) const;
   // The coupled bodies' distance queries, built once (a mesh's search structures) on first use,
@@ -403,9 +411,8 @@ WallId World::add_wall(const WallDef& def) {
       }
       case WallType::SolidBox: {
         // As a body does, the box takes out the fluid inside it (where its markers go).
-        Vec3 top = d.lo;
-        for (int a = 0; a < 3; ++a)
-          top[a] += fl.dx() * static_cast<double>(std::max(1L, std::lround((d.hi[a] - d.lo[a]) / fl.dx())));
+        Vec3 top;
+        for (int a = 0; a < 3; ++a) top[a] = sph::marker_extent(d.lo[a], d.hi[a], fl.dx());
         const double tol = 1e-9 * fl.dx();
         fl.remove_fluid_if([&](const Vec3& x) { return box_depth(d.lo, top, x) > tol; });
         const int g = sph::add_solid_box(fl, d.lo, d.hi, o);
@@ -419,9 +426,8 @@ WallId World::add_wall(const WallDef& def) {
   Impl::Wall rec{d.name, group, d, 0.0};
   const double dx = w.fluid->dx();
   rec.thickness = (d.layers > 0 ? d.layers : sph::layers_for_support(*w.fluid)) * dx;
-  for (int a = 0; a < 3; ++a)  // sph/src/walls.cpp: lround((hi - lo) / dx) cells, at least one
-    if (d.type != WallType::Plane || a != d.axis)
-      rec.def.hi[a] = d.lo[a] + dx * static_cast<double>(std::max(1L, std::lround((d.hi[a] - d.lo[a]) / dx)));
+  for (int a = 0; a < 3; ++a)
+    if (d.type != WallType::Plane || a != d.axis) rec.def.hi[a] = sph::marker_extent(d.lo[a], d.hi[a], dx);
   w.walls.push_back(std::move(rec));
   w.start_checked = false;
   return w.make_id<WallTag>(w.walls.size() - 1);
@@ -620,20 +626,32 @@ std::size_t World::fluid_removed_by_bodies() const { return impl_->fsi->removed_
 std::size_t World::fluid_removed_by_outflow() const { return impl_->fluid->removed_total(); }
 double World::coupling_seconds() const { return impl_->fsi->coupling_seconds(); }
 
-
 double World::solid_depth(const Vec3& x, std::string* in) const {
   const Impl& w = *impl_;
-  const auto [depth, which] = w.deepest_solid(x);
+  const auto [depth, which] = w.deepest_solid(w.solid_poses(), x);
   if (in && depth > 0.0)
     *in = which < w.walls.size() ? w.walls[which].name : w.bodies[which - w.walls.size()].name;
   return depth;
 }
 
-std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
-  const Impl& w = *this;
+World::Impl::SolidPoses World::Impl::solid_poses() const {
   build_queries();
+  SolidPoses poses;
+  const double t = fluid->time();
+  for (const Wall& wall : walls) poses.wall_shift.push_back(wall.def.velocity * t);
+  for (const Body& b : bodies) {
+    const rigid::BodyState s = b.fid.index >= 0 ? fsi->body_state(b.fid)
+                               : b.group >= 0   ? rigid->state(b.rid)
+                                                : rigid::BodyState{};
+    poses.q_WS.push_back(s.orientation * b.q_BS);
+    poses.p_WS.push_back(s.position);
+  }
+  return poses;
+}
+
+std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& poses, const Vec3& x) const {
+  const Impl& w = *this;
   const sph::Domain& dom = w.fluid->settings().domain;
-  const double t = w.fluid->time();
   double deepest = kOutside;
   std::size_t which = 0;
   const auto take = [&](double depth, std::size_t k) {
@@ -644,7 +662,7 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
   };
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const WallDef& d = w.walls[k].def;
-    const Vec3 shift = d.velocity * t;  // a sliding plane or box has moved with its markers
+    const Vec3& shift = poses.wall_shift[k];  // a sliding plane or box has moved with its markers
     switch (d.type) {
       case WallType::Tank: take(tank_depth(d, dom, x, w.walls[k].thickness), k); break;
       case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
@@ -655,11 +673,10 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const Vec3& x) const {
   for (std::size_t k = 0; k < w.bodies.size(); ++k) {
     const Body& b = w.bodies[k];
     if (b.group < 0) continue;  // a Bullet-only body keeps no fluid out
-    const rigid::BodyState s = b.fid.index >= 0 ? w.fsi->body_state(b.fid) : w.rigid->state(b.rid);
-    Vec3 r = x - s.position;
+    Vec3 r = x - poses.p_WS[k];
     for (int a = 0; a < 3; ++a)  // the nearest image along periodic axes
       if (dom.periodic[a]) r[a] -= period[a] * std::round(r[a] / period[a]);
-    const Vec3 x_S = (s.orientation * b.q_BS).conjugate() * r;  // in the shape's frame
+    const Vec3 x_S = poses.q_WS[k].conjugate() * r;  // in the shape's frame
     if (!b.query->bounds().contains(x_S)) continue;
     take(-b.query->signed_distance(x_S), w.walls.size() + k);
   }
@@ -680,10 +697,11 @@ SolidEntries World::Impl::solid_entries(double entered_at) const {
   const auto& ps = f.particles();
   SolidEntries e;
   std::int64_t entered = 0, through = 0;
+  const SolidPoses poses = solid_poses();
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != sph::Kind::Fluid || !f.owned(i)) continue;
     ++e.checked;
-    const auto [depth, which] = w.deepest_solid(ps.pos[i]);
+    const auto [depth, which] = w.deepest_solid(poses, ps.pos[i]);
     if (!(depth > 0.0)) continue;  // in the fluid region
     const bool wall = which < w.walls.size();
     if (depth > e.deepest) {  // the deepest beyond a surface, entered or not

@@ -30,6 +30,10 @@ long cells(Real lo, Real hi, Real dx, const char* what) {
 
 }  // namespace
 
+Real marker_extent(Real lo, Real hi, Real dx) {
+  return lo + dx * static_cast<Real>(std::max(1L, std::lround((hi - lo) / dx)));
+}
+
 int layers_for_support(const FluidSystem& sys) {
   return static_cast<int>(std::ceil(sys.kernel().support() / sys.dx() - 1e-9));
 }

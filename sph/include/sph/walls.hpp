@@ -21,6 +21,10 @@ struct WallOptions {
 // Layers needed to cover one kernel support: ceil(support / dx).
 int layers_for_support(const FluidSystem& sys);
 
+// Where a wall's markers end along an axis from lo: lo plus the whole number of spacings the
+// walls below sample between lo and hi (round((hi - lo) / dx), at least one).
+Real marker_extent(Real lo, Real hi, Real dx);
+
 // A plane wall whose fluid side faces +normal (an axis, +-x, +-y or +-z). Markers fill the
 // slab of `layers` spacings behind the plane `offset` (coordinate along the axis), over the
 // rectangle [lo, hi] of the two other axes. Returns the group index.
