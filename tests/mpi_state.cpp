@@ -1,7 +1,8 @@
 // mpi_state SCENE STEPS OUT [--threads N] [--set k=v ...]: runs a scene for STEPS coupled steps,
 // alone or under mpirun (then over the MPI partition, whatever the process count), and writes
 // from process 0 the final state of every particle, by id (id, kind, position, velocity,
-// density, pressure), then every body's state, to the binary file OUT. Runs on different
+// density, pressure), then every body's state and the fluid in walls and bodies
+// (World::fluid_in_solids), to the binary file OUT. Runs on different
 // process and thread counts must give the same bytes (tests/mpi_identical.sh compares them).
 // MPI_STATE_DEBUG_ID=N (passed with mpirun -x) prints particle N's neighbours and their state,
 // to find where two runs part.
@@ -76,6 +77,8 @@ int main(int argc, char** argv) {
       r.p = ps.p[i];
       mine.push_back(r);
     }
+    // The fluid in walls and bodies (collective): the same on every process count.
+    const fsi::SolidEntries solids = sim.fluid_in_solids();
     std::string bytes(reinterpret_cast<const char*>(mine.data()), mine.size() * sizeof(Record));
     const std::string all = fsi::MpiSession::gather(bytes);
     if (mpi.rank() == 0) {
@@ -94,8 +97,14 @@ int main(int argc, char** argv) {
                               s.angular_velocity.y(), s.angular_velocity.z()};
         f.write(reinterpret_cast<const char*>(v), sizeof v);
       }
-      std::printf("mpi_state: %zu particles, %d bodies, %d processes, t = %.9g s after %ld steps -> %s\n",
-                  recs.size(), sim.body_count(), mpi.ranks(), sim.time(), steps, out.c_str());
+      const double e[6] = {double(solids.entered), double(solids.through), solids.deepest,
+                           solids.deepest_at.x(), solids.deepest_at.y(), solids.deepest_at.z()};
+      f.write(reinterpret_cast<const char*>(e), sizeof e);
+      f.write(solids.deepest_in.c_str(), static_cast<std::streamsize>(solids.deepest_in.size()));
+      std::printf("mpi_state: %zu particles, %d bodies, %d processes, t = %.9g s after %ld steps, deepest "
+                  "fluid %.3g m beyond a surface in '%s' -> %s\n",
+                  recs.size(), sim.body_count(), mpi.ranks(), sim.time(), steps, solids.deepest,
+                  solids.deepest_in.c_str(), out.c_str());
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mpi_state (process %d): %s\n", mpi.rank(), e.what());

@@ -6,8 +6,10 @@
 
 #include "hard_bound.hpp"
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <utility>
+#include <vector>
 
 #include "cases/tank.hpp"
 #include "fsi/world.hpp"
@@ -49,9 +51,13 @@ struct LiftOff {
 
 // A quasi-2D box of density rho_s (0.04 x slab x 0.04 m) starts at rest on the floor of a tank
 // of still water 0.1 m deep, fully submerged, and is free to move in the x-z plane.
+// LIFTOFF_NZ sets the particles over the depth (default 20, the box 8 spacings across), for the
+// resolution study of docs/VALIDATION.md.
 LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end) {
   const double g = 9.81, W = 0.2, H = 0.1, half = 0.02;
-  cases::TankSpec spec = cases::damped_tank(W, H, H + 0.03, 20, approach);
+  const char* nz_env = std::getenv("LIFTOFF_NZ");
+  const int nz = nz_env ? std::atoi(nz_env) : 20;
+  cases::TankSpec spec = cases::damped_tank(W, H, H + 0.03, nz, approach);
   spec.walls = false;  // added below in both worlds, so that Bullet holds the box on the floor
   // Density diffusion instead of the Shepard filter: with the filter the free surface's
   // pressure sits 0.8 mm (0.16 dx) below its kernel surface and the draft came out 4.6% deep;
@@ -100,10 +106,10 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   }
   r.mean_draft = draft_sum / n;
   r.surface = surf_sum / n;
-  std::printf("light box (%.0f kg/m^3) on the floor, %s: lifted off at t = %.3f s; draft %.5f m over the "
+  std::printf("light box (%.0f kg/m^3, %d particles over the depth) on the floor, %s: lifted off at t = %.3f s; draft %.5f m over the "
               "last 1 s (Archimedes %.5f m, error %.2f%%); surface %.5f m measured, %.5f m by volume; "
               "max speed %.4f m/s\n",
-              rho_s, sph::to_string(approach), r.lift_time, r.mean_draft, r.expected,
+              rho_s, nz, sph::to_string(approach), r.lift_time, r.mean_draft, r.expected,
               100.0 * (r.mean_draft - r.expected) / r.expected, r.surface, r.surface_expected,
               r.max_speed_late);
   return r;
@@ -219,4 +225,73 @@ TEST_CASE("fluid force on a box held just above the floor", "[.][gap_scan]") {
 TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_late]") {
   const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 7.0);
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.02));
+}
+
+// The lift-off box held fixed through the free surface, its bottom `depth` below the still
+// surface: the vertical fluid force over t = 0.3-0.4 s against rho g A times the depth below the
+// measured surface. Tells the lift-off draft's error apart: a force short of rho g A d is the
+// marker force's (the bottom corners, uncancelled by a dry top), a surface whose pressure is not
+// zero shows in the pressure below it (docs/VALIDATION.md, hidden).
+TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_box]") {
+  const double g = 9.81, W = 0.2, H = 0.1, half = 0.02;
+  for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
+    for (double depth : {0.035, 0.032}) {
+      cases::TankSpec spec = cases::damped_tank(W, H, H + 0.03, 20, approach);
+      spec.shepard_every = 0;  // as in the lift-off case
+      spec.diffusion = sph::DensityDiffusion::Fourtakas;
+      auto fluid_ptr = cases::make_tank(spec);
+      const double dx = fluid_ptr->dx(), ly = 6 * dx;
+      fsi::World fsi(std::move(fluid_ptr), fsi::WorldDef{});
+      const sph::FluidSystem& fluid = fsi.fluid_system();
+      fsi::BodyDef d;
+      d.name = "waterline box";
+      d.shape = rigid::ShapeKind::Box;
+      d.motion = rigid::Motion::Static;
+      d.half_extents = Vec3(half, 0.5 * ly, half);
+      d.position = Vec3(0.5 * W, 0.5 * ly, H - depth + half);
+      d.approach = approach;
+      const auto b = fsi.add_body(d);
+      fsi.advance_to(0.3);
+      double sum = 0.0, surf = 0.0;
+      long n = 0, ns = 0;
+      std::vector<std::pair<double, double>> away, under;  // (p, z) samples
+      while (fluid.time() < 0.4) {
+        fsi.step();
+        sum += fsi.fluid_force(b).z();
+        ++n;
+        if (fluid.step_count() % 20 == 0) {
+          surf += surface_height(fluid, 0.25 * W - 0.5 * half, ly, H - 4 * dx, H + 2 * dx);
+          ++ns;
+          const auto& ps = fluid.particles();
+          for (std::size_t i = 0; i < ps.size(); ++i) {
+            if (ps.kind[i] != sph::Kind::Fluid) continue;
+            const Vec3& x = ps.pos[i];
+            if (x.z() < H - depth - 2.5 * dx || x.z() > H - depth) continue;
+            if (std::abs(x.x() - 0.04) < 0.02) away.push_back({ps.p[i], x.z()});
+            if (std::abs(x.x() - 0.5 * W) < 0.01) under.push_back({ps.p[i], x.z()});
+          }
+        }
+      }
+      const double f = sum / n, zs = surf / ns, zb = H - depth;
+      // The mean pressure of the fluid layers just below the box's bottom, under it and away
+      // from it, as a depth below the measured surface less the layers' mean depth.
+      for (const auto& [what, v] : {std::pair{"away", &away}, std::pair{"under", &under}}) {
+        double pm = 0.0, zm = 0.0;
+        for (const auto& [pp, z] : *v) {
+          pm += pp;
+          zm += z;
+        }
+        pm /= v->size();
+        zm /= v->size();
+        std::printf("  fluid %s the box, mean z %.5f m: p / (rho g) %.5f m, depth below z_s %.5f m "
+                    "(pressure zero %.2f mm above z_s)\n", what, zm, pm / (1000.0 * g), zs - zm,
+                    1000.0 * (pm / (1000.0 * g) - (zs - zm)));
+      }
+      const double rgA = 1000.0 * g * 2.0 * half * ly;
+      std::printf("waterline box %s, bottom %.4f m: force %.5f N; rho g A (z_s - z_b) %.5f N (z_s %.5f m): "
+                  "ratio %.4f; as a depth %.5f m (%.2f%% of z_s - z_b)\n",
+                  sph::to_string(approach), zb, f, rgA * (zs - zb), zs, f / (rgA * (zs - zb)), f / rgA,
+                  100.0 * (f / rgA - (zs - zb)) / (zs - zb));
+      CHECK(f == Approx(rgA * (zs - zb)).epsilon(0.02));
+    }
 }

@@ -244,3 +244,29 @@ TEST_CASE("World: a solid box takes out the fluid inside it, as a body does", "[
   CHECK(before - w.fluid_count() == 12);
   CHECK(w.fluid_in_solids().deepest == 0.0);
 }
+
+TEST_CASE("World: a sliding solid box is found where its markers are, across a periodic axis", "[world][solids]") {
+  // Periodic along x over [0, 0.4); a solid box [0.32, 0.38] x [0.04, 0.08] x [0.02, 0.06]
+  // slides along +x at 1 m/s. At t = 0.05 s it spans [0.37, 0.43]: [0.37, 0.4) and, wrapped,
+  // [0, 0.03).
+  fsi::WorldDef def = small_def();
+  def.gravity = Vec3::Zero();
+  def.solver.domain = {{0.0, -0.1, -0.1}, {0.4, 0.3, 0.3}};
+  def.solver.domain.periodic = {true, false, false};
+  fsi::World w(def);
+  w.add_fluid({.lo = {0.0, 0.14, 0.1}, .hi = {0.4, 0.2, 0.16}});
+  w.add_wall({.name = "slider", .type = fsi::WallType::SolidBox, .lo = Vec3(0.32, 0.04, 0.02),
+              .hi = Vec3(0.38, 0.08, 0.06), .velocity = Vec3(1.0, 0.0, 0.0), .collide = false});
+  std::string in;
+  CHECK(w.solid_depth(Vec3(0.35, 0.06, 0.04), &in) == Approx(0.02));
+  w.advance_to(0.05);
+  REQUIRE(w.time() == Approx(0.05));
+  // Its old centre is now 0.02 m inside its trailing face; the wrapped part holds x = 0.01 m,
+  // 0.02 m from its leading face (and from its faces along y and z).
+  CHECK(w.solid_depth(Vec3(0.35, 0.06, 0.04), &in) == Approx(-0.02));
+  CHECK(w.solid_depth(Vec3(0.39, 0.06, 0.04), &in) == Approx(0.02));
+  CHECK(in == "slider");
+  in.clear();
+  CHECK(w.solid_depth(Vec3(0.01, 0.06, 0.045), &in) == Approx(0.015));
+  CHECK(in == "slider");
+}

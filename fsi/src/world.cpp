@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -660,22 +661,32 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& pose
       which = k;
     }
   };
+  const Vec3 period = dom.hi - dom.lo;
+  // r less whole periods along the periodic axes: the nearest image of a separation.
+  const auto nearest_image = [&](Vec3 r) {
+    for (int a = 0; a < 3; ++a)
+      if (dom.periodic[a]) r[a] -= period[a] * std::round(r[a] / period[a]);
+    return r;
+  };
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const WallDef& d = w.walls[k].def;
-    const Vec3& shift = poses.wall_shift[k];  // a sliding plane or box has moved with its markers
+    // A sliding wall has moved with its markers: x in the wall's frame at its start (a box
+    // along a periodic axis: its nearest image; planes and tanks ignore periodic axes).
+    const Vec3& shift = poses.wall_shift[k];
     switch (d.type) {
-      case WallType::Tank: take(tank_depth(d, dom, x, w.walls[k].thickness), k); break;
+      case WallType::Tank: take(tank_depth(d, dom, x - shift, w.walls[k].thickness), k); break;
       case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
-      case WallType::SolidBox: take(box_depth(d.lo + shift, d.hi + shift, x), k); break;
+      case WallType::SolidBox: {
+        const Vec3 centre = 0.5 * (d.lo + d.hi);
+        take(box_depth(d.lo, d.hi, centre + nearest_image(x - shift - centre)), k);
+        break;
+      }
     }
   }
-  const Vec3 period = dom.hi - dom.lo;
   for (std::size_t k = 0; k < w.bodies.size(); ++k) {
     const Body& b = w.bodies[k];
     if (b.group < 0) continue;  // a Bullet-only body keeps no fluid out
-    Vec3 r = x - poses.p_WS[k];
-    for (int a = 0; a < 3; ++a)  // the nearest image along periodic axes
-      if (dom.periodic[a]) r[a] -= period[a] * std::round(r[a] / period[a]);
+    const Vec3 r = nearest_image(x - poses.p_WS[k]);
     const Vec3 x_S = poses.q_WS[k].conjugate() * r;  // in the shape's frame
     if (!b.query->bounds().contains(x_S)) continue;
     take(-b.query->signed_distance(x_S), w.walls.size() + k);
@@ -717,6 +728,28 @@ SolidEntries World::Impl::solid_entries(double entered_at) const {
   if (sph::Partition* part = f.partition()) {
     entered = part->sum(entered);
     through = part->sum(through);
+    // The deepest over the processes: each one's deepest, its place and its solid, gathered
+    // (a record of four doubles and the name), and the deepest taken (the lowest rank's on a tie).
+    std::vector<std::byte> mine(4 * sizeof(double) + e.deepest_in.size() + 1);
+    const double rec[4] = {e.deepest, e.deepest_at.x(), e.deepest_at.y(), e.deepest_at.z()};
+    std::memcpy(mine.data(), rec, sizeof rec);
+    std::memcpy(mine.data() + sizeof rec, e.deepest_in.c_str(), e.deepest_in.size() + 1);
+    part->gather_all(mine);
+    e.deepest = 0.0;
+    e.deepest_in.clear();
+    e.deepest_at = Vec3::Zero();
+    for (std::size_t at = 0; at < mine.size();) {
+      double r[4];
+      std::memcpy(r, mine.data() + at, sizeof r);
+      const char* name = reinterpret_cast<const char*>(mine.data() + at + sizeof r);
+      const std::size_t len = std::strlen(name);
+      if (r[0] > e.deepest) {
+        e.deepest = r[0];
+        e.deepest_at = Vec3(r[1], r[2], r[3]);
+        e.deepest_in.assign(name, len);
+      }
+      at += sizeof r + len + 1;
+    }
   }
   e.entered = static_cast<std::size_t>(entered);
   e.through = static_cast<std::size_t>(through);

@@ -23,16 +23,17 @@ int group_for(FluidSystem& sys, const WallOptions& opt) {
   return sys.add_group(g);
 }
 
+// The whole spacings the walls sample between lo and hi (at least one): marker_extent's too.
+long spacings(Real lo, Real hi, Real dx) { return std::max(1L, std::lround((hi - lo) / dx)); }
+
 long cells(Real lo, Real hi, Real dx, const char* what) {
   if (!(hi > lo)) throw InputError(concat(what, " must have hi > lo, got lo ", lo, ", hi ", hi));
-  return std::max(1L, std::lround((hi - lo) / dx));
+  return spacings(lo, hi, dx);
 }
 
 }  // namespace
 
-Real marker_extent(Real lo, Real hi, Real dx) {
-  return lo + dx * static_cast<Real>(std::max(1L, std::lround((hi - lo) / dx)));
-}
+Real marker_extent(Real lo, Real hi, Real dx) { return lo + dx * static_cast<Real>(spacings(lo, hi, dx)); }
 
 int layers_for_support(const FluidSystem& sys) {
   return static_cast<int>(std::ceil(sys.kernel().support() / sys.dx() - 1e-9));

@@ -194,7 +194,7 @@ struct SolidEntries {
   std::size_t entered = 0;   // centres deeper than dx/2 in a wall or a coupled body (all processes)
   std::size_t through = 0;   // beyond every marker layer of a wall (all processes)
   double deepest = 0.0;      // the deepest centre beyond a surface, entered or not, m (0: none
-                             // beyond one; this process's particles)
+                             // beyond one; over all processes)
   std::string deepest_in;    // the wall or body that holds it
   Vec3 deepest_at = Vec3::Zero();
 };
