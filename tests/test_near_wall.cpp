@@ -4,7 +4,6 @@
 // body is held down (docs/VALIDATION.md, "Bodies near and on walls").
 #include <catch2/catch.hpp>
 
-#include "hard_bound.hpp"
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -77,7 +76,10 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   d.shape = rigid::ShapeKind::Box;
   d.half_extents = Vec3(half, 0.5 * ly, half);
   d.density = rho_s;
-  d.position = Vec3(0.5 * W, 0.5 * ly, half);  // resting on the floor
+  // Resting on the floor; LIFTOFF_START (m) starts its bottom that high instead, afloat, for
+  // docs/VALIDATION.md (the same box without the lift-off's history).
+  const char* start_env = std::getenv("LIFTOFF_START");
+  d.position = Vec3(0.5 * W, 0.5 * ly, half + (start_env ? std::atof(start_env) : 0.0));
   d.linear_factor = Vec3(1, 0, 1);
   d.angular_factor = Vec3(0, 1, 0);
   d.approach = approach;
@@ -89,8 +91,8 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   // (rho_s / rho0) of its volume, so the surface falls by the rest over the tank's section.
   const double V = 2.0 * half * ly * 2.0 * half;
   r.surface_expected = H - (1.0 - rho_s / 1000.0) * V / (W * ly);
-  double draft_sum = 0.0, surf_sum = 0.0;
-  long n = 0;
+  double draft_sum = 0.0, surf_sum = 0.0, under_offset = 0.0, first_gap = 0.0;
+  long n = 0, n_under = 0, n_first = 0;
   while (fluid.time() < t_end) {
     fsi.step();
     const fsi::BodyState s = fsi.body_state(b);
@@ -103,9 +105,27 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
     surf_sum += surface;
     draft_sum += surface - (s.position.z() - half);
     ++n;
+    // The fluid under the middle half of the box, within 2.5 spacings of its bottom: its pressure
+    // against rho g times its depth below the measured surface, and the first layer's distance.
+    const double zb = s.position.z() - half;
+    const auto& ps = fluid.particles();
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (ps.kind[i] != sph::Kind::Fluid) continue;
+      const Vec3& x = ps.pos[i];
+      if (std::abs(x.x() - s.position.x()) > 0.5 * half || x.z() > zb || x.z() < zb - 2.5 * dx) continue;
+      under_offset += ps.p[i] / (1000.0 * g) - (surface - x.z());
+      ++n_under;
+      if (zb - x.z() < dx) {
+        first_gap += zb - x.z();
+        ++n_first;
+      }
+    }
   }
   r.mean_draft = draft_sum / n;
   r.surface = surf_sum / n;
+  std::printf("  fluid under the box, within 2.5 dx of its bottom: pressure zero %.2f mm above the measured "
+              "surface; the first layer's centres %.3f dx below the bottom\n",
+              1000.0 * under_offset / n_under, first_gap / n_first / dx);
   std::printf("light box (%.0f kg/m^3, %d particles over the depth) on the floor, %s: lifted off at t = %.3f s; draft %.5f m over the "
               "last 1 s (Archimedes %.5f m, error %.2f%%); surface %.5f m measured, %.5f m by volume; "
               "max speed %.4f m/s\n",
@@ -177,19 +197,20 @@ Force3D cube_near_floor(sph::BceApproach approach, double gap) {
 }  // namespace
 
 TEST_CASE("a light box started on the floor lifts off and floats at its draft",
-          "[long][near_wall][liftoff][!mayfail]") {
-  // Target: the Archimedes draft within 2%. Measured +4.86% (draft over t = 2.5-3.5 s, below the
-  // measured surface; the box still heaving by +-0.5 mm and rising), lift-off at 0.203 s: hard
-  // bound 5%. (+3.13% and 0.235 s before the contact pairs took the markers' lattice volumes;
-  // carried to 7 s the draft is +2.77%, against +2.54% before: docs/VALIDATION.md.) Without closing the contact gap (FluidSystem::contact_separation) it hovered
-  // 0.3 mm above the floor for good.
-  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 3.5);
-  HARD_CHECK(r.lift_time > 0.0);
-  HARD_CHECK(r.lift_time < 0.5);
-  HARD_CHECK(r.mean_draft == Approx(r.expected).epsilon(0.05));
-  HARD_CHECK(r.max_speed_late < 0.02);
+          "[long][near_wall][liftoff]") {
+  // Target: the Archimedes draft within 2%, once the box has settled: the draft below the
+  // measured surface over t = 11-12 s. Measured +1.70% (2026-12-24), lift-off at 0.203 s. The
+  // lift-off leaves the fluid under the box short of pressure (0.5 mm of water), which decays
+  // over seconds: the draft was +4.86% over 2.5-3.5 s (this test's window until 2026-12-24,
+  // [!mayfail] then), +2.77% over 6-7 s, +1.39% over 19-20 s; the same box started afloat
+  // gives -0.21% over 6-7 s (docs/VALIDATION.md). Without closing the contact gap
+  // (FluidSystem::contact_separation) it hovered 0.3 mm above the floor for good.
+  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 12.0);
+  CHECK(r.lift_time > 0.0);
+  CHECK(r.lift_time < 0.5);
+  CHECK(r.max_speed_late < 0.02);
   // The surface the draft is measured from is the one the volume balance gives.
-  HARD_CHECK(r.surface == Approx(r.surface_expected).margin(0.25 * 0.005));
+  CHECK(r.surface == Approx(r.surface_expected).margin(0.25 * 0.005));
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.02));
 }
 
@@ -220,10 +241,11 @@ TEST_CASE("fluid force on a box held just above the floor", "[.][gap_scan]") {
   for (double gap_dx : {0.0, 0.05, 0.1, 0.2, 0.5, 1.0}) fixed_box_force(sph::BceApproach::Adami, gap_dx * 0.005);
 }
 
-// The lift-off case carried to t = 7 s, its draft over the last second, to see whether the box
-// still settles after the test's 3.5 s (docs/VALIDATION.md, hidden).
+// The lift-off case carried to t = 7 s (LIFTOFF_END: another end), its draft over the last
+// second, to follow how the box settles (docs/VALIDATION.md, hidden).
 TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_late]") {
-  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, 7.0);
+  const char* end_env = std::getenv("LIFTOFF_END");  // another end time, s
+  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, end_env ? std::atof(end_env) : 7.0);
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.02));
 }
 
@@ -235,7 +257,7 @@ TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_l
 TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_box]") {
   const double g = 9.81, W = 0.2, H = 0.1, half = 0.02;
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
-    for (double depth : {0.035, 0.032}) {
+    for (double depth : {0.035, 0.032, 0.075}) {  // 0.075: submerged, its top 0.035 m deep
       cases::TankSpec spec = cases::damped_tank(W, H, H + 0.03, 20, approach);
       spec.shepard_every = 0;  // as in the lift-off case
       spec.diffusion = sph::DensityDiffusion::Fourtakas;
@@ -254,7 +276,7 @@ TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_
       fsi.advance_to(0.3);
       double sum = 0.0, surf = 0.0;
       long n = 0, ns = 0;
-      std::vector<std::pair<double, double>> away, under;  // (p, z) samples
+      std::vector<std::pair<double, double>> away, under, over;  // (p, z) samples
       while (fluid.time() < 0.4) {
         fsi.step();
         sum += fsi.fluid_force(b).z();
@@ -266,6 +288,9 @@ TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_
           for (std::size_t i = 0; i < ps.size(); ++i) {
             if (ps.kind[i] != sph::Kind::Fluid) continue;
             const Vec3& x = ps.pos[i];
+            const double top = H - depth + 2.0 * half;
+            if (std::abs(x.x() - 0.5 * W) < 0.01 && x.z() > top && x.z() < top + 2.5 * dx)
+              over.push_back({ps.p[i], x.z()});
             if (x.z() < H - depth - 2.5 * dx || x.z() > H - depth) continue;
             if (std::abs(x.x() - 0.04) < 0.02) away.push_back({ps.p[i], x.z()});
             if (std::abs(x.x() - 0.5 * W) < 0.01) under.push_back({ps.p[i], x.z()});
@@ -275,7 +300,8 @@ TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_
       const double f = sum / n, zs = surf / ns, zb = H - depth;
       // The mean pressure of the fluid layers just below the box's bottom, under it and away
       // from it, as a depth below the measured surface less the layers' mean depth.
-      for (const auto& [what, v] : {std::pair{"away", &away}, std::pair{"under", &under}}) {
+      for (const auto& [what, v] : {std::pair{"away from", &away}, std::pair{"under", &under}, std::pair{"over", &over}}) {
+        if (v->empty()) continue;
         double pm = 0.0, zm = 0.0;
         for (const auto& [pp, z] : *v) {
           pm += pp;
@@ -288,6 +314,11 @@ TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_
                     1000.0 * (pm / (1000.0 * g) - (zs - zm)));
       }
       const double rgA = 1000.0 * g * 2.0 * half * ly;
+      if (depth > 2.0 * half) {  // submerged: rho g V
+        std::printf("submerged box %s, bottom %.4f m: force %.5f N against rho g V %.5f N: %+.2f%%\n",
+                    sph::to_string(approach), zb, f, rgA * 2.0 * half, 100.0 * (f / (rgA * 2.0 * half) - 1.0));
+        continue;
+      }
       std::printf("waterline box %s, bottom %.4f m: force %.5f N; rho g A (z_s - z_b) %.5f N (z_s %.5f m): "
                   "ratio %.4f; as a depth %.5f m (%.2f%% of z_s - z_b)\n",
                   sph::to_string(approach), zb, f, rgA * (zs - zb), zs, f / (rgA * (zs - zb)), f / rgA,
