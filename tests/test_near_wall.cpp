@@ -4,6 +4,7 @@
 // body is held down (docs/VALIDATION.md, "Bodies near and on walls").
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -125,7 +126,7 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   r.surface = surf_sum / n;
   std::printf("  fluid under the box, within 2.5 dx of its bottom: pressure zero %.2f mm above the measured "
               "surface; the first layer's centres %.3f dx below the bottom\n",
-              1000.0 * under_offset / n_under, first_gap / n_first / dx);
+              1000.0 * under_offset / std::max(1L, n_under), first_gap / std::max(1L, n_first) / dx);
   std::printf("light box (%.0f kg/m^3, %d particles over the depth) on the floor, %s: lifted off at t = %.3f s; draft %.5f m over the "
               "last 1 s (Archimedes %.5f m, error %.2f%%); surface %.5f m measured, %.5f m by volume; "
               "max speed %.4f m/s\n",
@@ -250,10 +251,12 @@ TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_l
 }
 
 // The lift-off box held fixed through the free surface, its bottom `depth` below the still
-// surface: the vertical fluid force over t = 0.3-0.4 s against rho g A times the depth below the
-// measured surface. Tells the lift-off draft's error apart: a force short of rho g A d is the
-// marker force's (the bottom corners, uncancelled by a dry top), a surface whose pressure is not
-// zero shows in the pressure below it (docs/VALIDATION.md, hidden).
+// surface, the fluid on its start lattice: the vertical fluid force over t = 0.3-0.4 s against
+// rho g A times the depth below the measured surface, and the pressure of the fluid under the
+// box, away from it and (submerged) over it. Measured (docs/VALIDATION.md): Approach 2 +2.03%
+// with the face midway between fluid layers, -1.46% with it 0.1 dx above one (Approach 1 +3.98%
+// and -3.56%), so the 2% asserted here is missed; the force follows where the fluid's layers
+// stand under the face. Hidden: a diagnostic.
 TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_box]") {
   const double g = 9.81, W = 0.2, H = 0.1, half = 0.02;
   for (auto approach : {sph::BceApproach::Adami, sph::BceApproach::Projection})
