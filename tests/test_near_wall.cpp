@@ -136,20 +136,25 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   return r;
 }
 
+// A box held fixed (Bullet static) at `centre`.
+fsi::BodyDef held_box(const char* name, const Vec3& half, const Vec3& centre, sph::BceApproach approach) {
+  fsi::BodyDef d;
+  d.name = name;
+  d.shape = rigid::ShapeKind::Box;
+  d.motion = rigid::Motion::Static;
+  d.half_extents = half;
+  d.position = centre;
+  d.approach = approach;
+  return d;
+}
+
 // A box held fixed in the tank `fluid` (its bottom `gap` above the floor, centred in x and y):
 // the mean vertical fluid force over t = t0..t1.
 double held_box_force(std::unique_ptr<sph::FluidSystem> fluid_ptr, sph::BceApproach approach,
                       const Vec3& half, const Vec3& centre, double t0, double t1) {
   fsi::World fsi(std::move(fluid_ptr), fsi::WorldDef{});
   const sph::FluidSystem& fluid = fsi.fluid_system();
-  fsi::BodyDef d;
-  d.name = "held box";
-  d.shape = rigid::ShapeKind::Box;
-  d.motion = rigid::Motion::Static;
-  d.half_extents = half;
-  d.position = centre;
-  d.approach = approach;
-  const auto b = fsi.add_body(d);
+  const auto b = fsi.add_body(held_box("held box", half, centre, approach));
   fsi.advance_to(t0);
   double sum = 0.0;
   long n = 0;
@@ -268,14 +273,8 @@ TEST_CASE("a box held through the free surface feels rho g A d", "[.][waterline_
       const double dx = fluid_ptr->dx(), ly = 6 * dx;
       fsi::World fsi(std::move(fluid_ptr), fsi::WorldDef{});
       const sph::FluidSystem& fluid = fsi.fluid_system();
-      fsi::BodyDef d;
-      d.name = "waterline box";
-      d.shape = rigid::ShapeKind::Box;
-      d.motion = rigid::Motion::Static;
-      d.half_extents = Vec3(half, 0.5 * ly, half);
-      d.position = Vec3(0.5 * W, 0.5 * ly, H - depth + half);
-      d.approach = approach;
-      const auto b = fsi.add_body(d);
+      const auto b = fsi.add_body(held_box("waterline box", Vec3(half, 0.5 * ly, half),
+                                           Vec3(0.5 * W, 0.5 * ly, H - depth + half), approach));
       fsi.advance_to(0.3);
       double sum = 0.0, surf = 0.0;
       long n = 0, ns = 0;
