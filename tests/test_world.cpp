@@ -270,3 +270,15 @@ TEST_CASE("World: a sliding solid box is found where its markers are, across a p
   CHECK(w.solid_depth(Vec3(0.01, 0.06, 0.045), &in) == Approx(0.015));
   CHECK(in == "slider");
 }
+
+TEST_CASE("World: a refused solid box leaves the fluid as it was", "[world][solids][input]") {
+  fsi::World w(small_def());
+  w.add_fluid({.lo = {0, 0, 0}, .hi = {0.2, 0.2, 0.1}});
+  const std::size_t before = w.fluid_count();
+  // hi below lo along z: refused, and none of the fluid at [0.04, 0.1] x [0.04, 0.08] x [0.06, 0.08]
+  // (the one spacing such a box would have sampled) is taken out.
+  CHECK_THROWS_AS(w.add_wall({.name = "bad", .type = fsi::WallType::SolidBox, .lo = {0.04, 0.04, 0.06},
+                              .hi = {0.1, 0.08, 0.02}}),
+                  fsi::InputError);
+  CHECK(w.fluid_count() == before);
+}

@@ -387,6 +387,14 @@ WallId World::add_wall(const WallDef& def) {
   WallDef d = def;
   if (d.name.empty()) d.name = "wall" + std::to_string(w.walls.size());
   w.require_unstepped("wall '" + d.name + "'");
+  // Where the markers end: hi snapped to the whole spacings the walls sample from lo (along a
+  // plane's normal its slab is set by offset and layers instead).
+  const double dx = w.fluid->dx();
+  Vec3 marker_hi = d.hi;
+  for (int a = 0; a < 3; ++a)
+    if (d.type != WallType::Plane || a != d.axis) marker_hi[a] = sph::marker_extent(d.lo[a], d.hi[a], dx);
+  // The markers' depth behind the surface (its Bullet slab for a plane).
+  const double depth = (d.layers > 0 ? d.layers : sph::layers_for_support(*w.fluid)) * dx;
   const int group = translated("", [&] {
     if (d.layers < 0) throw InputError("WallDef::layers must be >= 0, got " + std::to_string(d.layers));
     sph::FluidSystem& fl = *w.fluid;
@@ -396,7 +404,6 @@ WallId World::add_wall(const WallDef& def) {
     o.layers = d.layers;
     o.velocity = d.velocity;
     o.track_force = d.track_force;
-    const double depth = (d.layers > 0 ? d.layers : sph::layers_for_support(fl)) * fl.dx();
     switch (d.type) {
       case WallType::Tank:
         return d.collide ? w.fsi->add_tank(d.lo, d.hi, d.closed_top, o, d.friction)
@@ -411,12 +418,10 @@ WallId World::add_wall(const WallDef& def) {
         return g;
       }
       case WallType::SolidBox: {
-        // As a body does, the box takes out the fluid inside it (where its markers go).
-        Vec3 top;
-        for (int a = 0; a < 3; ++a) top[a] = sph::marker_extent(d.lo[a], d.hi[a], fl.dx());
-        const double tol = 1e-9 * fl.dx();
-        fl.remove_fluid_if([&](const Vec3& x) { return box_depth(d.lo, top, x) > tol; });
         const int g = sph::add_solid_box(fl, d.lo, d.hi, o);
+        // As a body does, the box takes out the fluid inside it (where its markers go), once
+        // the box is known to be valid: a refused box leaves the fluid as it was.
+        fl.remove_fluid_if([&](const Vec3& x) { return box_depth(d.lo, marker_hi, x) > 1e-9 * dx; });
         if (d.collide) w.add_wall_box(d, d.lo, d.hi);
         return g;
       }
@@ -425,10 +430,8 @@ WallId World::add_wall(const WallDef& def) {
                      std::to_string(static_cast<int>(d.type)));
   });
   Impl::Wall rec{d.name, group, d, 0.0};
-  const double dx = w.fluid->dx();
-  rec.thickness = (d.layers > 0 ? d.layers : sph::layers_for_support(*w.fluid)) * dx;
-  for (int a = 0; a < 3; ++a)
-    if (d.type != WallType::Plane || a != d.axis) rec.def.hi[a] = sph::marker_extent(d.lo[a], d.hi[a], dx);
+  rec.thickness = depth;
+  rec.def.hi = marker_hi;
   w.walls.push_back(std::move(rec));
   w.start_checked = false;
   return w.make_id<WallTag>(w.walls.size() - 1);
