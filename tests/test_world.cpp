@@ -277,8 +277,9 @@ TEST_CASE("World: a refused solid box leaves the fluid as it was", "[world][soli
   const std::size_t before = w.fluid_count();
   // hi below lo along z: refused, and none of the fluid at [0.04, 0.1] x [0.04, 0.08] x [0.06, 0.08]
   // (the one spacing such a box would have sampled) is taken out.
-  CHECK_THROWS_AS(w.add_wall({.name = "bad", .type = fsi::WallType::SolidBox, .lo = {0.04, 0.04, 0.06},
-                              .hi = {0.1, 0.08, 0.02}}),
-                  fsi::InputError);
+  const fsi::WallDef bad{.name = "bad", .type = fsi::WallType::SolidBox, .lo = {0.04, 0.04, 0.06}, .hi = {0.1, 0.08, 0.02}};
+  CHECK_THROWS_AS(w.add_wall(bad), fsi::InputError);
+  CHECK(message_of([&] { w.add_wall(bad); }).find("solid box z must have hi > lo, got lo 0.06, hi 0.02") !=
+        std::string::npos);
   CHECK(w.fluid_count() == before);
 }
