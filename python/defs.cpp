@@ -29,7 +29,7 @@ const EnumNames<sph::KernelType> kKernels{
     "kernel", {{sph::KernelType::CubicSpline, "cubic_spline"}, {sph::KernelType::WendlandC2, "wendland_c2"}}};
 const EnumNames<sph::DensityDiffusion> kDiffusions{
     "density_diffusion",
-    {{sph::DensityDiffusion::None, "none"}, {sph::DensityDiffusion::Molteni, "molteni"},
+    {{sph::DensityDiffusion::Auto, "auto"}, {sph::DensityDiffusion::None, "none"}, {sph::DensityDiffusion::Molteni, "molteni"},
      {sph::DensityDiffusion::Fourtakas, "fourtakas"}}};
 const EnumNames<sph::NoSlip> kNoSlips{"no_slip", {{sph::NoSlip::Mirror, "mirror"}, {sph::NoSlip::Linear, "linear"}}};
 const EnumNames<sph::OutflowPolicy> kOutflows{
@@ -95,7 +95,7 @@ void bind_defs(py::module_& m) {
       .field("artificial_viscosity", &SolverSettings::artificial_viscosity, "Monaghan alpha; 0: off")
       .field("xsph", &SolverSettings::xsph, "XSPH coefficient; 0: off")
       .field("shepard_every", &SolverSettings::shepard_every, "density re-initialisation every N steps; 0: off")
-      .enumeration("density_diffusion", &SolverSettings::density_diffusion, kDiffusions, "none | molteni | fourtakas")
+      .enumeration("density_diffusion", &SolverSettings::density_diffusion, kDiffusions, "auto | none | molteni | fourtakas")
       .field("diffusion_delta", &SolverSettings::diffusion_delta, "delta of the density diffusion term")
       .field("cfl", &SolverSettings::cfl, "acoustic limit dt <= cfl h / (c0 + |v|max)")
       .field("viscous_factor", &SolverSettings::viscous_factor, "dt <= viscous_factor h^2 / nu")

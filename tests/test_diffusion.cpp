@@ -2,8 +2,10 @@
 // Fourtakas et al. (2019).
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "scenes.hpp"
 
@@ -100,4 +102,32 @@ TEST_CASE("density diffusion: Fourtakas leaves the hydrostatic state alone, Molt
   // Measured: Molteni 54.8, Fourtakas 1.7e-5 kg/m^3/s (with the slope at rho0, as Fourtakas
   // et al. write it, 1.49: the local slope of FluidSystem::continuity_impl removes that).
   CHECK(max_rate[1] < 1e-5 * max_rate[0]);
+}
+
+TEST_CASE("density diffusion: auto is Fourtakas where a hydrostatic state can stand, none elsewhere",
+          "[diffusion]") {
+  using D = sph::DensityDiffusion;
+  const auto resolved = [](sph::Vec3 g, std::array<bool, 3> periodic, int shepard) {
+    sph::FluidParams f;
+    f.c0 = 10.0;
+    sph::SolverSettings s;
+    s.dx = 0.01;
+    s.body_force = g;
+    s.shepard_every = shepard;
+    s.domain.lo = sph::Vec3::Zero();
+    s.domain.hi = sph::Vec3::Constant(0.1);
+    s.domain.periodic = periodic;
+    REQUIRE(s.density_diffusion == D::Auto);  // the default (the build option unset)
+    return sph::FluidSystem(f, s).settings().density_diffusion;
+  };
+  const sph::Vec3 g(0, 0, -9.81);
+  CHECK(resolved(g, {false, false, false}, 0) == D::Fourtakas);           // a tank, a dam break
+  CHECK(resolved(g, {false, true, false}, 0) == D::Fourtakas);            // a quasi-2D slab
+  CHECK(resolved(g, {false, false, false}, 20) == D::None);               // the Shepard filter's remedy
+  CHECK(resolved(sph::Vec3::Zero(), {false, false, false}, 0) == D::None);  // weightless
+  CHECK(resolved(sph::Vec3(0.1, 0, 0), {true, true, false}, 0) == D::None);  // a driven channel
+  CHECK(resolved(sph::Vec3(0.1, 0, 0), {true, true, true}, 0) == D::None);   // flow through an array
+  CHECK(resolved(sph::Vec3(0.1, 0, -9.81), {true, false, false}, 0) == D::None);
+  CHECK(sph::density_diffusion_from_string("auto") == D::Auto);
+  CHECK(std::string(sph::to_string(D::Auto)) == "auto");
 }

@@ -126,5 +126,5 @@ TEST_CASE("outflow settings out of range are refused naming the field", "[outflo
   REQUIRE_THROWS_WITH(sph::FluidSystem(f, with([](auto& t) { t.diffusion_delta = -1; })),
                       Contains("SolverSettings::diffusion_delta must be >= 0, got -1"));
   REQUIRE_THROWS_WITH(sph::density_diffusion_from_string("delta"),
-                      Contains("\"none\", \"molteni\" or \"fourtakas\", got \"delta\""));
+                      Contains("\"auto\", \"none\", \"molteni\" or \"fourtakas\", got \"delta\""));
 }

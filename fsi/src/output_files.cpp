@@ -344,6 +344,8 @@ void OutputWriter::write_run_info(const std::string& status, const std::string& 
       wall > 0.0 ? static_cast<double>(f.fluid_count()) * static_cast<double>(f.step_count()) / wall : 0.0;
   j["frames"] = frames_;
   j["threads"] = f.threads();
+  // The density diffusion the fluid ran with ("auto" resolved: SolverSettings::density_diffusion).
+  j["density_diffusion"] = sph::to_string(f.settings().density_diffusion);
   Json stages = Json::object();
   for (int k = 0; k < sph::StageTimes::kCount; ++k) stages[sph::StageTimes::names[k]] = f.stage_times().seconds[k];
   j["stage_seconds"] = stages;

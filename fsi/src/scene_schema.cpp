@@ -56,7 +56,8 @@ const EnumTable<int>& integrators() {
 }
 const EnumTable<sph::DensityDiffusion>& density_diffusions() {
   using D = sph::DensityDiffusion;
-  static const EnumTable<D> t(named_by_sph<D>({{D::None, ""},
+  static const EnumTable<D> t(named_by_sph<D>({{D::Auto, "fourtakas under a body force with no periodic component and no Shepard filter, else none"},
+                                               {D::None, ""},
                                                {D::Molteni, "Molteni & Colagrossi 2009"},
                                                {D::Fourtakas, "Fourtakas et al. 2019, hydrostatic part subtracted"}}));
   return t;

@@ -82,6 +82,18 @@ const SolverSettings& validated(const SolverSettings& s) {
   return s;
 }
 
+// The settings a FluidSystem runs with: validated, DensityDiffusion::Auto resolved.
+SolverSettings prepared(const SolverSettings& given) {
+  SolverSettings s = validated(given);
+  if (s.density_diffusion == DensityDiffusion::Auto) {
+    bool hydrostatic = !s.body_force.isZero(0.0) && s.shepard_every == 0;
+    for (int k = 0; k < 3; ++k)
+      if (s.domain.periodic[k] && s.body_force[k] != 0.0) hydrostatic = false;
+    s.density_diffusion = hydrostatic ? DensityDiffusion::Fourtakas : DensityDiffusion::None;
+  }
+  return s;
+}
+
 const char* kind_name(Kind k) {
   switch (k) {
     case Kind::Fluid: return "fluid particle";
@@ -158,6 +170,7 @@ const char* to_string(DensityDiffusion d) {
     case DensityDiffusion::None: return "none";
     case DensityDiffusion::Molteni: return "molteni";
     case DensityDiffusion::Fourtakas: return "fourtakas";
+    case DensityDiffusion::Auto: return "auto";
   }
   return "none";
 }
@@ -167,7 +180,7 @@ DensityDiffusion default_density_diffusion() {
   static const DensityDiffusion d = density_diffusion_from_string(SPHFSI_DEFAULT_DENSITY_DIFFUSION);
   return d;
 #else
-  return DensityDiffusion::None;
+  return DensityDiffusion::Auto;
 #endif
 }
 
@@ -189,7 +202,8 @@ DensityDiffusion density_diffusion_from_string(const std::string& name) {
   if (name == "none") return DensityDiffusion::None;
   if (name == "molteni") return DensityDiffusion::Molteni;
   if (name == "fourtakas") return DensityDiffusion::Fourtakas;
-  throw InputError("solver.density_diffusion must be \"none\", \"molteni\" or \"fourtakas\", got \"" +
+  if (name == "auto") return DensityDiffusion::Auto;
+  throw InputError("solver.density_diffusion must be \"auto\", \"none\", \"molteni\" or \"fourtakas\", got \"" +
                    name + "\"");
 }
 
@@ -216,7 +230,7 @@ const char* to_string(GroupMotion m) {
 
 FluidSystem::FluidSystem(const FluidParams& fluid, const SolverSettings& settings)
     : fluid_(validated(fluid)),
-      settings_(validated(settings)),
+      settings_(prepared(settings)),
       kernel_(settings.kernel, settings.h_over_dx * settings.dx),
       eos_(fluid.rho0, fluid_.sound_speed(), fluid.gamma) {
   if (settings_.neighbor_skin) require_non_negative("SolverSettings::neighbor_skin", *settings_.neighbor_skin);

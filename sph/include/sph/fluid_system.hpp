@@ -44,11 +44,18 @@ enum class DensityDiffusion {
   // Fourtakas et al. (2019): the same with the hydrostatic part of rho_a - rho_b subtracted, so
   // that a fluid at rest under gravity is left alone, near walls and free surfaces too.
   Fourtakas,
+  // The default: Fourtakas where a hydrostatic state can stand under the body force, that is,
+  // the body force is not zero and has no component along a periodic axis (a tank, a dam
+  // break, a body in a basin under gravity), unless the Shepard filter is on (the older remedy
+  // for the same noise, which it is not combined with); None otherwise (a weightless or
+  // periodic flow: there Fourtakas's term has no hydrostatic part to subtract and acts as
+  // Molteni's, docs/VALIDATION.md). FluidSystem resolves it when it is constructed.
+  Auto,
 };
 const char* to_string(DensityDiffusion d);
 DensityDiffusion density_diffusion_from_string(const std::string& name);  // "none" | ...
-// The default of SolverSettings::density_diffusion (and of the scene key): a build option,
-// SPHFSI_DEFAULT_DENSITY_DIFFUSION, so that the suite can be run with the term on and off.
+// The default of SolverSettings::density_diffusion (and of the scene key): Auto, or the build
+// option SPHFSI_DEFAULT_DENSITY_DIFFUSION, so that the suite can be run with a fixed choice.
 DensityDiffusion default_density_diffusion();
 
 // What happens to a fluid particle that leaves the domain along a closed axis, runs away above
