@@ -7,11 +7,27 @@
 
 namespace fsi {
 
-rigid::KinematicMotion sliding_motion(const Vec3& v, const sph::Domain& dom) {
+rigid::BodyDesc wall_box(const std::string& name, Vec3 lo, Vec3 hi, double friction, const Vec3& v,
+                         const sph::Domain& dom) {
   Vec3 period = Vec3::Zero();
   for (int a = 0; a < 3; ++a)
-    if (dom.periodic[a]) period[a] = dom.hi[a] - dom.lo[a];
-  return rigid::KinematicMotion::linear(v, period);
+    if (dom.periodic[a]) {
+      period[a] = dom.hi[a] - dom.lo[a];
+      lo[a] = dom.lo[a] - period[a];
+      hi[a] = dom.hi[a] + period[a];
+    }
+  rigid::BodyDesc d;
+  d.name = name;
+  d.shape = rigid::ShapeKind::Box;
+  d.half_extents = 0.5 * (hi - lo);
+  d.position = 0.5 * (hi + lo);
+  d.friction = friction;
+  d.motion = rigid::Motion::Static;
+  if (v.squaredNorm() > 0.0) {
+    d.motion = rigid::Motion::Kinematic;
+    d.kinematic = rigid::KinematicMotion::linear(v, period);
+  }
+  return d;
 }
 
 FsiSystem::FsiSystem(sph::FluidSystem& fluid, rigid::RigidWorld& rigid)
@@ -42,7 +58,7 @@ FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
     throw rigid::InputError(os.str());
   }
   const double dx = fluid_.dx();
-  const int layers = opt.layers > 0 ? opt.layers : sph::layers_for_support(fluid_);
+  const int layers = sph::marker_layers(fluid_, opt.layers);
   const ShapeQuery query(shape);  // a mesh's search structures, built once for both uses
   const MarkerSample m = sample_markers(query, dx, layers);
   if (m.pos.empty()) {
@@ -105,29 +121,19 @@ int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const s
   const int g = sph::add_tank(fluid_, lo, hi, closed_top, opt);
   // The same surfaces as the markers': the fluid region rounded to whole spacings.
   const double dx = fluid_.dx();
-  const double T = (opt.layers > 0 ? opt.layers : sph::layers_for_support(fluid_)) * dx;
+  const double T = sph::marker_layers(fluid_, opt.layers) * dx;
   Vec3 top;
   for (int a = 0; a < 3; ++a) top[a] = sph::marker_extent(lo[a], hi[a], dx);
   const sph::Domain& dom = fluid_.settings().domain;
-  // Along a periodic axis the walls span the domain three times over (Bullet is not periodic).
+  // The slabs' extent: T beyond the fluid region, three periods along a periodic axis (wall_box).
   Vec3 ext_lo, ext_hi;
   for (int a = 0; a < 3; ++a) {
     const double L = dom.hi[a] - dom.lo[a];
     ext_lo[a] = dom.periodic[a] ? dom.lo[a] - L : lo[a] - T;
     ext_hi[a] = dom.periodic[a] ? dom.hi[a] + L : top[a] + T;
   }
-  const auto slab = [&](const std::string& side, Vec3 a, Vec3 b) {
-    rigid::BodyDesc d;
-    d.name = opt.name + " " + side;
-    d.motion = rigid::Motion::Static;
-    if (opt.velocity.squaredNorm() > 0.0) {  // a sliding tank: its boxes slide with the markers
-      d.motion = rigid::Motion::Kinematic;
-      d.kinematic = sliding_motion(opt.velocity, fluid_.settings().domain);
-    }
-    d.half_extents = 0.5 * (b - a);
-    d.position = 0.5 * (a + b);
-    d.friction = friction;
-    rigid_.add_body(d);
+  const auto slab = [&](const std::string& side, const Vec3& a, const Vec3& b) {
+    rigid_.add_body(wall_box(opt.name + " " + side, a, b, friction, opt.velocity, dom));
   };
   const double wall_top = closed_top ? top.z() + T : top.z();
   if (!dom.periodic[2]) {

@@ -38,10 +38,12 @@ struct CouplingOptions {
   bool remove_overlap = true; // remove the fluid inside the surface; false: refuse it
 };
 
-// The motion of a wall's Bullet box that slides at v with the wall's markers. Along the domain's
-// periodic axes the box spans the domain three times over (Bullet is not periodic), and its
-// position there is wrapped by the period so that it keeps covering the domain.
-rigid::KinematicMotion sliding_motion(const Vec3& v, const sph::Domain& dom);
+// A wall's Bullet box over [lo, hi]: static, or kinematic if it slides at v with the wall's
+// markers. Along the domain's periodic axes the box spans the domain three times over (Bullet
+// is not periodic), and a sliding box's position there is wrapped by the period so that it
+// keeps covering the domain.
+rigid::BodyDesc wall_box(const std::string& name, Vec3 lo, Vec3 hi, double friction, const Vec3& v,
+                         const sph::Domain& dom);
 
 class FsiSystem {
  public:

@@ -208,7 +208,7 @@ struct World::Impl {
                        std::to_string(fluid->step_count()));
   }
   // The Bullet box of a plane wall or solid box, [lo, hi] (static, or kinematic if it slides).
-  void add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi);
+  void add_wall_box(const WallDef& w, const Vec3& lo, const Vec3& hi);
   std::size_t fill_mesh(const MeshDef& m, const Vec3& velocity, double& top);
   // The solids as they stand now, for a pass of deepest_solid: each wall's displacement since
   // the start (sliding walls) and each coupled body's pose (its shape's frame in the world's).
@@ -359,27 +359,8 @@ std::size_t World::add_fluid(const FluidBlockDef& d) {
   });
 }
 
-void World::Impl::add_wall_box(const WallDef& w, Vec3 lo, Vec3 hi) {
-  // Bullet is not periodic: along a periodic axis the box spans the domain three times over.
-  const sph::Domain& dom = fluid->settings().domain;
-  for (int a = 0; a < 3; ++a)
-    if (dom.periodic[a]) {
-      const double L = dom.hi[a] - dom.lo[a];
-      lo[a] = dom.lo[a] - L;
-      hi[a] = dom.hi[a] + L;
-    }
-  rigid::BodyDesc d;
-  d.name = w.name;
-  d.shape = rigid::ShapeKind::Box;
-  d.half_extents = 0.5 * (hi - lo);
-  d.position = 0.5 * (hi + lo);
-  d.friction = w.friction;
-  d.motion = rigid::Motion::Static;
-  if (w.velocity.squaredNorm() > 0.0) {  // a sliding wall: the box slides with the markers
-    d.motion = rigid::Motion::Kinematic;
-    d.kinematic = sliding_motion(w.velocity, dom);
-  }
-  rigid->add_body(d);
+void World::Impl::add_wall_box(const WallDef& w, const Vec3& lo, const Vec3& hi) {
+  rigid->add_body(wall_box(w.name, lo, hi, w.friction, w.velocity, fluid->settings().domain));
 }
 
 WallId World::add_wall(const WallDef& def) {
@@ -394,7 +375,7 @@ WallId World::add_wall(const WallDef& def) {
   for (int a = 0; a < 3; ++a)
     if (d.type != WallType::Plane || a != d.axis) marker_hi[a] = sph::marker_extent(d.lo[a], d.hi[a], dx);
   // The markers' depth behind the surface (its Bullet slab for a plane).
-  const double depth = (d.layers > 0 ? d.layers : sph::layers_for_support(*w.fluid)) * dx;
+  const double depth = sph::marker_layers(*w.fluid, d.layers) * dx;
   const int group = translated("", [&] {
     if (d.layers < 0) throw InputError("WallDef::layers must be >= 0, got " + std::to_string(d.layers));
     sph::FluidSystem& fl = *w.fluid;

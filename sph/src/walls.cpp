@@ -39,6 +39,8 @@ int layers_for_support(const FluidSystem& sys) {
   return static_cast<int>(std::ceil(sys.kernel().support() / sys.dx() - 1e-9));
 }
 
+int marker_layers(const FluidSystem& sys, int layers) { return layers > 0 ? layers : layers_for_support(sys); }
+
 int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3& lo,
                    const Vec3& hi, const WallOptions& opt) {
   if (axis < 0 || axis > 2)
@@ -46,7 +48,7 @@ int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3
   if (side != 1 && side != -1)
     throw InputError(concat("wall '", opt.name, "' side must be +1 or -1, got ", side));
   const int g = group_for(sys, opt);
-  const int layers = opt.layers > 0 ? opt.layers : layers_for_support(sys);
+  const int layers = marker_layers(sys, opt.layers);
   const Real dx = sys.dx();
   const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
   const long n1 = cells(lo[a1], hi[a1], dx, "plane wall extent");
@@ -68,7 +70,7 @@ int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3
 int add_tank(FluidSystem& sys, const Vec3& lo, const Vec3& hi, bool closed_top,
              const WallOptions& opt) {
   const int g = group_for(sys, opt);
-  const long L = opt.layers > 0 ? opt.layers : layers_for_support(sys);
+  const long L = marker_layers(sys, opt.layers);
   const Real dx = sys.dx();
   const long n[3] = {cells(lo.x(), hi.x(), dx, "tank x"), cells(lo.y(), hi.y(), dx, "tank y"),
                      cells(lo.z(), hi.z(), dx, "tank z")};
@@ -95,7 +97,7 @@ int add_tank(FluidSystem& sys, const Vec3& lo, const Vec3& hi, bool closed_top,
 
 int add_solid_box(FluidSystem& sys, const Vec3& lo, const Vec3& hi, const WallOptions& opt) {
   const int g = group_for(sys, opt);
-  const long L = opt.layers > 0 ? opt.layers : layers_for_support(sys);
+  const long L = marker_layers(sys, opt.layers);
   const Real dx = sys.dx();
   const long n[3] = {cells(lo.x(), hi.x(), dx, "solid box x"), cells(lo.y(), hi.y(), dx, "solid box y"),
                      cells(lo.z(), hi.z(), dx, "solid box z")};

@@ -20,6 +20,9 @@ struct WallOptions {
 
 // Layers needed to cover one kernel support: ceil(support / dx).
 int layers_for_support(const FluidSystem& sys);
+// The marker layers of a wall or body asked for `layers` (WallOptions::layers): those, or one
+// kernel support's if 0.
+int marker_layers(const FluidSystem& sys, int layers);
 
 // Where a wall's markers end along an axis from lo: lo plus the whole number of spacings the
 // walls below sample between lo and hi (round((hi - lo) / dx), at least one).
