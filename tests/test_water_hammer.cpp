@@ -1,5 +1,6 @@
 // A column of water that fills its channel, thrown onto a floor: the one-dimensional water
-// hammer. Joukowsky's pressure rho c0 V behind the compression wave; and what the floor does
+// hammer. The shock's pressure behind the compression wave (Rankine-Hugoniot for the Tait
+// equation, about rho c0 V); and what the floor does
 // when the reflected wave comes back as tension (SolverSettings::wall_tension): a floor that
 // pulls keeps the column down, one that only pushes lets it rebound whole at about V (the
 // bucket scene's column before it kept the walls' tension, docs/DEMOS.md).
@@ -82,10 +83,10 @@ double shock_pressure() {
 TEST_CASE("water hammer: the shock's pressure, and a floor that pulls keeps the column down",
           "[walls][hammer]") {
   const double p_shock = shock_pressure();
-  const double t_wave = kL / kC0;             // the wave's transit, 5 ms
+  const double t_wave = kL / kC0;  // the wave's transit, 5 ms
   for (bool tension : {true, false}) {
     auto sys = hammer(tension);
-    // Half a transit: the wave has passed the bottom quarter, which is at rest at rho c0 V.
+    // Half a transit: the shock has passed the bottom quarter, which is at rest at p_shock.
     sys->advance_to(0.5 * t_wave);
     const Column early = look(*sys);
     // Ten transits later: two and a half periods of a column held at its foot.

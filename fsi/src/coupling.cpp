@@ -125,30 +125,24 @@ int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const s
   Vec3 top;
   for (int a = 0; a < 3; ++a) top[a] = sph::marker_extent(lo[a], hi[a], dx);
   const sph::Domain& dom = fluid_.settings().domain;
-  // The slabs' extent: T beyond the fluid region, three periods along a periodic axis (wall_box).
-  Vec3 ext_lo, ext_hi;
-  for (int a = 0; a < 3; ++a) {
-    const double L = dom.hi[a] - dom.lo[a];
-    ext_lo[a] = dom.periodic[a] ? dom.lo[a] - L : lo[a] - T;
-    ext_hi[a] = dom.periodic[a] ? dom.hi[a] + L : top[a] + T;
-  }
+  // The slabs reach T beyond the fluid region; along a periodic axis wall_box makes them span
+  // three periods whatever they are given there.
+  const Vec3 ext_lo = lo - Vec3::Constant(T), ext_hi = top + Vec3::Constant(T);
   const auto slab = [&](const std::string& side, const Vec3& a, const Vec3& b) {
     rigid_.add_body(wall_box(opt.name + " " + side, a, b, friction, opt.velocity, dom));
   };
-  const double wall_top = closed_top ? top.z() + T : top.z();
+  const double z1 = closed_top ? ext_hi.z() : top.z();
   if (!dom.periodic[2]) {
     slab("floor", ext_lo, Vec3(ext_hi.x(), ext_hi.y(), lo.z()));
     if (closed_top) slab("lid", Vec3(ext_lo.x(), ext_lo.y(), top.z()), ext_hi);
   }
-  const double z0 = dom.periodic[2] ? ext_lo.z() : lo.z(), z1 = dom.periodic[2] ? ext_hi.z() : wall_top;
   if (!dom.periodic[0]) {
-    slab("x- wall", Vec3(ext_lo.x(), ext_lo.y(), z0), Vec3(lo.x(), ext_hi.y(), z1));
-    slab("x+ wall", Vec3(top.x(), ext_lo.y(), z0), Vec3(ext_hi.x(), ext_hi.y(), z1));
+    slab("x- wall", Vec3(ext_lo.x(), ext_lo.y(), lo.z()), Vec3(lo.x(), ext_hi.y(), z1));
+    slab("x+ wall", Vec3(top.x(), ext_lo.y(), lo.z()), Vec3(ext_hi.x(), ext_hi.y(), z1));
   }
   if (!dom.periodic[1]) {
-    const double x0 = dom.periodic[0] ? ext_lo.x() : lo.x(), x1 = dom.periodic[0] ? ext_hi.x() : top.x();
-    slab("y- wall", Vec3(x0, ext_lo.y(), z0), Vec3(x1, lo.y(), z1));
-    slab("y+ wall", Vec3(x0, top.y(), z0), Vec3(x1, ext_hi.y(), z1));
+    slab("y- wall", Vec3(lo.x(), ext_lo.y(), lo.z()), Vec3(top.x(), lo.y(), z1));
+    slab("y+ wall", Vec3(lo.x(), top.y(), lo.z()), Vec3(top.x(), ext_hi.y(), z1));
   }
   return g;
 }
