@@ -357,3 +357,83 @@ TEST_CASE("a list's storage is zero when it grows from empty, and its unwritten 
   // mincore counts as resident (the process's resident set does not).
   CHECK(std::all_of(v.begin() + n / 4, v.end(), [](std::uint32_t e) { return e == 0; }));
 }
+
+TEST_CASE("the rebuild test's bound: a list not rebuilt still holds every pair within the support",
+          "[neighbours]") {
+  // Particles moved after the build by a translation larger than the skin plus a small random
+  // part. The displacements' box bounds how far any two moved apart (the translation moves no
+  // pair apart), where twice the largest displacement, the bound before 2026-12-24, would ask
+  // for a rebuild; every pair now within the support must still be in the list.
+  const double support = 0.05, skin = 0.07, radius = support * (1.0 + skin);
+  const auto run = [&](Domain dom, Vec3 shift, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    const int n = 1500;
+    std::vector<Vec3> x(n);
+    for (auto& p : x)
+      for (int k = 0; k < 3; ++k) p[k] = std::uniform_real_distribution<double>(dom.lo[k], dom.hi[k])(rng);
+    NeighborGrid grid(dom, support, radius);
+    std::vector<sph::ParticleId> id(n);
+    std::iota(id.begin(), id.end(), 0);
+    const auto order = grid.sort(x, id, 2);
+    std::vector<Vec3> sorted(n);
+    for (int i = 0; i < n; ++i) sorted[i] = x[order[i]];
+    CHECK(grid.displacements(sorted, 2).unknown);  // sorted, not yet staged by a build
+    NeighborList list;
+    grid.build_list(sorted, nullptr, list, 2);
+    {
+      const NeighborGrid::Displacements at_build = grid.displacements(sorted, 2);
+      REQUIRE_FALSE(at_build.unknown);
+      CHECK(at_build.apart() < 1e-5 * support);  // the staged positions' rounding alone (2e-7 m)
+    }
+    // Each particle moves by shift plus up to a fifth of the skin's length at random: no two
+    // apart by more than 0.4 of it.
+    const double jitter = 0.2 * skin * support;
+    std::vector<Vec3> moved = sorted, d(n);
+    for (int i = 0; i < n; ++i) {
+      Vec3 r;
+      do {
+        for (int k = 0; k < 3; ++k) r[k] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+      } while (r.squaredNorm() > 1.0);
+      d[i] = shift + jitter * r;
+      moved[i] = grid.wrap(sorted[i] + d[i]);
+    }
+    const NeighborGrid::Displacements got = grid.displacements(moved, 2);
+    REQUIRE_FALSE(got.unknown);
+    double apart = 0.0;  // the largest |d_i - d_j|, by brute force
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) apart = std::max(apart, (d[i] - d[j]).norm());
+    INFO("largest displacement " << got.largest << " m, bound " << got.apart() << " m, pairs apart by "
+                                 << apart << " m, skin " << skin * support << " m");
+    CHECK(got.largest > 0.5 * skin * support);  // the old test would have rebuilt
+    CHECK(got.apart() >= apart);                // a bound
+    CHECK(got.apart() < 1.2 * 2.0 * std::sqrt(3.0) * jitter);  // the box's diagonal, not 2 |shift|
+    REQUIRE(got.apart() <= skin * support);
+    long missing = 0, first = -1;
+    std::vector<std::uint32_t> nb;
+    NeighborGrid::RunCache cache;
+    for (int i = 0; i < n; ++i) {
+      nb.resize(list.count(i) + NeighborGrid::kUnpackSlack);
+      const std::size_t m = grid.neighbours(list, static_cast<std::uint32_t>(i), true, nb.data(), cache);
+      const std::set<std::uint32_t> listed(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m));
+      for (std::uint32_t j : brute(moved, i, support, support, dom).within)
+        if (!listed.count(j)) {
+          ++missing;
+          if (first < 0) first = i;
+        }
+    }
+    INFO(missing << " pairs within the support not listed, the first at particle " << first);
+    CHECK(missing == 0);
+    // One NaN position makes the answer unknown: the step rebuilds and its state check names it.
+    moved[7].x() = std::numeric_limits<double>::quiet_NaN();
+    CHECK(grid.displacements(moved, 2).unknown);
+    CHECK(std::isinf(grid.displacements(moved, 2).apart()));
+  };
+  Domain dom;
+  dom.lo = Vec3(0.0, 0.0, 0.0);
+  dom.hi = Vec3(0.3, 0.25, 0.35);
+  SECTION("open box") { run(dom, Vec3(0.004, -0.002, 0.003), 11); }
+  SECTION("periodic axes, the shift carrying particles across them") {
+    dom.periodic = {true, false, true};
+    run(dom, Vec3(0.0045, 0.0, -0.004), 12);
+  }
+}

@@ -637,22 +637,29 @@ void FluidSystem::sort_and_search() {
                  grid_->staged_count() != n;
   // With a partition every process rebuilds when any one must (its lists and ghosts would
   // otherwise differ from those of one process holding everything).
+  if (partition_) rebuild = partition_->any(rebuild);
   if (!rebuild) {
     StageTimer t(times_, kSort);
-    // Largest displacement since the build, from the positions the build staged;
-    // order-independent, so thread-count independent.
-    const Real half_skin = 0.5 * skin_ * kernel_.support();
-    rebuild = grid_->moved_more_than(ps_.pos, half_skin, threads_);
-    // An Approach 1 marker's projection point moves with its body but not by the marker's own
-    // displacement when the body turns: it is watched too.
-    Real d2 = 0.0;
-    const std::int64_t np = static_cast<std::int64_t>(proj_markers_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : d2)
-    for (std::int64_t k = 0; k < np; ++k)
-      d2 = std::max(d2, grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]).squaredNorm());
-    rebuild = rebuild || d2 > half_skin * half_skin;
+    // The list holds every pair that has not moved apart by more than the skin since the build
+    // (NeighborGrid::Displacements). An Approach 1 marker's projection point moves with its
+    // body but not by the marker's own displacement when the body turns: its list holds the
+    // fluid near the point, so the points count as particles here.
+    NeighborGrid::Displacements d = grid_->displacements(ps_.pos, threads_);
+    for (std::size_t k = 0; k < proj_markers_.size(); ++k)
+      d.add(grid_->separation(ps_.proj[ps_.row[proj_markers_[k]]], proj_at_build_[k]));
+    if (partition_) {
+      // Pairs span processes: the box and the bounds are the whole system's (minima and
+      // maxima, so exactly one process's figures for the same particles).
+      for (int k = 0; k < 3; ++k) {
+        d.lo[k] = partition_->min(d.lo[k]);
+        d.hi[k] = partition_->max(d.hi[k]);
+      }
+      d.largest = partition_->max(d.largest);
+      d.rounding = partition_->max(d.rounding);
+      d.unknown = partition_->any(d.unknown);
+    }
+    rebuild = !(d.apart() <= skin_ * kernel_.support());
   }
-  if (partition_) rebuild = partition_->any(rebuild);
   if (!rebuild) {
     ++list_age_;
     return;

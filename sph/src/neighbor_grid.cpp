@@ -181,25 +181,50 @@ std::size_t NeighborGrid::scratch_bytes() const {
   return b;
 }
 
-bool NeighborGrid::moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const {
-  if (stale_ || px_.size() != pos.size()) return true;
+NeighborGrid::Displacements NeighborGrid::displacements(const std::vector<Vec3>& pos, int threads) const {
+  Displacements out;
+  if (stale_ || px_.size() != pos.size()) {
+    out.unknown = true;
+    return out;
+  }
   // A staged coordinate s = float(x - lo) is within |s| 2^-24 of x - lo; the bound below takes
   // twice that per component (and the norm's sum of them), which also covers the double
   // arithmetic here.
   const double ulp2 = std::ldexp(1.0, -23);
   const Vec3 lo = domain_.lo;
-  Real worst = 0.0;
+  constexpr Real inf = std::numeric_limits<Real>::infinity();
+  Real worst = 0.0, err_max = 0.0;
+  Real lx = inf, ly = inf, lz = inf, hx = -inf, hy = -inf, hz = -inf;
+  bool bad = false;
   const std::int64_t n = static_cast<std::int64_t>(pos.size());
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(max : worst)
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) \
+    reduction(max : worst, err_max, hx, hy, hz) reduction(min : lx, ly, lz) reduction(|| : bad)
   for (std::int64_t i = 0; i < n; ++i) {
     const Real sx = px_[i], sy = py_[i], sz = pz_[i];
     const Real dx = internal::min_image(pos[i].x() - lo.x() - sx, period_[0], half_period_[0]);
     const Real dy = internal::min_image(pos[i].y() - lo.y() - sy, period_[1], half_period_[1]);
     const Real dz = internal::min_image(pos[i].z() - lo.z() - sz, period_[2], half_period_[2]);
     const Real err = ulp2 * (std::abs(sx) + std::abs(sy) + std::abs(sz));
-    worst = std::max(worst, std::sqrt(dx * dx + dy * dy + dz * dz) + err);
+    const Real d2 = dx * dx + dy * dy + dz * dz;
+    bad = bad || !std::isfinite(d2);
+    worst = std::max(worst, std::sqrt(d2));
+    err_max = std::max(err_max, err);
+    lx = std::min(lx, dx), ly = std::min(ly, dy), lz = std::min(lz, dz);
+    hx = std::max(hx, dx), hy = std::max(hy, dy), hz = std::max(hz, dz);
   }
-  return !(worst <= dist);  // a NaN position rebuilds (and the state check names it)
+  out.lo = Vec3(lx, ly, lz);
+  out.hi = Vec3(hx, hy, hz);
+  out.largest = worst;
+  out.rounding = err_max;
+  out.unknown = bad;
+  return out;
+}
+
+Real NeighborGrid::Displacements::apart() const {
+  if (unknown) return std::numeric_limits<Real>::infinity();
+  if (!(lo.x() <= hi.x())) return 0.0;  // nothing moved: no particle, no point
+  // Each computed d is within `rounding` of the true one, so either bound takes it twice.
+  return std::min(2.0 * largest, (hi - lo).norm()) + 2.0 * rounding;
 }
 
 Vec3 NeighborGrid::wrap(Vec3 x) const {

@@ -137,7 +137,8 @@ struct SolverSettings {
   Real max_lost_fraction = 0.05;  // a run that has removed more of its fluid than this stops
 
   // Neighbour lists hold pairs within support (1 + skin) and are rebuilt, with a re-sort by
-  // cell, once any particle has moved half the skin, or every max_list_age steps. Not given:
+  // cell, once two particles may have moved apart by the skin (the bound of
+  // NeighborGrid::Displacements), or every max_list_age steps. Not given:
   // lattice_skin(h_over_dx), 0.07 or just less (docs/PERFORMANCE.md, issue #11's eighth part).
   std::optional<Real> neighbor_skin;
   int max_list_age = 50;

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
@@ -191,8 +193,8 @@ class NeighborGrid {
   // order the particles came in, so that a domain decomposition (whose processes hold the same
   // particles in other orders) lists every particle's neighbours in the same order.
   // The order is held in the staged positions' storage, which a sort makes stale (the next
-  // build_list stages them again): it is valid until then, and until then moved_more_than
-  // answers true.
+  // build_list stages them again): it is valid until then, and until then displacements()
+  // answers unknown.
   std::span<const std::uint32_t> sort(const std::vector<Vec3>& pos, const std::vector<ParticleId>& id,
                                       int threads);
 
@@ -208,11 +210,33 @@ class NeighborGrid {
   // there so that a test can show it on a machine that has AVX-512.
   void set_vector_filter(bool on) { vector_filter_ = on; }
 
-  // Whether some particle may have moved farther than dist since the last build_list: the
-  // positions it staged (single precision) stand for the positions at the build, and their
-  // rounding counts as movement, so a false answer is exact. Order-independent. True after a
-  // sort that no build_list has followed.
-  bool moved_more_than(const std::vector<Vec3>& pos, Real dist, int threads) const;
+  // How far the particles have moved since the last build_list, for the rebuild test. A pair
+  // not in a list was farther apart than the list radius at the build; it can have come within
+  // the radius only if the two have moved apart by more than the skin, |d_i - d_j| > skin. Two
+  // bounds on |d_i - d_j| over all pairs are kept: twice the largest |d| (which a flow at rest
+  // but for one fast jet sets), and the diagonal of the box that holds every d (which a flow
+  // moving as a whole keeps small: a translation moves no pair apart).
+  struct Displacements {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<Real>::infinity());  // the box of the d
+    Vec3 hi = Vec3::Constant(-std::numeric_limits<Real>::infinity());
+    Real largest = 0.0;   // the largest |d|
+    Real rounding = 0.0;  // a bound on any one d's error (the staged positions' rounding)
+    bool unknown = false; // no build since the last sort, another particle count, or a NaN
+
+    // Points tracked besides the particles (Approach 1's projection points), exact.
+    void add(const Vec3& d) {
+      lo = lo.cwiseMin(d);
+      hi = hi.cwiseMax(d);
+      largest = std::max(largest, d.norm());
+      unknown = unknown || !std::isfinite(d.squaredNorm());
+    }
+    // An upper bound on |d_i - d_j| over every two particles or points: infinite if unknown.
+    Real apart() const;
+  };
+  // Order-independent (minima and maxima only), so thread-count independent. The positions the
+  // build staged (single precision) stand for those at the build, and their rounding counts in
+  // `rounding`, so a bound below the skin is exact.
+  Displacements displacements(const std::vector<Vec3>& pos, int threads) const;
   // The positions the last build staged, per axis, m from the domain's lower corner (a
   // checkpoint saves them, so that a restart rebuilds where the saved run would have).
   std::vector<float>& staged(int axis) { return axis == 0 ? px_ : axis == 1 ? py_ : pz_; }
