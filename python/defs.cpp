@@ -223,6 +223,7 @@ void bind_defs(py::module_& m) {
       .enumeration("approach", &BodyDef::approach, kApproaches, "adami | projection")
       .field("layers", &BodyDef::layers, "marker layers; 0: one kernel support")
       .field("remove_overlap", &BodyDef::remove_overlap, "fluid inside the body is removed (else an InputError)")
+      .field("relax_fluid", &BodyDef::relax_fluid, "iterations of the fluid's relaxation against the body before the first step; 0: off")
       .done();
 
   using fsi::JointDef;

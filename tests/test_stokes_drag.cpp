@@ -58,6 +58,7 @@ struct DragSpec {
   double t_average = 0.10;  // s
   sph::NoSlip no_slip = sph::NoSlip::Mirror;
   double beta_max = 1.5;
+  int relax = 0;    // iterations of the fluid's relaxation against the sphere (BodyDef::relax_fluid)
   int threads = 1;  // test programs run side by side on the shared cores
 
   double dx() const { return d / across; }
@@ -123,7 +124,9 @@ DragFigures run(const DragSpec& s, const char* label) {
   d.radius = s.a();
   d.position = Vec3::Constant(0.5 * L);
   d.approach = s.approach;
+  d.relax_fluid = s.relax;
   const fsi::BodyId b = fsi.add_body(d);
+  fsi.initialize();  // the relaxation, before the fluid's density profile is printed
 
   const auto& ps = fluid.particles();
   // Superficial velocity: sum over the fluid of V u_x over the cell volume L^3.
@@ -157,10 +160,11 @@ DragFigures run(const DragSpec& s, const char* label) {
   double sumF = 0.0, sumU = 0.0, sumT = 0.0, sumFyz = 0.0;
   double next_print = 0.0;
   std::printf("Stokes drag %s, %s: %d across, box %d dx (L/d = %.2f, phi = %.5f, K = %.4f), "
-              "%zu fluid, %zu markers, c0 = %.3f m/s, dt = %.3e s, h = %.2f dx, no-slip %s (beta max %.2f)\n",
+              "%zu fluid, %zu markers, c0 = %.3f m/s, dt = %.3e s, h = %.2f dx, no-slip %s (beta max %.2f), "
+              "relaxed %d iterations\n",
               label, sph::to_string(s.approach), s.across, s.box, L / s.d, s.phi(), K_th,
               fluid.fluid_count(), fsi.marker_count(b), s.c0(), fluid.next_dt(), s.h_over_dx,
-              sph::to_string(s.no_slip), s.beta_max);
+              sph::to_string(s.no_slip), s.beta_max, s.relax);
   while (fluid.time() < s.t_end * (1.0 - 1e-12)) {
     const double dt = fsi.step();
     const Vec3 F = fsi.fluid_force(b);
@@ -196,19 +200,30 @@ DragFigures run(const DragSpec& s, const char* label) {
 
 }  // namespace
 
-// Target (issue #8): the drag within 5% of the array's Stokes drag. Measured at 8 across:
-// K / K(phi) = 0.940 with the linear no-slip extrapolation, 0.910 with Eq. (9)'s mirror (the
-// default); 12 across: see the [long] case. The no-slip surface of the discrete sphere lies about
-// a quarter spacing inside the true one (an error of order dx, docs/VALIDATION.md "Stokes drag"),
-// so the target is kept, the case may fail, and a hard bound at the figure reached plus a
-// margin is asserted.
-TEST_CASE("Stokes drag on a sphere in a periodic array: Approach 2, 8 across", "[validation][stokes][!mayfail]") {
+// Target (issue #8): the drag within 5% of the array's Stokes drag. At 8 across the lattice's
+// fluid meets the sphere at every offset and its edge is ragged (number density 0.45 of the bulk
+// in the first quarter spacing): K / K(phi) = 0.940 with the linear no-slip extrapolation, 0.910
+// with Eq. (9)'s mirror, the no-slip surface a sixth to a quarter spacing inside the true one.
+// With the fluid relaxed against the markers before the first step (BodyDef::relax_fluid) it
+// lines the surface, and K / K(phi) = 0.954 (docs/VALIDATION.md, "Stokes drag").
+TEST_CASE("Stokes drag on a sphere in a periodic array: Approach 2, 8 across", "[validation][stokes]") {
   DragSpec s;
   s.no_slip = sph::NoSlip::Linear;
+  s.relax = 400;
   const DragFigures r = run(s, "8 across");
+  CHECK(r.lateral < 0.01);
+  CHECK(r.K / r.K_expected == Approx(1.0).epsilon(0.05));
+}
+
+TEST_CASE("Stokes drag on a sphere in a periodic array: Approach 2, 8 across, lattice fluid",
+          "[validation][stokes][!mayfail]") {
+  // Without the relaxation (the fluid as the lattice leaves it): the 5% target is missed by 1%;
+  // a hard bound at the figure reached (0.940) plus a margin.
+  DragSpec s;
+  s.no_slip = sph::NoSlip::Linear;
+  const DragFigures r = run(s, "8 across, lattice fluid");
   HARD_CHECK(r.K / r.K_expected > 0.92);
   HARD_CHECK(r.K / r.K_expected < 1.05);
-  CHECK(r.lateral < 0.01);
   CHECK(r.K / r.K_expected == Approx(1.0).epsilon(0.05));
 }
 
@@ -225,7 +240,7 @@ TEST_CASE("Stokes drag on a sphere in a periodic array: Approach 2, 12 across", 
 
 // One run with the spec taken from the environment (STOKES_ACROSS, STOKES_BOX, STOKES_H,
 // STOKES_APPROACH = 1 or 2, STOKES_LINEAR = 1 for the linear no-slip, STOKES_BETA_MAX,
-// STOKES_T_END, STOKES_T_AVERAGE), for the studies in docs/VALIDATION.md (hidden).
+// STOKES_T_END, STOKES_T_AVERAGE, STOKES_RELAX iterations), for the studies in docs/VALIDATION.md (hidden).
 TEST_CASE("Stokes drag: one run from the environment", "[.][stokes_env]") {
   DragSpec s;
   const auto env = [](const char* name, double fallback) {
@@ -240,6 +255,7 @@ TEST_CASE("Stokes drag: one run from the environment", "[.][stokes_env]") {
   s.no_slip = env("STOKES_LINEAR", 0) != 0 ? sph::NoSlip::Linear : sph::NoSlip::Mirror;
   s.beta_max = env("STOKES_BETA_MAX", s.beta_max);
   s.t_average = env("STOKES_T_AVERAGE", s.t_average);
+  s.relax = static_cast<int>(env("STOKES_RELAX", 0));
   run(s, "study");
 }
 

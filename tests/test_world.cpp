@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
 
 #include "fsi/scene.hpp"
 #include "fsi/world.hpp"
@@ -355,4 +357,102 @@ TEST_CASE("World: a sliding tank carries a body on its floor, and a periodic sli
     CHECK(v_max < 0.5005);
     CHECK(std::abs(w.body_state(carried).position.z() - 0.02) < 1e-3);
   }
+}
+
+namespace {
+
+// A sphere 8 spacings across in a periodic box of still fluid, its fluid relaxed `iterations`
+// times on `threads` threads; the world initialised.
+std::unique_ptr<fsi::World> relaxed_sphere(int iterations, int threads) {
+  fsi::WorldDef def;
+  def.gravity = Vec3::Zero();
+  def.fluid.c0 = 1.0;
+  def.solver.dx = 1e-3;
+  def.solver.h_over_dx = 1.2;
+  def.solver.threads = threads;
+  def.solver.domain = {{0, 0, 0}, {0.016, 0.016, 0.016}};
+  def.solver.domain.periodic = {true, true, true};
+  auto w = std::make_unique<fsi::World>(def);
+  fsi::FluidBlockDef block;
+  block.lo = def.solver.domain.lo;
+  block.hi = def.solver.domain.hi;
+  block.hydrostatic = false;
+  w->add_fluid(block);
+  fsi::BodyDef d;
+  d.name = "sphere";
+  d.shape = rigid::ShapeKind::Sphere;
+  d.motion = rigid::Motion::Static;
+  d.radius = 0.004;
+  d.position = Vec3::Constant(0.008);
+  d.relax_fluid = iterations;
+  w->add_body(d);
+  w->initialize();
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("relaxing the fluid against a sphere evens its kernel sums there and moves nothing else",
+          "[world][relax]") {
+  const auto lattice = relaxed_sphere(0, 1), relaxed = relaxed_sphere(400, 1), two = relaxed_sphere(400, 2);
+  const Vec3 c = Vec3::Constant(0.008);
+  const double a = 0.004, dx = 1e-3;
+  // Over the fluid within 2 spacings of the surface: the kernel sum sum_j V W_ij (fluid and
+  // markers, V = dx^3), whose departure from 1 is what the relaxation brings down.
+  const auto spread = [&](const fsi::World& w) {
+    const sph::FluidSystem& f = w.fluid_system();
+    const auto& ps = f.particles();
+    double s2 = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (ps.kind[i] != sph::Kind::Fluid || (ps.pos[i] - c).norm() > a + 2.0 * dx) continue;
+      double sum = 0.0;
+      for (std::size_t j = 0; j < ps.size(); ++j)
+        sum += f.kernel().W(f.grid().separation(ps.pos[i], ps.pos[j]).norm());
+      s2 += std::pow(sum * dx * dx * dx - 1.0, 2);
+      ++n;
+    }
+    return std::sqrt(s2 / n);
+  };
+  const double before = spread(*lattice), after = spread(*relaxed);
+  INFO("RMS of the kernel sum less 1 within 2 dx of the surface: " << before << " on the lattice, "
+                                                                     << after << " relaxed");
+  CHECK(after < 0.5 * before);
+  // The fluid farther than 5 spacings off the surface did not move; none went inside it; the
+  // relaxation is the same on 1 and 2 threads, bit for bit.
+  const auto& p0 = lattice->fluid_system().particles();
+  const auto& p1 = relaxed->fluid_system().particles();
+  const auto& p2 = two->fluid_system().particles();
+  REQUIRE(p0.size() == p1.size());
+  std::map<sph::ParticleId, Vec3> at_start;
+  for (std::size_t i = 0; i < p0.size(); ++i) at_start[p0.id[i]] = p0.pos[i];
+  std::map<sph::ParticleId, Vec3> with_two;
+  for (std::size_t i = 0; i < p2.size(); ++i) with_two[p2.id[i]] = p2.pos[i];
+  int far_moved = 0, moved = 0, inside = 0, differ = 0;
+  double deepest = 1e9;
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    if (p1.kind[i] != sph::Kind::Fluid) continue;
+    const double r = (at_start[p1.id[i]] - c).norm();
+    const bool same = p1.pos[i] == at_start[p1.id[i]];
+    far_moved += r > a + 5.0 * dx && !same;
+    moved += !same;
+    inside += (p1.pos[i] - c).norm() < a;
+    deepest = std::min(deepest, ((p1.pos[i] - c).norm() - a) / dx);
+    differ += !(p1.pos[i] == with_two[p1.id[i]]);
+  }
+  INFO(moved << " moved; the nearest " << deepest << " dx off the surface");
+  CHECK(moved > 100);
+  CHECK(far_moved == 0);
+  CHECK(inside == 0);
+  CHECK(differ == 0);
+}
+
+TEST_CASE("a body's fluid relaxation is checked", "[world][relax][input]") {
+  fsi::World w(small_def());
+  fsi::BodyDef d = crate();
+  d.relax_fluid = -1;
+  CHECK_THAT(message_of([&] { w.add_body(d); }), Contains("BodyDef::relax_fluid must be >= 0") && Contains("got -1"));
+  d.relax_fluid = 10;
+  d.coupled = false;
+  CHECK_THAT(message_of([&] { w.add_body(d); }), Contains("BodyDef::relax_fluid needs a coupled body"));
 }

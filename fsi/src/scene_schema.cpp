@@ -450,6 +450,8 @@ const Table<BodySpec>& body_table() {
         t.key("layers", Integer, "-", "marker layers; 0: one kernel support").field(in_desc(&BodyDef::layers)).range(ge(0));
         t.key("remove_overlap", Boolean, "-", "remove fluid the body overlaps; false: overlap is an error")
             .field(in_desc(&BodyDef::remove_overlap));
+        t.key("relax_fluid", Integer, "iterations", "relax the fluid within 4 spacings of the body's markers before the first step; 0: off")
+            .field(in_desc(&BodyDef::relax_fluid)).range(ge(0));
       });
   return table;
 }

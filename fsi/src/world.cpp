@@ -124,6 +124,7 @@ struct World::Impl {
     FsiBodyId fid;  // index -1: not coupled
     rigid::BodyDesc shape;
     int group = -1;
+    int relax_fluid = 0;  // BodyDef::relax_fluid, done at the start
     Eigen::Quaterniond q_BS = Eigen::Quaterniond::Identity();  // the shape's frame in the body's
     mutable std::shared_ptr<const ShapeQuery> query;  // built at the first solid pass (build_queries)
   };
@@ -426,6 +427,12 @@ BodyId World::add_body(const BodyDef& d) {
   b.shape = d;
   translated("", [&] {
     if (d.layers < 0) throw InputError("BodyDef::layers must be >= 0, got " + std::to_string(d.layers));
+    if (d.relax_fluid < 0)
+      throw InputError("BodyDef::relax_fluid must be >= 0 iterations, got " + std::to_string(d.relax_fluid));
+    if (d.relax_fluid > 0 && !d.coupled)
+      throw InputError("BodyDef::relax_fluid needs a coupled body (its markers), got relax_fluid " +
+                       std::to_string(d.relax_fluid) + " with coupled false");
+    b.relax_fluid = d.relax_fluid;
     b.rid = w.rigid->add_body(d);
     if (d.coupled) {
       try {
@@ -504,6 +511,11 @@ void World::set_motion(BodyId b, const rigid::KinematicMotion& m) {
 
 void World::Impl::check_start() {
   if (start_checked || fluid->step_count() > 0) return;  // a restored run started long ago
+  for (Body& b : bodies)
+    if (b.relax_fluid > 0) {
+      fluid->relax_fluid_near(b.group, b.relax_fluid);
+      b.relax_fluid = 0;  // once
+    }
   // On the first layer's plane counts too: fluid on the lattice that overlaps a wall stands on
   // its markers, exactly half a spacing in.
   const SolidEntries e = solid_entries(0.5 * fluid->dx() * (1.0 - 1e-6));

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <type_traits>
+#include <unordered_map>
 #include <omp.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -479,6 +480,132 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
   state_checked_ = false;
   list_age_ = -1;
   return removed;
+}
+
+namespace {
+
+// Points hashed into cubic cells of side c (minimum-image distances on periodic axes), for the
+// set-up's queries over a few particles; each cell's points in the order they were added.
+class CellHash {
+ public:
+  CellHash(const NeighborGrid& grid, const Domain& dom, Real c) : grid_(grid), lo_(dom.lo), c_(c) {
+    for (int k = 0; k < 3; ++k) {
+      periodic_[k] = dom.periodic[k];
+      n_[k] = periodic_[k] ? std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(dom.length()[k] / c))) : 0;
+    }
+  }
+  void add(std::uint32_t i, const Vec3& x) { cells_[key(cell(x))].push_back(i); }
+  // f(j) for every point j added whose cell is within one of x's (the caller tests distances).
+  template <class F>
+  void near(const Vec3& x, F&& f) const {
+    const std::array<std::int64_t, 3> c = cell(x);
+    std::vector<std::int64_t> seen;
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int e = -1; e <= 1; ++e) {
+          const std::int64_t k = key({c[0] + a, c[1] + b, c[2] + e});
+          if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;  // short periods
+          seen.push_back(k);
+          const auto it = cells_.find(k);
+          if (it != cells_.end())
+            for (std::uint32_t j : it->second) f(j);
+        }
+  }
+
+ private:
+  std::array<std::int64_t, 3> cell(const Vec3& x) const {
+    std::array<std::int64_t, 3> c{};
+    const Vec3 w = grid_.wrap(x);
+    for (int k = 0; k < 3; ++k) c[k] = static_cast<std::int64_t>(std::floor((w[k] - lo_[k]) / c_));
+    return c;
+  }
+  std::int64_t key(std::array<std::int64_t, 3> c) const {
+    for (int k = 0; k < 3; ++k)
+      if (periodic_[k]) c[k] = ((c[k] % n_[k]) + n_[k]) % n_[k];
+    return ((c[0] + (1 << 20)) << 42) ^ ((c[1] + (1 << 20)) << 21) ^ (c[2] + (1 << 20));
+  }
+  const NeighborGrid& grid_;
+  Vec3 lo_;
+  Real c_;
+  std::array<bool, 3> periodic_{};
+  std::array<std::int64_t, 3> n_{};
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
+};
+
+}  // namespace
+
+Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
+  if (initialized_ && steps_ > 0) throw InputError("fluid can only be relaxed before the first step");
+  if (g < 0 || g >= group_count())
+    throw InputError(concat("relax_fluid_near: marker group must be in [0, ", group_count(), "), got ", g));
+  if (iterations < 0) throw InputError(concat("relax_fluid_near: iterations must be >= 0, got ", iterations));
+  if (!(band > 0.0 && band <= 10.0))
+    throw InputError(concat("relax_fluid_near: band must be in (0, 10] spacings, got ", band));
+  if (iterations == 0) return 0.0;
+  const Real dx = settings_.dx, h = kernel_.h(), sup = kernel_.support(), V = dx * dx * dx;
+  const Real reach = band * dx;
+  // The fluid within the band of the group's markers moves; it and everything within a
+  // support (and a spacing to spare: the moving fluid shifts less than that) are its neighbours.
+  CellHash markers(*grid_, settings_.domain, reach);
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.kind[i] != Kind::Fluid && ps_.group[i] == g) markers.add(static_cast<std::uint32_t>(i), ps_.pos[i]);
+  std::vector<std::uint32_t> moving;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    bool in = false;
+    markers.near(ps_.pos[i], [&](std::uint32_t j) {
+      in = in || grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < reach * reach;
+    });
+    if (in) moving.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (moving.empty()) return 0.0;
+  const Real around = sup + dx;
+  CellHash movers(*grid_, settings_.domain, around);
+  for (std::uint32_t i : moving) movers.add(i, ps_.pos[i]);
+  std::vector<std::uint32_t> pool;  // the moving fluid's possible neighbours, ascending
+  for (std::size_t j = 0; j < ps_.size(); ++j) {
+    bool in = false;
+    movers.near(ps_.pos[j], [&](std::uint32_t i) {
+      in = in || grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < around * around;
+    });
+    if (in) pool.push_back(static_cast<std::uint32_t>(j));
+  }
+  const Real cap = 0.05 * dx, W0 = kernel_.W(0.0);
+  std::vector<Vec3> shift(moving.size());
+  Real largest = 0.0;
+  for (int it = 0; it < iterations; ++it) {
+    CellHash at(*grid_, settings_.domain, sup);
+    for (std::uint32_t j : pool) at.add(j, ps_.pos[j]);
+    largest = 0.0;
+    const std::int64_t nm = static_cast<std::int64_t>(moving.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : largest)
+    for (std::int64_t k = 0; k < nm; ++k) {
+      const std::uint32_t i = moving[k];
+      Vec3 grad = Vec3::Zero();
+      Real sum = W0;
+      at.near(ps_.pos[i], [&](std::uint32_t j) {
+        if (j == i) return;
+        const Vec3 xij = grid_->separation(ps_.pos[i], ps_.pos[j]);
+        const Real r = xij.norm();
+        if (r >= sup) return;
+        grad += kernel_.F(r) * xij;
+        sum += kernel_.W(r);
+      });
+      Vec3 d = Vec3::Zero();
+      if (V * sum >= 0.95) {  // not at a free surface
+        d = -0.2 * h * h * V * grad;
+        const Real n = d.norm();
+        if (n > cap) d *= cap / n;
+      }
+      shift[k] = d;
+      largest = std::max(largest, d.norm());
+    }
+    for (std::size_t k = 0; k < moving.size(); ++k) ps_.pos[moving[k]] = grid_->wrap(ps_.pos[moving[k]] + shift[k]);
+  }
+  initialized_ = false;
+  state_checked_ = false;
+  list_age_ = -1;
+  return largest;
 }
 
 void FluidSystem::advance_to(Real t_end) {

@@ -136,6 +136,10 @@ struct BodyDef : rigid::BodyDesc {
   int layers = 0;              // marker layers; 0: one kernel support
   // Fluid inside the body's surface is removed (true) or refused with an InputError (false).
   bool remove_overlap = true;
+  // Iterations of the fluid's relaxation against the body's markers before the first step
+  // (sph::FluidSystem::relax_fluid_near, the fluid within 4 spacings of its markers); 0: none. 400 lines a
+  // sphere 8 spacings across (docs/VALIDATION.md, "Stokes drag").
+  int relax_fluid = 0;
 };
 
 // A body of the caller's own Bullet world (attached with WorldDef::bullet_world), coupled to

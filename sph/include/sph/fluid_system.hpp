@@ -198,6 +198,17 @@ class FluidSystem {
   // a body's markers would overlap. Returns how many.
   std::size_t remove_fluid_if(const std::function<bool(const Vec3&)>& inside);
 
+  // Before the first step: moves the fluid within `band` spacings of group g's markers (4: some
+  // 3.5 spacings off the surface, the outer markers half a spacing inside it) down the
+  // gradient of its kernel sum, dr = -0.2 h^2 sum_j V_j grad W_ij (at most dx/20 an iteration),
+  // `iterations` times, the markers and the fluid farther off held. A lattice of fluid meets a
+  // curved surface at every offset, leaving a ragged edge whose number density next to the
+  // surface is half the bulk's; relaxed, the fluid lines the surface as the markers do (the
+  // particle relaxation of body-fitted particle generators, e.g. Zhu, Hu & Adams 2021). Fluid
+  // whose kernel sum is below 0.95 (a free surface) is not moved. Deterministic (sums in a
+  // fixed order of the particles' positions). Returns the largest shift of the last iteration, m.
+  Real relax_fluid_near(int g, int iterations, Real band = 4.0);
+
   // Validates the scene and computes the first rates. Called by the first step() if needed.
   void initialize();
   bool initialized() const { return initialized_; }
