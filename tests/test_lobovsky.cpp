@@ -97,6 +97,23 @@ TEST_CASE("dam break impact pressure on the wall follows Lobovsky et al. 2014",
     se += (p[1][k] - e[1]) * (p[1][k] - e[1]);
     ++ne;
   }
+  // The sensor-2 pressure impulse over the impact, the integral of p/(rho g H) over t* =
+  // 2.4-3.25 (trapezoids), ours and the experiment's median curve at kSensor2's points: what
+  // a sensor face averaging over the acoustic spike would read.
+  const auto impulse = [](const std::vector<double>& t, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t k = 0; k + 1 < t.size(); ++k)
+      if (t[k] >= 2.4 && t[k + 1] <= 3.25) s += 0.5 * (v[k] + v[k + 1]) * (t[k + 1] - t[k]);
+    return s;
+  };
+  std::vector<double> te, ve;
+  for (const auto& e : kSensor2) {
+    te.push_back(e[0]);
+    ve.push_back(e[1]);
+  }
+  const double impulse_ours = impulse(ts, p[1]), impulse_exp = impulse(te, ve);
+  std::printf("Lobovsky: sensor-2 impulse over t* 2.4-3.25: %.3f (experiment's median %.3f)\n", impulse_ours,
+              impulse_exp);
   std::printf("Lobovsky: impact at t* = %.3f; peaks p/(rho g H) %.2f %.2f %.2f %.2f at t* %.3f %.3f "
               "%.3f %.3f; plateau (t* 4-5.5) %.3f %.3f %.3f %.3f; sensor-2 RMS vs median %.3f; %lld steps, "
               "%zu fluid\n",
@@ -124,6 +141,8 @@ TEST_CASE("dam break impact pressure on the wall follows Lobovsky et al. 2014",
   CHECK(peak[2] < 1.69);
   HARD_CHECK(peak[1] < 20.0);
   HARD_CHECK(peak[2] < 20.0);
+  // Measured +4% (1.004 against 0.965); 7.5 mm -4%, 5 mm +13% (docs/VALIDATION.md).
+  HARD_CHECK(impulse_ours == Approx(impulse_exp).epsilon(0.10));
   HARD_CHECK(peak[3] > 0.82);
   HARD_CHECK(peak[3] < 1.24);
 }

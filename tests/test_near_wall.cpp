@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -264,10 +265,15 @@ TEST_CASE("fluid force on a box held just above the floor", "[.][gap_scan]") {
 }
 
 // The lift-off case carried to t = 7 s (LIFTOFF_END: another end), its draft over the last
-// second, to follow how the box settles (docs/VALIDATION.md, hidden).
+// second, to follow how the box settles (docs/VALIDATION.md, hidden). LIFTOFF_APPROACH=1 runs
+// it with Approach 1.
 TEST_CASE("a light box started on the floor, carried to t = 7 s", "[.][liftoff_late]") {
   const char* end_env = std::getenv("LIFTOFF_END");  // another end time, s
-  const LiftOff r = light_box_on_floor(sph::BceApproach::Adami, 800.0, end_env ? std::atof(end_env) : 7.0);
+  const char* approach_env = std::getenv("LIFTOFF_APPROACH");
+  const auto approach = approach_env && std::string(approach_env) == "1" ? sph::BceApproach::Projection
+                                                                          : sph::BceApproach::Adami;
+  const double end = end_env ? std::atof(end_env) : 7.0;
+  const LiftOff r = light_box_on_floor(approach, 800.0, end, end > 12.0 ? 12.0 : 0.0);
   CHECK(r.mean_draft == Approx(r.expected).epsilon(0.02));
 }
 
