@@ -67,6 +67,10 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   // with the Fourtakas term 0.35 mm (docs/VALIDATION.md).
   spec.shepard_every = 0;
   spec.diffusion = sph::DensityDiffusion::Fourtakas;
+  // LIFTOFF_DELTA and LIFTOFF_ALPHA change the diffusion's delta and the artificial viscosity,
+  // for docs/VALIDATION.md's study of the slow settling.
+  if (const char* e = std::getenv("LIFTOFF_DELTA")) spec.diffusion_delta = std::atof(e);
+  if (const char* e = std::getenv("LIFTOFF_ALPHA")) spec.alpha = std::atof(e);
   auto fluid_ptr = cases::make_tank(spec);
   sph::FluidSystem& fluid = *fluid_ptr;
   const double dx = fluid.dx(), ly = 6 * dx;

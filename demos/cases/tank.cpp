@@ -19,6 +19,7 @@ std::unique_ptr<sph::FluidSystem> make_tank(const TankSpec& s) {
   st.artificial_viscosity = s.alpha;
   st.shepard_every = s.shepard_every;
   st.density_diffusion = s.diffusion;
+  st.diffusion_delta = s.diffusion_delta;
   st.kernel = s.kernel;
   st.body_force = sph::Vec3(0, 0, -s.g);
   st.body_force_ramp = s.ramp;

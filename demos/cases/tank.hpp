@@ -21,6 +21,7 @@ struct TankSpec {
   double alpha = 0.0;     // artificial viscosity (Monaghan 2005)
   int shepard_every = 0;  // density re-initialisation period, steps; 0: off
   sph::DensityDiffusion diffusion = sph::SolverSettings{}.density_diffusion;
+  double diffusion_delta = sph::SolverSettings{}.diffusion_delta;
   double ramp = 0.0;      // gravity ramp time, s (Adami et al. 2012); 0: start hydrostatic
   sph::BceApproach approach = sph::BceApproach::Adami;
   int threads = 0;
