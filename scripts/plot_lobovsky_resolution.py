@@ -2,8 +2,9 @@
 """The Lobovsky et al. (2014) dam break at several spacings: sensors 1 and 2 against the
 experiment, and the impact time against the spacing.
 
-Usage: python3 scripts/plot_lobovsky_resolution.py OUT.png DX=DIR/probes.csv [DX=...]
-  DX in mm; each probes.csv is fsi-run's, from demos/scenes/lobovsky_dam_break.json run with
+Usage: python3 scripts/plot_lobovsky_resolution.py OUT.png DX=DIR/probes.csv [DX@NOTE=...]
+  DX in mm; a run with @NOTE (another setting, e.g. "5@alpha 0.01") is drawn and marked but
+  left out of the fit; each probes.csv is fsi-run's, from demos/scenes/lobovsky_dam_break.json run with
   --set output.interval=0.00025 (and the spacing's overrides, docs/VALIDATION.md).
 The impact is the first sample at which sensor 1 reads more than 0.1 rho g H, as in
 tests/test_lobovsky.cpp; the line through the impact times is a least-squares fit in dx.
@@ -44,12 +45,13 @@ def read(path):
 def main(dst, runs):
     fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8, 10))
     impacts = []
-    for dx, path in runs:
+    others = []
+    for dx, note, path in runs:
         d = read(path)
         t1, p1 = d["sensor1"]
         t_imp = next(t for t, p in zip(t1, p1) if p > 0.1)
-        impacts.append((dx, t_imp))
-        label = "dx = %g mm (%d over H)" % (dx, round(300 / dx))
+        (others if note else impacts).append((dx, t_imp, note))
+        label = "dx = %g mm (%d over H)" % (dx, round(300 / dx)) + (", " + note if note else "")
         a1.plot(t1, p1, lw=0.7, label=label)
         a2.plot(*d["sensor2"], lw=0.7, label=label)
     a2.plot([a for a, _ in SENSOR2_MEDIAN], [b for _, b in SENSOR2_MEDIAN], "k--",
@@ -64,11 +66,13 @@ def main(dst, runs):
     a2.set_xlim(1.5, 7.0)
     a2.set_ylim(-0.5, 4)
     a2.set_xlabel("t sqrt(g / H)")
-    xs, ys = [x for x, _ in impacts], [y for _, y in impacts]
-    a3.plot(xs, ys, "o", label="ours")
+    xs, ys = [x for x, _, _ in impacts], [y for _, y, _ in impacts]
+    a3.plot(xs, ys, "o", label="ours, the scene's settings")
+    for x, y, note in others:
+        a3.plot([x], [y], "s", label="ours, " + note)
     if len(impacts) > 1:
-        n, mx, my = len(xs), sum(xs) / len(xs), sum(ys) / len(ys)
-        slope = sum((x - mx) * (y - my) for x, y in impacts) / sum((x - mx) ** 2 for x in xs)
+        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+        slope = sum((x - mx) * (y - my) for x, y, _ in impacts) / sum((x - mx) ** 2 for x in xs)
         t0 = my - slope * mx
         a3.plot([0, max(xs)], [t0, t0 + slope * max(xs)], "-", lw=0.8,
                 label="fit: t* = %.3f + %.4f dx/mm" % (t0, slope))
@@ -80,9 +84,14 @@ def main(dst, runs):
     a3.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     fig.savefig(dst, dpi=110)
-    for dx, t in impacts:
-        print("dx %g mm: impact t* %.3f" % (dx, t))
+    for dx, t, note in impacts + others:
+        print("dx %g mm%s: impact t* %.3f" % (dx, " (" + note + ")" if note else "", t))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], [(float(a.split("=", 1)[0]), a.split("=", 1)[1]) for a in sys.argv[2:]])
+    runs = []
+    for a in sys.argv[2:]:
+        key, path = a.split("=", 1)
+        dx, _, note = key.partition("@")
+        runs.append((float(dx), note, path))
+    main(sys.argv[1], runs)
