@@ -101,19 +101,20 @@ LiftOff light_box_on_floor(sph::BceApproach approach, double rho_s, double t_end
   r.surface_expected = H - (1.0 - rho_s / 1000.0) * V / (W * ly);
   double draft_sum = 0.0, surf_sum = 0.0, under_offset = 0.0, first_gap = 0.0, early_sum = 0.0;
   long n = 0, n_under = 0, n_first = 0, n_early = 0;
+  // The free surface halfway between the tank wall and the box.
+  const auto surface_now = [&] { return surface_height(fluid, 0.25 * W - 0.5 * half, ly, H - 4 * dx, H + 2 * dx); };
   while (fluid.time() < t_end) {
     fsi.step();
     const fsi::BodyState s = fsi.body_state(b);
     if (r.lift_time < 0.0 && s.position.z() - half > dx) r.lift_time = fluid.time();
     if (t_early > 0.0 && fluid.time() >= t_early - 1.0 && fluid.time() < t_early && fluid.step_count() % 20 == 0) {
-      early_sum += surface_height(fluid, 0.25 * W - 0.5 * half, ly, H - 4 * dx, H + 2 * dx) - (s.position.z() - half);
+      early_sum += surface_now() - (s.position.z() - half);
       ++n_early;
     }
     if (fluid.time() < t_end - 1.0) continue;
     r.max_speed_late = std::max(r.max_speed_late, s.velocity.norm());
     if (fluid.step_count() % 20 != 0) continue;
-    // The free surface halfway between the tank wall and the box.
-    const double surface = surface_height(fluid, 0.25 * W - 0.5 * half, ly, H - 4 * dx, H + 2 * dx);
+    const double surface = surface_now();
     surf_sum += surface;
     draft_sum += surface - (s.position.z() - half);
     ++n;

@@ -455,4 +455,9 @@ TEST_CASE("a body's fluid relaxation is checked", "[world][relax][input]") {
   d.relax_fluid = 10;
   d.coupled = false;
   CHECK_THAT(message_of([&] { w.add_body(d); }), Contains("BodyDef::relax_fluid needs a coupled body"));
+  // Once the fluid has stepped, relaxing it would move a running flow.
+  const auto sphere = relaxed_sphere(10, 1);
+  sphere->step();
+  CHECK_THROWS_WITH(sphere->fluid_system().relax_fluid_near(sphere->group(sphere->find_body("sphere")), 10),
+                    Contains("only be relaxed before the first step, at step 1"));
 }

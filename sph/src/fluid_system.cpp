@@ -499,13 +499,14 @@ class CellHash {
   template <class F>
   void near(const Vec3& x, F&& f) const {
     const std::array<std::int64_t, 3> c = cell(x);
-    std::vector<std::int64_t> seen;
+    std::array<std::int64_t, 27> seen;  // the cells visited: on short periods one comes round twice
+    int n_seen = 0;
     for (int a = -1; a <= 1; ++a)
       for (int b = -1; b <= 1; ++b)
         for (int e = -1; e <= 1; ++e) {
           const std::int64_t k = key({c[0] + a, c[1] + b, c[2] + e});
-          if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;  // short periods
-          seen.push_back(k);
+          if (std::find(seen.begin(), seen.begin() + n_seen, k) != seen.begin() + n_seen) continue;
+          seen[n_seen++] = k;
           const auto it = cells_.find(k);
           if (it != cells_.end())
             for (std::uint32_t j : it->second) f(j);
@@ -535,7 +536,7 @@ class CellHash {
 }  // namespace
 
 Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
-  if (initialized_ && steps_ > 0) throw InputError("fluid can only be relaxed before the first step");
+  if (steps_ > 0) throw InputError(concat("fluid can only be relaxed before the first step, at step ", steps_));
   if (g < 0 || g >= group_count())
     throw InputError(concat("relax_fluid_near: marker group must be in [0, ", group_count(), "), got ", g));
   if (iterations < 0) throw InputError(concat("relax_fluid_near: iterations must be >= 0, got ", iterations));
