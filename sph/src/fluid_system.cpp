@@ -572,26 +572,53 @@ Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
     if (in) pool.push_back(static_cast<std::uint32_t>(j));
   }
   const Real cap = 0.05 * dx, W0 = kernel_.W(0.0);
+  // Each moving particle's candidates within a support and a skin, built again once the moving
+  // fluid has shifted by half the skin since (two particles close in by at most twice the
+  // largest shift): with shifts capped at cap, about every ten iterations instead of a hash of
+  // the pool each one. Each particle's candidates in the order the hash gives them.
+  const Real skin = dx, reach_list = sup + skin;
+  std::vector<std::uint32_t> first(moving.size() + 1), cand;
+  std::vector<Real> since(moving.size());  // the shift of each moving particle since the build
+  const std::int64_t nm = static_cast<std::int64_t>(moving.size());
   std::vector<Vec3> shift(moving.size());
-  Real largest = 0.0;
+  Real largest = 0.0, drift = 0.5 * skin;  // drift: the largest shift since the build
   for (int it = 0; it < iterations; ++it) {
-    CellHash at(*grid_, settings_.domain, sup);
-    for (std::uint32_t j : pool) at.add(j, ps_.pos[j]);
+    if (drift >= 0.5 * skin) {
+      CellHash at(*grid_, settings_.domain, reach_list);
+      for (std::uint32_t j : pool) at.add(j, ps_.pos[j]);
+      cand.clear();
+      for (std::size_t k = 0; k < moving.size(); ++k) {
+        first[k] = static_cast<std::uint32_t>(cand.size());
+        const std::uint32_t i = moving[k];
+        at.near(ps_.pos[i], [&](std::uint32_t j) {
+          if (j != i && grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < reach_list * reach_list)
+            cand.push_back(j);
+        });
+        // Those within the support first: the loop's test of the distance then goes the same
+        // way for runs of candidates (one taken at random costs more than the kernel).
+        std::stable_partition(cand.begin() + first[k], cand.end(), [&](std::uint32_t j) {
+          return grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < sup * sup;
+        });
+      }
+      first[moving.size()] = static_cast<std::uint32_t>(cand.size());
+      std::fill(since.begin(), since.end(), 0.0);
+      drift = 0.0;
+    }
     largest = 0.0;
-    const std::int64_t nm = static_cast<std::int64_t>(moving.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : largest)
     for (std::int64_t k = 0; k < nm; ++k) {
       const std::uint32_t i = moving[k];
       Vec3 grad = Vec3::Zero();
       Real sum = W0;
-      at.near(ps_.pos[i], [&](std::uint32_t j) {
-        if (j == i) return;
+      for (std::uint32_t c = first[k]; c < first[k + 1]; ++c) {
+        const std::uint32_t j = cand[c];
         const Vec3 xij = grid_->separation(ps_.pos[i], ps_.pos[j]);
-        const Real r = xij.norm();
-        if (r >= sup) return;
+        const Real r2 = xij.squaredNorm();
+        if (r2 >= sup * sup) continue;
+        const Real r = std::sqrt(r2);
         grad += kernel_.F(r) * xij;
         sum += kernel_.W(r);
-      });
+      }
       Vec3 d = Vec3::Zero();
       if (V * sum >= 0.95) {  // not at a free surface
         d = -0.2 * h * h * V * grad;
@@ -601,7 +628,11 @@ Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
       shift[k] = d;
       largest = std::max(largest, d.norm());
     }
-    for (std::size_t k = 0; k < moving.size(); ++k) ps_.pos[moving[k]] = grid_->wrap(ps_.pos[moving[k]] + shift[k]);
+    for (std::size_t k = 0; k < moving.size(); ++k) {
+      ps_.pos[moving[k]] = grid_->wrap(ps_.pos[moving[k]] + shift[k]);
+      since[k] += shift[k].norm();
+      drift = std::max(drift, since[k]);
+    }
   }
   initialized_ = false;
   state_checked_ = false;
