@@ -15,20 +15,26 @@ using rigid::ShapeKind;
 
 namespace {
 
-// Volume of the shell between the surface and the depth `depth` inside it, by fine lattice.
-double shell_volume(const BodyDesc& s, double d_out, double d_in) {
-  const double R = 0.2;
-  const int n = 240;
-  const double h = 2.0 * R / n;
-  double v = 0.0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        const Vec3 x = Vec3(-R, -R, -R) + h * Vec3(i + 0.5, j + 0.5, k + 0.5);
-        const double sd = fsi::signed_distance(s, x);
-        if (sd <= d_out && sd > d_in) v += h * h * h;
+// Volume of the shell between the surface and `depth` inside it, exactly: the points at least
+// `depth` inside a box, cylinder, capsule or sphere (fsi::signed_distance <= -depth) make the
+// same shape shrunk by depth (a capsule keeps its half height), empty once it is thinner.
+double shell_volume(const BodyDesc& s, double depth) {
+  const double pi = std::numbers::pi;
+  const auto volume = [&](double d) {
+    const auto at = [&](double a) { return std::max(a - d, 0.0); };
+    switch (s.shape) {
+      case ShapeKind::Box: return 8.0 * at(s.half_extents.x()) * at(s.half_extents.y()) * at(s.half_extents.z());
+      case ShapeKind::Sphere: return 4.0 / 3.0 * pi * std::pow(at(s.radius), 3);
+      case ShapeKind::Cylinder: return pi * std::pow(at(s.radius), 2) * 2.0 * at(s.half_height);
+      case ShapeKind::Capsule: {
+        const double r = at(s.radius);
+        return pi * r * r * 2.0 * s.half_height + 4.0 / 3.0 * pi * r * r * r;
       }
-  return v;
+      default: FAIL("shell_volume: primitives only");
+    }
+    return 0.0;
+  };
+  return volume(0.0) - volume(depth);
 }
 
 }  // namespace
@@ -70,7 +76,7 @@ TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][mark
     // Each marker stands for dx^3 of the shell from the surface to layers*dx deep: on a box
     // whose sides are whole spacings the markers' lattice cells tile it exactly; on the curved
     // shapes each surface-parallel layer carries one marker per dx^2 of its area.
-    const double want = shell_volume(s, 0.0, -layers * dx);
+    const double want = shell_volume(s, layers * dx);
     const double got = m.pos.size() * dx * dx * dx;
     INFO("shape " << int(s.shape) << ": " << m.pos.size() << " markers, volume " << got
                   << " m^3, shell " << want << " m^3");
