@@ -26,8 +26,10 @@ using sph::Vec3;
 
 namespace {
 
-// Brute-force neighbours by the explicit nearest image (all 27 shifts): those within r, and
-// those within reach >= r, from one pass over the particles (the sanitizer stage's time).
+// Brute-force neighbours by the explicit nearest image: those within r, and those within
+// reach >= r, from one pass over the particles (the sanitizer stage's time). The squared
+// distance is a sum over the axes, so the least over the 27 shifts is the sum of each axis's
+// least over its shifts -L, 0, L (0 alone on an open axis).
 struct Brute {
   std::set<std::uint32_t> within, reach;
 };
@@ -36,19 +38,13 @@ Brute brute(const std::vector<Vec3>& x, std::size_t i, double r, double reach, c
   const Vec3 L = d.length();
   for (std::size_t j = 0; j < x.size(); ++j) {
     if (j == i) continue;
-    double best = 1e300;
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b)
-        for (int c = -1; c <= 1; ++c) {
-          const int s[3] = {a, b, c};
-          bool ok = true;
-          Vec3 shift;
-          for (int k = 0; k < 3; ++k) {
-            if (!d.periodic[k] && s[k] != 0) ok = false;
-            shift[k] = s[k] * L[k];
-          }
-          if (ok) best = std::min(best, (x[i] - x[j] + shift).squaredNorm());
-        }
+    double best = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double dk = x[i][k] - x[j][k];
+      double b = dk * dk;
+      if (d.periodic[k]) b = std::min({b, (dk + L[k]) * (dk + L[k]), (dk - L[k]) * (dk - L[k])});
+      best += b;
+    }
     if (best < r * r) out.within.insert(static_cast<std::uint32_t>(j));
     if (best < reach * reach) out.reach.insert(static_cast<std::uint32_t>(j));
   }
