@@ -5,9 +5,10 @@
 //   resolution_study --case cube|sphere|floating --across 8 [--approach 2] [--threads 1]
 //                    [--margin 1] [--size 0.04] [--settle 0.3] [--end 0.6]
 //                    [--damping fourtakas|shepard] [--alpha 0.1] [--release 0.1]
+//                    [--relax N]       (BodyDef::relax_fluid: the fluid relaxed against the body)
 //                    [--series FILE]   (the figure after every step: t, value)
 //
-// Prints the figure and one CSV line:
+// Prints the figure and one CSV line (its damping column ends in "relaxed N" with --relax N):
 //   csv,case,approach,across,margin,damping,dx,width,depth,fluid,markers,steps,wall_s,t_settle,t_end,
 //       figure,expected,error_pct,min,max,extra,volume_draft_error_pct
 // (extra: the horizontal force for a submerged body, N; the largest body speed when floating, m/s;
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
       else if (a == "--settle") { s.t_settle = std::stod(v); settle_given = true; }
       else if (a == "--end") { s.t_end = std::stod(v); end_given = true; }
       else if (a == "--alpha") s.alpha = std::stod(v);
+      else if (a == "--relax") s.relax = std::stoi(v);
       else if (a == "--release") s.release = std::stod(v);
       else if (a == "--damping") {
         if (v != "shepard" && v != "fourtakas")
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
                 "(error %+.2f%%)\n",
                 r.level, r.volume_level, r.volume_draft, 100.0 * (r.volume_draft - r.expected) / r.expected);
   std::printf("csv,%s,%d,%d,%g,%s,%.6g,%.6g,%.6g,%zu,%zu,%ld,%.1f,%g,%g,%.8g,%.8g,%.4f,%.8g,%.8g,%.4g,%s\n",
-              cases::to_string(s.body), approach, s.across, s.margin, damping.c_str(), r.dx, r.width,
+              cases::to_string(s.body), approach, s.across, s.margin,
+              (s.relax > 0 ? damping + " relaxed " + std::to_string(s.relax) : damping).c_str(), r.dx, r.width,
               r.depth, r.fluid, r.markers, r.steps, r.wall_seconds, s.t_settle, s.t_end, r.figure,
               r.expected, 100.0 * error, r.min, r.max, fl ? r.max_speed : r.horizontal,
               fl ? std::to_string(100.0 * (r.volume_draft - r.expected) / r.expected).c_str() : "");

@@ -85,6 +85,7 @@ BodyTankResult run_body_tank(const BodyTankSpec& s, const std::function<void(dou
     d.motion = rigid::Motion::Static;
   }
   d.approach = s.approach;
+  d.relax_fluid = s.relax;
   const fsi::BodyId b = world.add_body(d);
   r.fluid = fluid.fluid_count();
   r.markers = world.marker_count(b) + tank_markers;

@@ -38,6 +38,7 @@ struct BodyTankSpec {
   double t_end = 0.6;     // s
   double release = 0.1;   // floating box: released this fraction of its height above equilibrium
   int threads = 1;
+  int relax = 0;          // iterations of the fluid's relaxation against the body (BodyDef::relax_fluid)
 };
 
 struct BodyTankResult {
