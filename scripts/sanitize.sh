@@ -53,7 +53,9 @@ fi
 # tests run too, threaded.
 # The MPI tests: run above through fsi-run under mpirun, not through ctest (mpi_state is not
 # built here, and OpenMPI's allocations at exit would be reported as leaks).
-skip="^(install|python|embedding|mpi:)|allocat"
+# The ten Cate scenes' smoke tests but the first: the four differ in the fluid's density and
+# viscosity only, so they run the same code (3 s each here).
+skip="^(install|python|embedding|mpi:)|allocat|^smoke: ten_cate_e[234]"
 [ "$all" = 1 ] || skip="$skip|^1 and 2 threads give bitwise|total momentum over 1000 steps|restarted from a checkpoint"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L "^(fast|fuzz)$" -E "$skip"
 echo "sanitize: no reports ($(( $(date +%s) - start )) s)"
