@@ -575,7 +575,8 @@ Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
   // Each moving particle's candidates within a support and a skin, built again once the moving
   // fluid has shifted by half the skin since (two particles close in by at most twice the
   // largest shift): with shifts capped at cap, about every ten iterations instead of a hash of
-  // the pool each one. Each particle's candidates in the order the hash gives them.
+  // the pool each one. Each particle's candidates in the hash's order, those within the
+  // support at the build first: the sums' order is fixed by the list, whatever the threads.
   const Real skin = dx, reach_list = sup + skin;
   std::vector<std::uint32_t> first(moving.size() + 1), cand;
   std::vector<Real> since(moving.size());  // the shift of each moving particle since the build
