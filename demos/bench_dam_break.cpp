@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "cases/args.hpp"
 #include "cases/dam_break.hpp"
 #include "cases/tank.hpp"
 #include "fsi/world.hpp"
@@ -242,25 +243,25 @@ int run(int argc, char** argv) {
       while (std::getline(ss, t, ',')) out.push_back(t);
       return out;
     };
-    if (a == "--dx") o.spec.dx = std::stod(v);
-    else if (a == "--h-over-dx") o.spec.h_over_dx = std::stod(v);
-    else if (a == "--steps") o.steps = std::stoi(v);
-    else if (a == "--warmup") o.warmup = std::stoi(v);
-    else if (a == "--list-age") o.list_age = std::stoi(v);
-    else if (a == "--skin") o.skin = std::stod(v);
-    else if (a == "--boxes") o.boxes = std::stoi(v);
+    if (a == "--dx") o.spec.dx = cases::number_arg(a, v);
+    else if (a == "--h-over-dx") o.spec.h_over_dx = cases::number_arg(a, v);
+    else if (a == "--steps") o.steps = cases::int_arg(a, v);
+    else if (a == "--warmup") o.warmup = cases::int_arg(a, v);
+    else if (a == "--list-age") o.list_age = cases::int_arg(a, v);
+    else if (a == "--skin") o.skin = cases::number_arg(a, v);
+    else if (a == "--boxes") o.boxes = cases::int_arg(a, v);
     else if (a == "--diffusion") o.spec.diffusion = sph::density_diffusion_from_string(v);
-    else if (a == "--alpha") o.spec.alpha = std::stod(v);
-    else if (a == "--approach") o.spec.approach = std::stoi(v) == 1 ? sph::BceApproach::Projection : sph::BceApproach::Adami;
-    else if (a == "--end-time") o.end_time = std::stod(v);
-    else if (a == "--memory") o.memory = std::stoi(v) != 0;
+    else if (a == "--alpha") o.spec.alpha = cases::number_arg(a, v);
+    else if (a == "--approach") o.spec.approach = cases::int_arg(a, v) == 1 ? sph::BceApproach::Projection : sph::BceApproach::Adami;
+    else if (a == "--end-time") o.end_time = cases::number_arg(a, v);
+    else if (a == "--memory") o.memory = cases::int_arg(a, v) != 0;
     else if (a == "--sweep") {
       o.sweep = v == "default" ? std::vector<double>{2e4, 6e4, 2e5, 6e5, 2e6} : std::vector<double>{};
       if (v != "default")
-        for (const std::string& t : list()) o.sweep.push_back(std::stod(t));
+        for (const std::string& t : list()) o.sweep.push_back(cases::number_arg(a, t));
     } else if (a == "--threads") {
       o.threads.clear();
-      for (const std::string& t : list()) o.threads.push_back(std::stoi(t));
+      for (const std::string& t : list()) o.threads.push_back(cases::int_arg(a, t));
     } else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   if (o.sweep.empty()) {

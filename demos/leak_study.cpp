@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cases/args.hpp"
 #include "cases/leaks.hpp"
 
 namespace {
@@ -72,21 +73,26 @@ int main(int argc, char** argv) {
       return a == "-h" || a == "--help" ? 0 : 2;
     }
     const std::string v = argv[i + 1];
-    if (a == "--n") spec.n = std::stoi(v);
-    else if (a == "--h-over-dx") spec.h_over_dx = std::stod(v);
-    else if (a == "--alpha") spec.alpha = std::stod(v);
-    else if (a == "--diffusion") diffusion = v;
-    else if (a == "--closed") spec.closed = std::stoi(v) != 0;
-    else if (a == "--obstacle") spec.obstacle = std::stoi(v) != 0;
-    else if (a == "--approach") approach = std::stoi(v);
-    else if (a == "--c0") spec.c0 = std::stod(v);
-    else if (a == "--end-time") end = std::stod(v);
-    else if (a == "--threads") spec.threads = std::stoi(v);
-    else if (a == "--report-every") every = std::stod(v);
-    else if (a == "--trace") trace = std::stoi(v);
-    else if (a == "--watch") watch_id = std::stoll(v);
-    else if (a == "--watch-from") watch_from = std::stod(v);
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    try {
+      if (a == "--n") spec.n = cases::int_arg(a, v);
+      else if (a == "--h-over-dx") spec.h_over_dx = cases::number_arg(a, v);
+      else if (a == "--alpha") spec.alpha = cases::number_arg(a, v);
+      else if (a == "--diffusion") diffusion = v;
+      else if (a == "--closed") spec.closed = cases::int_arg(a, v) != 0;
+      else if (a == "--obstacle") spec.obstacle = cases::int_arg(a, v) != 0;
+      else if (a == "--approach") approach = cases::int_arg(a, v);
+      else if (a == "--c0") spec.c0 = cases::number_arg(a, v);
+      else if (a == "--end-time") end = cases::number_arg(a, v);
+      else if (a == "--threads") spec.threads = cases::int_arg(a, v);
+      else if (a == "--report-every") every = cases::number_arg(a, v);
+      else if (a == "--trace") trace = cases::int_arg(a, v);
+      else if (a == "--watch") watch_id = cases::integer_arg(a, v);
+      else if (a == "--watch-from") watch_from = cases::number_arg(a, v);
+      else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "leak_study: %s\n", e.what());
+      return 2;
+    }
   }
   char label[256];
   std::snprintf(label, sizeof label, "n %d h/dx %.2f alpha %.3g %s %s%s approach%d", spec.n,

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cases/args.hpp"
 #include "cases/body_tank.hpp"
 
 int main(int argc, char** argv) {
@@ -30,18 +31,18 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
       const std::string v = argv[i + 1];
       if (a == "--case") s.body = cases::parse_body_case(v);
-      else if (a == "--across") s.across = std::stoi(v);
+      else if (a == "--across") s.across = cases::int_arg(a, v);
       else if (a == "--approach") {
         if (v != "1" && v != "2") throw std::invalid_argument("--approach must be 1 or 2 (got " + v + ")");
         s.approach = v == "1" ? sph::BceApproach::Projection : sph::BceApproach::Adami;
-      } else if (a == "--threads") s.threads = std::stoi(v);
-      else if (a == "--margin") s.margin = std::stod(v);
-      else if (a == "--size") s.size = std::stod(v);
-      else if (a == "--settle") { s.t_settle = std::stod(v); settle_given = true; }
-      else if (a == "--end") { s.t_end = std::stod(v); end_given = true; }
-      else if (a == "--alpha") s.alpha = std::stod(v);
-      else if (a == "--relax") s.relax = std::stoi(v);
-      else if (a == "--release") s.release = std::stod(v);
+      } else if (a == "--threads") s.threads = cases::int_arg(a, v);
+      else if (a == "--margin") s.margin = cases::number_arg(a, v);
+      else if (a == "--size") s.size = cases::number_arg(a, v);
+      else if (a == "--settle") { s.t_settle = cases::number_arg(a, v); settle_given = true; }
+      else if (a == "--end") { s.t_end = cases::number_arg(a, v); end_given = true; }
+      else if (a == "--alpha") s.alpha = cases::number_arg(a, v);
+      else if (a == "--relax") s.relax = cases::int_arg(a, v);
+      else if (a == "--release") s.release = cases::number_arg(a, v);
       else if (a == "--damping") {
         if (v != "shepard" && v != "fourtakas")
           throw std::invalid_argument("--damping must be shepard or fourtakas (got " + v + ")");
@@ -68,9 +69,15 @@ int main(int argc, char** argv) {
     std::fprintf(out.get(), "t,%s\n", s.body == cases::BodyCase::Floating ? "draft_m" : "force_z_N");
   }
   long k = 0;
-  const auto r = cases::run_body_tank(s, [&](double t, double v) {
-    if (out && k++ % 10 == 0) std::fprintf(out.get(), "%.6f,%.8g\n", t, v);
-  });
+  cases::BodyTankResult r;
+  try {  // bad input the engine finds (a negative --relax, say) or a run whose state went bad
+    r = cases::run_body_tank(s, [&](double t, double v) {
+      if (out && k++ % 10 == 0) std::fprintf(out.get(), "%.6f,%.8g\n", t, v);
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "resolution_study: %s\n", e.what());
+    return 1;
+  }
   const bool fl = s.body == cases::BodyCase::Floating;
   // Computed here: run_body_tank leaves BodyTankResult::error at 0 since d4f6cba.
   const double error = (r.figure - r.expected) / r.expected;

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <limits>
 
+#include "cases/args.hpp"
 #include "scenes.hpp"
 
 using Catch::Contains;
@@ -165,4 +166,17 @@ TEST_CASE("a group's definition is kept as given, and an inconsistent one is ref
   CHECK_NOTHROW(sys.set_group_state(b, sph::RigidState{}));
   REQUIRE_THROWS_WITH(sys.set_group_state(g, sph::RigidState{}),
                       Contains("group 'lid' is moved by the coupling only if it is a body, got moves fixed"));
+}
+
+TEST_CASE("the demos' numbers are read whole, or refused naming the option and the value",
+          "[input]") {
+  CHECK(cases::number_arg("--dx", "0.0085") == 0.0085);
+  CHECK(cases::number_arg("--alpha", "1e-2") == 0.01);
+  CHECK(cases::int_arg("--relax", "400") == 400);
+  CHECK(cases::integer_arg("--watch", "5000000000") == 5000000000LL);
+  CHECK_THROWS_WITH(cases::number_arg("--dx", "0.01x"), "--dx needs a number, got '0.01x'");
+  CHECK_THROWS_WITH(cases::number_arg("--dx", ""), "--dx needs a number, got ''");
+  CHECK_THROWS_WITH(cases::int_arg("--relax", "abc"), "--relax needs an integer, got 'abc'");
+  CHECK_THROWS_WITH(cases::int_arg("--n", "1.5"), "--n needs an integer, got '1.5'");
+  CHECK_THROWS_WITH(cases::int_arg("--n", "5000000000"), Contains("within the range of int"));
 }

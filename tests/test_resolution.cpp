@@ -1,7 +1,7 @@
 // Resolution studies in 3D (issue #8 item 6, docs/VALIDATION.md "Resolution studies"): a fixed
 // cube submerged in a tank of water at rest feels rho g V (validation-data.md Sec. 4) within 2%
-// at 8 particles across it, and so does a sphere with the fluid relaxed against it. The whole study (4, 8 and 16 across, cube, sphere and the floating
-// box) is build/demos/resolution_study.
+// at 8 particles across it, and so does a sphere with the fluid relaxed against it. The whole
+// study (4, 8 and 16 across, cube, sphere and the floating box) is build/demos/resolution_study.
 #include <catch2/catch.hpp>
 
 #include <cmath>

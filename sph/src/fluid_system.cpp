@@ -578,7 +578,7 @@ Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
   // the pool each one. Each particle's candidates in the hash's order, those within the
   // support at the build first: the sums' order is fixed by the list, whatever the threads.
   const Real skin = dx, reach_list = sup + skin;
-  std::vector<std::uint32_t> first(moving.size() + 1), cand;
+  std::vector<std::uint32_t> first(moving.size() + 1), cand, beyond;
   std::vector<Real> since(moving.size());  // the shift of each moving particle since the build
   const std::int64_t nm = static_cast<std::int64_t>(moving.size());
   std::vector<Vec3> shift(moving.size());
@@ -591,15 +591,16 @@ Real FluidSystem::relax_fluid_near(int g, int iterations, Real band) {
       for (std::size_t k = 0; k < moving.size(); ++k) {
         first[k] = static_cast<std::uint32_t>(cand.size());
         const std::uint32_t i = moving[k];
-        at.near(ps_.pos[i], [&](std::uint32_t j) {
-          if (j != i && grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < reach_list * reach_list)
-            cand.push_back(j);
-        });
         // Those within the support first: the loop's test of the distance then goes the same
         // way for runs of candidates (one taken at random costs more than the kernel).
-        std::stable_partition(cand.begin() + first[k], cand.end(), [&](std::uint32_t j) {
-          return grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm() < sup * sup;
+        beyond.clear();
+        at.near(ps_.pos[i], [&](std::uint32_t j) {
+          if (j == i) return;
+          const Real r2 = grid_->separation(ps_.pos[i], ps_.pos[j]).squaredNorm();
+          if (r2 < sup * sup) cand.push_back(j);
+          else if (r2 < reach_list * reach_list) beyond.push_back(j);
         });
+        cand.insert(cand.end(), beyond.begin(), beyond.end());
       }
       first[moving.size()] = static_cast<std::uint32_t>(cand.size());
       std::fill(since.begin(), since.end(), 0.0);

@@ -1,0 +1,39 @@
+// Numbers on the demos' command lines, read whole: "--relax abc" or "--dx 0.01x" is refused with
+// the option, the value and what was expected (std::stod alone says "stod", and reads "0.01x"
+// as 0.01).
+#pragma once
+
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+namespace cases {
+
+inline double number_arg(const std::string& option, const std::string& value) {
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || errno == ERANGE)
+    throw std::invalid_argument(option + " needs a number, got '" + value + "'");
+  return x;
+}
+
+inline long long integer_arg(const std::string& option, const std::string& value) {
+  char* end = nullptr;
+  errno = 0;
+  const long long x = std::strtoll(value.c_str(), &end, 10);
+  if (value.empty() || *end != '\0' || errno == ERANGE)
+    throw std::invalid_argument(option + " needs an integer, got '" + value + "'");
+  return x;
+}
+
+inline int int_arg(const std::string& option, const std::string& value) {
+  const long long x = integer_arg(option, value);
+  if (x < INT_MIN || x > INT_MAX)
+    throw std::invalid_argument(option + " needs an integer within the range of int, got '" + value + "'");
+  return static_cast<int>(x);
+}
+
+}  // namespace cases
