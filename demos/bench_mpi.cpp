@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cases/args.hpp"
 #include "cases/dam_break.hpp"
 #include "fsi/mpi.hpp"
 #include "sph/fluid_system.hpp"
@@ -43,16 +44,26 @@ int main(int argc, char** argv) {
   spec.diffusion = sph::DensityDiffusion::Fourtakas;
   int steps = 40, warmup = 5;
   double weak = 0.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--dx") spec.dx = std::stod(v);
-    else if (a == "--weak") weak = std::stod(v);
-    else if (a == "--steps") steps = std::stoi(v);
-    else if (a == "--warmup") warmup = std::stoi(v);
-    else if (a == "--threads") spec.threads = std::stoi(v);
+  for (int i = 1; i < argc; i += 2) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "bench_mpi: %s needs a value\n", a.c_str());
+      return 2;
+    }
+    const std::string v = argv[i + 1];
+    try {
+    if (a == "--dx") spec.dx = cases::number_arg(a, v);
+    else if (a == "--weak") weak = cases::number_arg(a, v);
+    else if (a == "--steps") steps = cases::int_arg(a, v);
+    else if (a == "--warmup") warmup = cases::int_arg(a, v);
+    else if (a == "--threads") spec.threads = cases::int_arg(a, v);
     else if (a == "--diffusion") spec.diffusion = sph::density_diffusion_from_string(v);
     else {
       std::fprintf(stderr, "bench_mpi: unknown option %s\n", a.c_str());
+      return 2;
+    }
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "bench_mpi: %s\n", e.what());
       return 2;
     }
   }

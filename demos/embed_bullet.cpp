@@ -21,15 +21,37 @@
 
 #include "fsi/world.hpp"
 
+namespace {
+
+// A number on the command line, read whole ("--end-time 1s" is refused, not read as 1).
+double number_arg(const char* option, const char* value) {
+  char* end = nullptr;
+  const double x = std::strtod(value, &end);
+  if (end == value || *end != '\0' || !std::isfinite(x)) {
+    std::fprintf(stderr, "embed_bullet: %s needs a number, got '%s'\n", option, value);
+    std::exit(2);
+  }
+  return x;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   int threads = 0;
   double t_end = 1.0;
   double tolerance = 0.05;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--end-time" && i + 1 < argc) t_end = std::atof(argv[++i]);
-    else if (a == "--tolerance" && i + 1 < argc) tolerance = std::atof(argv[++i]);
+    if (a == "--threads" && i + 1 < argc) {
+      const double n = number_arg("--threads", argv[++i]);
+      if (n != std::floor(n) || n < 0 || n > 1024) {
+        std::fprintf(stderr, "embed_bullet: --threads needs a whole number from 0 to 1024, got '%s'\n", argv[i]);
+        return 2;
+      }
+      threads = static_cast<int>(n);
+    }
+    else if (a == "--end-time" && i + 1 < argc) t_end = number_arg("--end-time", argv[++i]);
+    else if (a == "--tolerance" && i + 1 < argc) tolerance = number_arg("--tolerance", argv[++i]);
     else {
       std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T, --tolerance F)\n", argv[i]);
       return 2;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 
+#include "cases/args.hpp"
 #include "cases/channel.hpp"
 
 int run(int argc, char** argv) {
@@ -26,16 +27,16 @@ int run(int argc, char** argv) {
       if (i + 1 >= argc) { std::fprintf(stderr, "%s needs a value\n", a.c_str()); std::exit(2); }
       return argv[++i];
     };
-    if (a == "--nz") spec.nz = std::stoi(next());
+    if (a == "--nz") spec.nz = cases::int_arg(a, next());
     else if (a == "--full") full = true;
     else if (a == "--out") out = next();
     else if (a == "--approach") which = next();
-    else if (a == "--couette") { spec.top_velocity = std::stod(next()); spec.force = 0.0; }
-    else if (a == "--threads") spec.threads = std::stoi(next());
-    else if (a == "--h-over-dx") spec.h_over_dx = std::stod(next());
-    else if (a == "--c-factor") spec.c_factor = std::stod(next());
+    else if (a == "--couette") { spec.top_velocity = cases::number_arg(a, next()); spec.force = 0.0; }
+    else if (a == "--threads") spec.threads = cases::int_arg(a, next());
+    else if (a == "--h-over-dx") spec.h_over_dx = cases::number_arg(a, next());
+    else if (a == "--c-factor") spec.c_factor = cases::number_arg(a, next());
     else if (a == "--kernel") spec.kernel = sph::kernel_from_string(next());
-    else if (a == "--end") t_end = std::stod(next());
+    else if (a == "--end") t_end = cases::number_arg(a, next());
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   spec.lx = full ? 1e-3 : 0.2e-3;

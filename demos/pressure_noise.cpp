@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cases/args.hpp"
 #include "cases/dam_break.hpp"
 #include "cases/tank.hpp"
 
@@ -34,20 +35,29 @@ constexpr Variant kVariants[] = {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   double tank_time = 3.0, dam_dx = 0.017, dam_time = 0.6;
   int threads = 2, tank = 1, dam = 1, from = 0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
-    const double v = std::stod(argv[i + 1]);
-    if (a == "--tank-time") tank_time = v;
-    else if (a == "--dam-dx") dam_dx = v;
-    else if (a == "--dam-time") dam_time = v;
-    else if (a == "--threads") threads = static_cast<int>(v);
-    else if (a == "--tank") tank = static_cast<int>(v);
-    else if (a == "--dam") dam = static_cast<int>(v);
-    else if (a == "--from") from = static_cast<int>(v);
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "pressure_noise: %s needs a value\n", a.c_str());
+      return 2;
+    }
+    const std::string v = argv[i + 1];
+    try {
+      if (a == "--tank-time") tank_time = cases::number_arg(a, v);
+      else if (a == "--dam-dx") dam_dx = cases::number_arg(a, v);
+      else if (a == "--dam-time") dam_time = cases::number_arg(a, v);
+      else if (a == "--threads") threads = cases::int_arg(a, v);
+      else if (a == "--tank") tank = cases::int_arg(a, v);
+      else if (a == "--dam") dam = cases::int_arg(a, v);
+      else if (a == "--from") from = cases::int_arg(a, v);
+      else { std::fprintf(stderr, "pressure_noise: unknown option %s\n", a.c_str()); return 2; }
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "pressure_noise: %s\n", e.what());
+      return 2;
+    }
   }
   for (const Variant& v : kVariants) {
     if (!tank) break;
@@ -89,4 +99,13 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // sph::InputError, or a run whose state went bad
+    std::fprintf(stderr, "pressure_noise: %s\n", e.what());
+  }
+  return 1;
 }
