@@ -96,6 +96,41 @@ TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][mark
   }
 }
 
+TEST_CASE("a sphere's markers are their own mirror images through its three planes", "[fsi][markers]") {
+  // A sphere centred on a symmetry plane of the fluid's lattice must feel no sideways force from
+  // its sampling: its markers are mirrored through x = 0, y = 0 and z = 0, at every radius (a
+  // Fibonacci spiral was not, and its relaxed fluid pushed the sphere sideways by 1% of rho g V).
+  const double dx = 0.01;
+  for (double radius : {0.025, 0.04, 0.0537, 0.08, 0.16}) {
+    BodyDesc sphere;
+    sphere.shape = ShapeKind::Sphere;
+    sphere.radius = radius;
+    const auto m = fsi::sample_markers(sphere, dx, 3);
+    double worst = 0.0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (const Vec3& x : m.pos) {
+        Vec3 image = x;
+        image[axis] = -image[axis];
+        double nearest = 1.0;
+        for (const Vec3& y : m.pos) nearest = std::min(nearest, (y - image).norm());
+        worst = std::max(worst, nearest);
+      }
+    INFO("radius " << radius / dx << " dx, " << m.pos.size() << " markers: farthest mirror image "
+                   << worst / dx << " dx from a marker");
+    CHECK(worst < 1e-12 * dx);
+    // Each layer keeps one marker per dx^2 of its sphere to within two.
+    for (int k = 0; k < 3; ++k) {
+      const double r = radius - (k + 0.5) * dx;
+      if (r <= 0.5 * dx) break;
+      long on = 0;
+      for (const Vec3& x : m.pos) on += std::abs(x.norm() - r) < 1e-9 * dx;
+      const double want = 4.0 * std::numbers::pi * r * r / (dx * dx);
+      INFO("layer " << k << ": " << on << " markers against " << want);
+      CHECK(std::abs(on - want) <= 2.0);
+    }
+  }
+}
+
 namespace {
 
 struct BoxInBox {

@@ -252,15 +252,43 @@ class ConformingSampler {
     for (double r = rho; r >= 0.25 * dx_; r -= dx_, ++i) ring(z, r, parity + i);
     if (rho - i * dx_ > -0.75 * dx_ && rho - (i - 1) * dx_ >= 0.75 * dx_) add(Vec3(0, 0, z));
   }
-  // A sphere of radius r about c: a Fibonacci spiral at one marker per dx^2 of its area
-  // (equal-area bands in z from +r to -r).
+  // A sphere of radius r about c: a marker at each pole and rings of latitude between them,
+  // one spacing apart along the meridian (polar angles j pi / nb), each ring with one marker per
+  // dx^2 of its band's area. The rings of the two hemispheres mirror each other, and each holds
+  // an even number of markers at azimuths 2 pi (i + 0 or 1/2) / m: so the markers are mirror
+  // images of each other through the planes x = 0, y = 0 and z = 0, and a sphere centred on a
+  // symmetry plane of the fluid's lattice feels no sideways force from its sampling. (A
+  // Fibonacci spiral, as even, has no mirror symmetry: a relaxed sphere felt 1% of rho g V
+  // sideways.) Counts are rounded cumulatively from the pole, so the whole sphere keeps
+  // 4 pi r^2 / dx^2 markers to within two. The poles are on the x axis, away from where a
+  // body rests under gravity along -z: with a pole at the contact point (its single marker,
+  // the nearest ring a spacing away) the heavy sphere at rest carried 5.4% more than rho g V,
+  // against 2.6-4.3% with the contact elsewhere on the rings (docs/VALIDATION.md).
   void spherical(const Vec3& c, double r) {
-    const long n = std::max(1L, std::lround(4.0 * std::numbers::pi * r * r / (dx_ * dx_)));
-    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-    for (long i = 0; i < n; ++i) {
-      const double z = 1.0 - 2.0 * (i + 0.5) / n;
-      const double rho = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * i;
-      add(c + r * Vec3(rho * std::cos(phi), rho * std::sin(phi), z));
+    const double pi = std::numbers::pi, area = 4.0 * pi * r * r / (dx_ * dx_);
+    const long nb = std::max(2L, std::lround(pi * r / dx_));
+    const auto even = [](double x) { return 2 * std::max(0L, std::lround(0.5 * x)); };
+    // Markers from the pole to ring j's band's far edge (the cap's area, in dx^2): the pole's
+    // one and the rings' even counts.
+    const auto upto = [&](long j) {
+      return 1 + even(0.5 * area * (1.0 - std::cos(pi * (j + 0.5) / nb)) - 1.0);
+    };
+    const long total = 2 + even(area - 2.0);
+    for (long j = 0; j <= nb; ++j) {
+      const long k = std::min(j, nb - j);  // the ring's mirror in the upper hemisphere
+      if (k == 0) {
+        add(c + Vec3(j == 0 ? r : -r, 0, 0));
+        continue;
+      }
+      const long m = 2 * k == nb ? total - 2 * upto(k - 1) : upto(k) - upto(k - 1);
+      if (m <= 0) continue;
+      const double theta = pi * k / nb, off = (k & 1) ? 0.5 : 0.0;
+      const double along = 2 * k == nb ? 0.0 : (j == k ? 1.0 : -1.0) * std::cos(theta);
+      const double rho = std::sin(theta);
+      for (long i = 0; i < m; ++i) {
+        const double phi = 2.0 * pi * (i + off) / m;
+        add(c + r * Vec3(along, rho * std::cos(phi), rho * std::sin(phi)));
+      }
     }
   }
 
