@@ -9,7 +9,9 @@ writes docs/resolution_cube.png, docs/resolution_sphere.png, docs/resolution_flo
 cases present in the file (the figures of docs/VALIDATION.md are in docs/data/resolution.csv).
 Lines are resolution_study's "csv," lines, other lines are skipped; for the same case, approach,
 margin, damping, averaging window and resolution the last line counts. One curve per case,
-approach, margin, damping and window.
+approach, margin, damping and window. The sphere's lines whose damping column ends in "rings"
+are of its mirror-symmetric sampling (2026-12-25); its other lines, of the Fibonacci spiral
+before it, are drawn dashed and faint.
 """
 import sys
 
@@ -53,20 +55,23 @@ def main(src, outdir):
             series.setdefault(label, []).append((across, float(r["error_pct"])))
         if not series:
             continue
-        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        fig, ax = plt.subplots(figsize=(6.4, 4.2 + 0.18 * len(series)))
         ax.axhspan(-TARGET, TARGET, color="0.9", label=f"target +-{TARGET:g}% (at 8 across)")
         ax.axhline(0.0, color="0.5", lw=0.8)
-        markers = iter("osD^v<>")
+        markers = iter("osD^v<>ph*X")
         for label, pts in sorted(series.items()):
             pts.sort()
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=next(markers), label=label)
+            old = case == "sphere" and "rings" not in label
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=next(markers),
+                    label=label + (" (spiral, before)" if old else ""),
+                    ls="--" if old else "-", alpha=0.45 if old else 1.0, lw=0.9 if old else 1.5)
         ax.set_xscale("log", base=2)
         ax.set_xticks([4, 8, 16])
         ax.get_xaxis().set_major_formatter(matplotlib.ticker.ScalarFormatter())
         ax.set_xlabel("particles across the body")
         ax.set_ylabel("error, %")
         ax.set_title(TITLES[case], fontsize=10)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14))
         ax.grid(True, which="both", lw=0.3)
         fig.tight_layout()
         dst = f"{outdir}/resolution_{case}.png"

@@ -96,6 +96,24 @@ TEST_CASE("markers fill a shell one support deep inside each shape", "[fsi][mark
   }
 }
 
+namespace {
+
+// The farthest that a marker's mirror image through x = 0, y = 0 or z = 0 lies from a marker.
+double mirror_mismatch(const std::vector<Vec3>& pos) {
+  double worst = 0.0;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const Vec3& x : pos) {
+      Vec3 image = x;
+      image[axis] = -image[axis];
+      double nearest = 1.0;
+      for (const Vec3& y : pos) nearest = std::min(nearest, (y - image).norm());
+      worst = std::max(worst, nearest);
+    }
+  return worst;
+}
+
+}  // namespace
+
 TEST_CASE("a sphere's markers are their own mirror images through its three planes", "[fsi][markers]") {
   // A sphere centred on a symmetry plane of the fluid's lattice must feel no sideways force from
   // its sampling: its markers are mirrored through x = 0, y = 0 and z = 0, at every radius (a
@@ -106,15 +124,7 @@ TEST_CASE("a sphere's markers are their own mirror images through its three plan
     sphere.shape = ShapeKind::Sphere;
     sphere.radius = radius;
     const auto m = fsi::sample_markers(sphere, dx, 3);
-    double worst = 0.0;
-    for (int axis = 0; axis < 3; ++axis)
-      for (const Vec3& x : m.pos) {
-        Vec3 image = x;
-        image[axis] = -image[axis];
-        double nearest = 1.0;
-        for (const Vec3& y : m.pos) nearest = std::min(nearest, (y - image).norm());
-        worst = std::max(worst, nearest);
-      }
+    const double worst = mirror_mismatch(m.pos);
     INFO("radius " << radius / dx << " dx, " << m.pos.size() << " markers: farthest mirror image "
                    << worst / dx << " dx from a marker");
     CHECK(worst < 1e-12 * dx);
@@ -128,6 +138,33 @@ TEST_CASE("a sphere's markers are their own mirror images through its three plan
       INFO("layer " << k << ": " << on << " markers against " << want);
       CHECK(std::abs(on - want) <= 2.0);
     }
+  }
+}
+
+TEST_CASE("cylinders' and capsules' markers are their own mirror images through their three planes",
+          "[fsi][markers]") {
+  // The same for the other curved primitives (axis z), thick and thin: the rings' counts are
+  // even and their stagger is the same at both ends (the cylinder's two caps had opposite
+  // parities before).
+  const double dx = 0.01;
+  struct Shape {
+    ShapeKind kind;
+    double radius, half_height;
+  };
+  for (const Shape& sh : {Shape{ShapeKind::Cylinder, 0.06, 0.09}, Shape{ShapeKind::Cylinder, 0.08, 0.02},
+                          Shape{ShapeKind::Cylinder, 0.02, 0.1}, Shape{ShapeKind::Cylinder, 0.0437, 0.0612},
+                          Shape{ShapeKind::Capsule, 0.05, 0.06}, Shape{ShapeKind::Capsule, 0.02, 0.1},
+                          Shape{ShapeKind::Capsule, 0.0437, 0.0251}}) {
+    BodyDesc s;
+    s.shape = sh.kind;
+    s.radius = sh.radius;
+    s.half_height = sh.half_height;
+    const auto m = fsi::sample_markers(s, dx, 3);
+    const double worst = mirror_mismatch(m.pos);
+    INFO((sh.kind == ShapeKind::Cylinder ? "cylinder" : "capsule") << " radius " << sh.radius / dx
+         << " dx, half height " << sh.half_height / dx << " dx, " << m.pos.size()
+         << " markers: farthest mirror image " << worst / dx << " dx from a marker");
+    CHECK(worst < 1e-12 * dx);
   }
 }
 

@@ -160,14 +160,14 @@ class ConformingSampler {
           core(-zc, zc, rc);
         } else {  // a disc: planes of concentric rings
           const long n = std::max(1L, std::lround(2.0 * zc / dx_));
-          for (long j = 0; j < n; ++j) disc(-zc + (j + 0.5) * 2.0 * zc / n, rc - 0.5 * dx_, static_cast<int>(j));
+          for (long j = 0; j < n; ++j) disc(-zc + (j + 0.5) * 2.0 * zc / n, rc - 0.5 * dx_, mirrored(j, n - 1));
         }
         return;
       }
       disc(zeta, rho, 0);
-      disc(-zeta, rho, 1);
+      disc(-zeta, rho, 0);
       const long n = std::max(0L, std::lround(2.0 * zeta / dx_) - 1);  // side rings between the caps
-      for (long j = 1; j <= n; ++j) ring(-zeta + j * 2.0 * zeta / (n + 1), rho, static_cast<int>(j));
+      for (long j = 1; j <= n; ++j) ring(-zeta + j * 2.0 * zeta / (n + 1), rho, mirrored(j, n + 1));
     }
   }
 
@@ -198,7 +198,7 @@ class ConformingSampler {
           z = h + r * std::sin(th);
           rho = r * std::cos(th);
         }
-        ring(z, rho, static_cast<int>(j));
+        ring(z, rho, mirrored(j, n - 1));
       }
     }
   }
@@ -210,35 +210,39 @@ class ConformingSampler {
   // dx) would break either way; taken the other way, the next layer put a disc or a slice half
   // a spacing from this one. Hence the margin.
   bool thin(double v) const { return v <= (0.5 + 1e-9) * dx_; }
+  // The stagger parity of slice or ring j of 0..last, the same for j and its mirror last - j,
+  // so that the sampling is symmetric about the shape's middle plane.
+  static int mirrored(long j, long last) { return static_cast<int>(std::min(j, last - j) & 1); }
   void add(const Vec3& x) {
     out_.pos.push_back(x);
     out_.proj.push_back(analytic_nearest_surface_point(s_, x));
   }
   // A core of radius rc <= dx along the axis from z0 to z1: slices one spacing apart, each with
-  // pi rc^2 / dx^2 markers (one on the axis, or a ring at 0.7 rc).
+  // pi rc^2 / dx^2 markers (on the axis, and an even number on a ring at 0.7 rc).
   void core(double z0, double z1, double rc) {
     const long n = std::max(1L, std::lround((z1 - z0) / dx_));
     const long m = std::max(1L, std::lround(std::numbers::pi * rc * rc / (dx_ * dx_)));
     for (long j = 0; j < n; ++j) {
       const double z = z0 + (j + 0.5) * (z1 - z0) / n;
-      if (m == 1) {
-        add(Vec3(0, 0, z));
-        continue;
-      }
-      for (long i = 0; i < m; ++i) {
-        const double phi = 2.0 * std::numbers::pi * (i + 0.5 * (j & 1)) / m;
+      // An odd count puts one on the axis, so that the ring's count is even and the slice is
+      // its own mirror image through x = 0 and y = 0.
+      if (m & 1) add(Vec3(0, 0, z));
+      const long ring = m & ~1L;
+      for (long i = 0; i < ring; ++i) {
+        const double phi = 2.0 * std::numbers::pi * (i + 0.5 * mirrored(j, n - 1)) / ring;
         add(Vec3(0.7 * rc * std::cos(phi), 0.7 * rc * std::sin(phi), z));
       }
     }
   }
   // A ring of radius rho at height z, one marker per spacing, staggered by half a spacing
-  // between neighbouring rings.
+  // between neighbouring rings. The count is even, so that the ring is its own mirror image
+  // through x = 0 and y = 0 (as the sphere's, below).
   void ring(double z, double rho, int parity) {
     if (rho < 0.25 * dx_) {
       add(Vec3(0, 0, z));
       return;
     }
-    const long n = std::max(1L, std::lround(2.0 * std::numbers::pi * rho / dx_));
+    const long n = std::max(2L, 2 * std::lround(std::numbers::pi * rho / dx_));
     const double off = (parity & 1) ? 0.5 : 0.0;
     for (long i = 0; i < n; ++i) {
       const double phi = 2.0 * std::numbers::pi * (i + off) / n;
