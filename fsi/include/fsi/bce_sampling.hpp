@@ -63,8 +63,9 @@ struct MarkerSample {
 //   outer layer dx/2 inside). For meshes the inside test runs once per lattice row (the row's
 //   crossings with the triangles), the distance only inside;
 // - sphere, cylinder, capsule: layers parallel to the surface at depths (k + 1/2) dx, each
-//   covered at about one marker per dx^2 (rings, and Fibonacci spirals on spherical parts),
-//   so the fluid sees a smooth surface instead of a lattice staircase, the outer layer dx/2
+//   covered at about one marker per dx^2 (rings of even counts; a sphere's about its x axis,
+//   with a marker at each pole), mirror images of each other through the planes x = 0, y = 0
+//   and z = 0 of the body's frame, so the fluid sees a smooth surface instead of a lattice staircase, the outer layer dx/2
 //   inside; a core thinner than a spacing is filled with discs, rings or a line of markers.
 // Deterministic: the same markers in the same order on every run.
 MarkerSample sample_markers(const ShapeQuery& shape, double dx, int layers);
