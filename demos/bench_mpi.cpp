@@ -38,8 +38,7 @@ void rss_bytes(double& now, double& peak) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
-  fsi::MpiSession mpi(argc, argv);
+int run(fsi::MpiSession& mpi, int argc, char** argv) {
   cases::DamBreakSpec spec;
   spec.diffusion = sph::DensityDiffusion::Fourtakas;
   int steps = 40, warmup = 5;
@@ -52,20 +51,25 @@ int main(int argc, char** argv) {
     }
     const std::string v = argv[i + 1];
     try {
-    if (a == "--dx") spec.dx = cases::number_arg(a, v);
-    else if (a == "--weak") weak = cases::number_arg(a, v);
-    else if (a == "--steps") steps = cases::int_arg(a, v);
-    else if (a == "--warmup") warmup = cases::int_arg(a, v);
-    else if (a == "--threads") spec.threads = cases::int_arg(a, v);
-    else if (a == "--diffusion") spec.diffusion = sph::density_diffusion_from_string(v);
-    else {
-      std::fprintf(stderr, "bench_mpi: unknown option %s\n", a.c_str());
-      return 2;
-    }
+      if (a == "--dx") spec.dx = cases::number_arg(a, v);
+      else if (a == "--weak") weak = cases::number_arg(a, v);
+      else if (a == "--steps") steps = cases::int_arg(a, v);
+      else if (a == "--warmup") warmup = cases::int_arg(a, v);
+      else if (a == "--threads") spec.threads = cases::int_arg(a, v);
+      else if (a == "--diffusion") spec.diffusion = sph::density_diffusion_from_string(v);
+      else {
+        std::fprintf(stderr, "bench_mpi: unknown option %s\n", a.c_str());
+        return 2;
+      }
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "bench_mpi: %s\n", e.what());
       return 2;
     }
+  }
+  if (steps < 1 || warmup < 0 || weak < 0.0) {
+    std::fprintf(stderr, "bench_mpi: --steps needs at least 1 (got %d), --warmup at least 0 (got %d), "
+                 "--weak at least 0 particles a process (got %g)\n", steps, warmup, weak);
+    return 2;
   }
   // The water block holds 0.4 x 0.67 x 0.3 m (bench_dam_break's spacing_for).
   if (weak > 0.0) spec.dx = std::cbrt(0.4 * 0.67 * 0.3 / (weak * mpi.ranks()));
@@ -138,4 +142,14 @@ int main(int argc, char** argv) {
   std::printf("  halo per step: %.0f bytes and %.1f messages sent per process (mean)\n", sum[5] / mpi.ranks(),
               sum[6] / mpi.ranks());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  fsi::MpiSession mpi(argc, argv);
+  try {
+    return run(mpi, argc, argv);
+  } catch (const std::exception& e) {  // sph::InputError (a bad --dx or --threads), or a bad state
+    std::fprintf(stderr, "bench_mpi: %s\n", e.what());
+  }
+  return 1;
 }

@@ -28,7 +28,7 @@ double number_arg(const char* option, const char* value) {
   char* end = nullptr;
   const double x = std::strtod(value, &end);
   if (end == value || *end != '\0' || !std::isfinite(x)) {
-    std::fprintf(stderr, "embed_bullet: %s needs a number, got '%s'\n", option, value);
+    std::fprintf(stderr, "embed_bullet: %s needs a finite number, got '%s'\n", option, value);
     std::exit(2);
   }
   return x;
@@ -42,19 +42,34 @@ int main(int argc, char** argv) {
   double tolerance = 0.05;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) {
-      const double n = number_arg("--threads", argv[++i]);
-      if (n != std::floor(n) || n < 0 || n > 1024) {
+    if (a != "--threads" && a != "--end-time" && a != "--tolerance") {
+      std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T, --tolerance F)\n", argv[i]);
+      return 2;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "embed_bullet: %s needs a value\n", argv[i]);
+      return 2;
+    }
+    const double v = number_arg(argv[i], argv[i + 1]);
+    ++i;
+    if (a == "--threads") {
+      if (v != std::floor(v) || v < 0 || v > 1024) {
         std::fprintf(stderr, "embed_bullet: --threads needs a whole number from 0 to 1024, got '%s'\n", argv[i]);
         return 2;
       }
-      threads = static_cast<int>(n);
-    }
-    else if (a == "--end-time" && i + 1 < argc) t_end = number_arg("--end-time", argv[++i]);
-    else if (a == "--tolerance" && i + 1 < argc) tolerance = number_arg("--tolerance", argv[++i]);
-    else {
-      std::fprintf(stderr, "embed_bullet: unknown argument '%s' (expected --threads N, --end-time T, --tolerance F)\n", argv[i]);
-      return 2;
+      threads = static_cast<int>(v);
+    } else if (a == "--end-time") {
+      if (!(v >= 0.0)) {  // 0: the scene is set up and checked, not run
+        std::fprintf(stderr, "embed_bullet: --end-time needs a time of at least 0 s, got '%s'\n", argv[i]);
+        return 2;
+      }
+      t_end = v;
+    } else {
+      if (!(v > 0.0)) {
+        std::fprintf(stderr, "embed_bullet: --tolerance needs a fraction above 0, got '%s'\n", argv[i]);
+        return 2;
+      }
+      tolerance = v;
     }
   }
 

@@ -174,8 +174,12 @@ TEST_CASE("the demos' numbers are read whole, or refused naming the option and t
   CHECK(cases::number_arg("--alpha", "1e-2") == 0.01);
   CHECK(cases::int_arg("--relax", "400") == 400);
   CHECK(cases::integer_arg("--watch", "5000000000") == 5000000000LL);
-  CHECK_THROWS_WITH(cases::number_arg("--dx", "0.01x"), "--dx needs a number, got '0.01x'");
-  CHECK_THROWS_WITH(cases::number_arg("--dx", ""), "--dx needs a number, got ''");
+  CHECK_THROWS_WITH(cases::number_arg("--dx", "0.01x"), "--dx needs a finite number, got '0.01x'");
+  CHECK_THROWS_WITH(cases::number_arg("--dx", ""), "--dx needs a finite number, got ''");
+  // strtod reads these whole; a run to t = nan never stops, one to inf never starts.
+  CHECK_THROWS_WITH(cases::number_arg("--end", "nan"), "--end needs a finite number, got 'nan'");
+  CHECK_THROWS_WITH(cases::number_arg("--tank-time", "inf"), "--tank-time needs a finite number, got 'inf'");
+  CHECK_THROWS_WITH(cases::number_arg("--dx", "1e999"), "--dx needs a finite number, got '1e999'");
   CHECK_THROWS_WITH(cases::int_arg("--relax", "abc"), "--relax needs an integer, got 'abc'");
   CHECK_THROWS_WITH(cases::int_arg("--n", "1.5"), "--n needs an integer, got '1.5'");
   CHECK_THROWS_WITH(cases::int_arg("--n", "5000000000"), Contains("within the range of int"));

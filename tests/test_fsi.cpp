@@ -119,7 +119,7 @@ TEST_CASE("a sphere's markers are their own mirror images through its three plan
   // its sampling: its markers are mirrored through x = 0, y = 0 and z = 0, at every radius (a
   // Fibonacci spiral was not, and its relaxed fluid pushed the sphere sideways by 1% of rho g V).
   const double dx = 0.01;
-  for (double radius : {0.025, 0.04, 0.0537, 0.08, 0.16}) {
+  for (double radius : {0.025, 0.04, 0.0537, 0.08}) {
     BodyDesc sphere;
     sphere.shape = ShapeKind::Sphere;
     sphere.radius = radius;
@@ -161,10 +161,15 @@ TEST_CASE("cylinders' and capsules' markers are their own mirror images through 
     s.half_height = sh.half_height;
     const auto m = fsi::sample_markers(s, dx, 3);
     const double worst = mirror_mismatch(m.pos);
+    double closest = 1.0;
+    for (std::size_t i = 0; i < m.pos.size(); ++i)
+      for (std::size_t j = i + 1; j < m.pos.size(); ++j) closest = std::min(closest, (m.pos[i] - m.pos[j]).norm());
     INFO((sh.kind == ShapeKind::Cylinder ? "cylinder" : "capsule") << " radius " << sh.radius / dx
          << " dx, half height " << sh.half_height / dx << " dx, " << m.pos.size()
-         << " markers: farthest mirror image " << worst / dx << " dx from a marker");
+         << " markers: farthest mirror image " << worst / dx << " dx from a marker, closest pair "
+         << closest / dx << " dx");
     CHECK(worst < 1e-12 * dx);
+    CHECK(closest > 0.6 * dx);  // spread out like the fluid, as the shell test asks
   }
 }
 

@@ -1,10 +1,11 @@
-// Numbers on the demos' command lines, read whole: "--relax abc" or "--dx 0.01x" is refused with
-// the option, the value and what was expected (std::stod alone says "stod", and reads "0.01x"
-// as 0.01).
+// Numbers on the demos' command lines, read whole: "--relax abc", "--dx 0.01x" or "--end nan" is
+// refused with the option, the value and what was expected (std::stod alone says "stod", reads
+// "0.01x" as 0.01, and takes "inf" and "nan").
 #pragma once
 
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -15,8 +16,8 @@ inline double number_arg(const std::string& option, const std::string& value) {
   char* end = nullptr;
   errno = 0;
   const double x = std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0' || errno == ERANGE)
-    throw std::invalid_argument(option + " needs a number, got '" + value + "'");
+  if (value.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(x))
+    throw std::invalid_argument(option + " needs a finite number, got '" + value + "'");
   return x;
 }
 
