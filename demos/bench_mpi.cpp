@@ -43,28 +43,15 @@ int run(fsi::MpiSession& mpi, int argc, char** argv) {
   spec.diffusion = sph::DensityDiffusion::Fourtakas;
   int steps = 40, warmup = 5;
   double weak = 0.0;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "bench_mpi: %s needs a value\n", a.c_str());
-      return 2;
-    }
-    const std::string v = argv[i + 1];
-    try {
-      if (a == "--dx") spec.dx = cases::number_arg(a, v);
-      else if (a == "--weak") weak = cases::number_arg(a, v);
-      else if (a == "--steps") steps = cases::int_arg(a, v);
-      else if (a == "--warmup") warmup = cases::int_arg(a, v);
-      else if (a == "--threads") spec.threads = cases::int_arg(a, v);
-      else if (a == "--diffusion") spec.diffusion = sph::density_diffusion_from_string(v);
-      else {
-        std::fprintf(stderr, "bench_mpi: unknown option %s\n", a.c_str());
-        return 2;
-      }
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "bench_mpi: %s\n", e.what());
-      return 2;
-    }
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i], v = cases::option_value(argc, argv, i);
+    if (a == "--dx") spec.dx = cases::number_arg(a, v);
+    else if (a == "--weak") weak = cases::number_arg(a, v);
+    else if (a == "--steps") steps = cases::int_arg(a, v);
+    else if (a == "--warmup") warmup = cases::int_arg(a, v);
+    else if (a == "--threads") spec.threads = cases::int_arg(a, v);
+    else if (a == "--diffusion") spec.diffusion = sph::density_diffusion_from_string(v);
+    else throw std::invalid_argument("unknown option " + a);
   }
   if (steps < 1 || warmup < 0 || weak < 0.0) {
     std::fprintf(stderr, "bench_mpi: --steps needs at least 1 (got %d), --warmup at least 0 (got %d), "
@@ -148,7 +135,10 @@ int main(int argc, char** argv) {
   fsi::MpiSession mpi(argc, argv);
   try {
     return run(mpi, argc, argv);
-  } catch (const std::exception& e) {  // sph::InputError (a bad --dx or --threads), or a bad state
+  } catch (const std::invalid_argument& e) {  // an option, or sph::InputError (a bad --dx, say)
+    std::fprintf(stderr, "bench_mpi: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {  // a run whose state went bad
     std::fprintf(stderr, "bench_mpi: %s\n", e.what());
   }
   return 1;

@@ -38,26 +38,16 @@ constexpr Variant kVariants[] = {
 int run(int argc, char** argv) {
   double tank_time = 3.0, dam_dx = 0.017, dam_time = 0.6;
   int threads = 2, tank = 1, dam = 1, from = 0;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "pressure_noise: %s needs a value\n", a.c_str());
-      return 2;
-    }
-    const std::string v = argv[i + 1];
-    try {
-      if (a == "--tank-time") tank_time = cases::number_arg(a, v);
-      else if (a == "--dam-dx") dam_dx = cases::number_arg(a, v);
-      else if (a == "--dam-time") dam_time = cases::number_arg(a, v);
-      else if (a == "--threads") threads = cases::int_arg(a, v);
-      else if (a == "--tank") tank = cases::int_arg(a, v);
-      else if (a == "--dam") dam = cases::int_arg(a, v);
-      else if (a == "--from") from = cases::int_arg(a, v);
-      else { std::fprintf(stderr, "pressure_noise: unknown option %s\n", a.c_str()); return 2; }
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "pressure_noise: %s\n", e.what());
-      return 2;
-    }
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i], v = cases::option_value(argc, argv, i);
+    if (a == "--tank-time") tank_time = cases::number_arg(a, v);
+    else if (a == "--dam-dx") dam_dx = cases::number_arg(a, v);
+    else if (a == "--dam-time") dam_time = cases::number_arg(a, v);
+    else if (a == "--threads") threads = cases::int_arg(a, v);
+    else if (a == "--tank") tank = cases::int_arg(a, v);
+    else if (a == "--dam") dam = cases::int_arg(a, v);
+    else if (a == "--from") from = cases::int_arg(a, v);
+    else throw std::invalid_argument("unknown option " + a);
   }
   for (const Variant& v : kVariants) {
     if (!tank) break;
@@ -104,7 +94,10 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
-  } catch (const std::exception& e) {  // sph::InputError, or a run whose state went bad
+  } catch (const std::invalid_argument& e) {  // an option, or sph::InputError
+    std::fprintf(stderr, "pressure_noise: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {  // a run whose state went bad
     std::fprintf(stderr, "pressure_noise: %s\n", e.what());
   }
   return 1;

@@ -26,10 +26,8 @@ int main(int argc, char** argv) {
   std::string damping = "fourtakas", series;
   bool end_given = false, settle_given = false;
   try {
-    for (int i = 1; i < argc; i += 2) {
-      const std::string a = argv[i];
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      const std::string v = argv[i + 1];
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i], v = cases::option_value(argc, argv, i);
       if (a == "--case") s.body = cases::parse_body_case(v);
       else if (a == "--across") s.across = cases::int_arg(a, v);
       else if (a == "--approach") {

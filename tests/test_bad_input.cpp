@@ -183,4 +183,12 @@ TEST_CASE("the demos' numbers are read whole, or refused naming the option and t
   CHECK_THROWS_WITH(cases::int_arg("--relax", "abc"), "--relax needs an integer, got 'abc'");
   CHECK_THROWS_WITH(cases::int_arg("--n", "1.5"), "--n needs an integer, got '1.5'");
   CHECK_THROWS_WITH(cases::int_arg("--n", "5000000000"), Contains("within the range of int"));
+  // An option's value, or the option named when the command line ends at it.
+  char prog[] = "demo", dx[] = "--dx", value[] = "0.01";
+  char* argv[] = {prog, dx, value, dx};
+  int i = 1;
+  CHECK(cases::option_value(4, argv, i) == "0.01");
+  CHECK(i == 2);
+  i = 3;
+  CHECK_THROWS_WITH(cases::option_value(4, argv, i), "--dx needs a value");
 }

@@ -12,6 +12,13 @@
 
 namespace cases {
 
+// The value after option argv[i] (i is moved onto it), or std::invalid_argument naming the
+// option when the command line ends there.
+inline std::string option_value(int argc, char** argv, int& i) {
+  if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
+  return argv[++i];
+}
+
 inline double number_arg(const std::string& option, const std::string& value) {
   char* end = nullptr;
   errno = 0;
