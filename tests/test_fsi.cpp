@@ -362,3 +362,36 @@ TEST_CASE("fluid plus a free body keep their total momentum over 1000 steps of v
     CHECK(drift < 1e-6);
   }
 }
+TEST_CASE("small curved bodies keep their markers apart at every size", "[fsi][markers]") {
+  // Radii and half-heights swept through every fraction of a spacing from 0.3 to 4 dx. A size
+  // just over a whole number of spacings leaves a core inside the last layer that is only just
+  // over half a spacing deep; its centre or axis markers stood 0.50-0.55 dx from the layer
+  // before they were taken out, and a ring of two of radius 0.25-0.3 dx put its pair 0.5-0.6 dx
+  // apart.
+  const double dx = 0.01;
+  int shapes = 0;
+  for (ShapeKind kind : {ShapeKind::Sphere, ShapeKind::Cylinder, ShapeKind::Capsule})
+    for (int ia = 6; ia <= 80; ++ia)
+      for (double b : {0.3, 0.55, 1.02, 1.3, 2.05, 2.5, 3.6}) {
+        if (kind == ShapeKind::Sphere && b != 0.3) continue;
+        BodyDesc s;
+        s.shape = kind;
+        s.radius = 0.05 * ia * dx;
+        s.half_height = b * dx;
+        const auto m = fsi::sample_markers(s, dx, 3);
+        double closest = 1.0;
+        for (std::size_t i = 0; i < m.pos.size(); ++i)
+          for (std::size_t j = i + 1; j < m.pos.size(); ++j) closest = std::min(closest, (m.pos[i] - m.pos[j]).norm());
+        const double volume = m.pos.size() * dx * dx * dx / shell_volume(s, 3 * dx);
+        INFO("shape " << int(kind) << ", radius " << s.radius / dx << " dx, half height " << b << " dx: "
+                      << m.pos.size() << " markers, closest pair " << closest / dx << " dx, volume "
+                      << volume << " of the shell's");
+        CHECK(closest >= (0.6 - 1e-9) * dx);
+        CHECK(mirror_mismatch(m.pos) < 1e-12 * dx);
+        // Bodies at least two spacings in radius and half-height keep their volume within 15%
+        // (0.87-1.13 over the sweep; the shell test holds larger ones within 6%).
+        if (s.radius >= 2.0 * dx && (kind == ShapeKind::Sphere || b >= 2.0)) CHECK(std::abs(volume - 1.0) < 0.15);
+        ++shapes;
+      }
+  CHECK(shapes == 75 * (1 + 7 + 7));
+}

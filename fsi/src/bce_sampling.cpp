@@ -1,7 +1,9 @@
 #include "fsi/bce_sampling.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "mesh_query.hpp"
@@ -143,7 +145,9 @@ class ConformingSampler {
     for (int k = 0; k < layers; ++k) {
       const double r = s_.radius - (k + 0.5) * dx_;
       if (thin(r)) {  // the core: one marker at the centre
+        const std::size_t from = out_.pos.size();
         add(Vec3::Zero());
+        drop_crowded(from);
         return;
       }
       spherical(Vec3::Zero(), r);
@@ -156,12 +160,14 @@ class ConformingSampler {
       const double d = (k + 0.5) * dx_, rho = a - d, zeta = b - d;
       if (thin(rho) || thin(zeta)) {  // the rest is at most two spacings thick
         const double rc = a - k * dx_, zc = b - k * dx_;
+        const std::size_t from = out_.pos.size();
         if (thin(rho)) {  // a rod
           core(-zc, zc, rc);
         } else {  // a disc: planes of concentric rings
           const long n = std::max(1L, std::lround(2.0 * zc / dx_));
           for (long j = 0; j < n; ++j) disc(-zc + (j + 0.5) * 2.0 * zc / n, rc - 0.5 * dx_, mirrored(j, n - 1));
         }
+        drop_crowded(from);
         return;
       }
       disc(zeta, rho, 0);
@@ -177,7 +183,9 @@ class ConformingSampler {
       const double r = a - (k + 0.5) * dx_;
       if (thin(r)) {  // the core, its round ends as half a radius of full section
         const double rc = a - k * dx_;
+        const std::size_t from = out_.pos.size();
         core(-h - 0.5 * rc, h + 0.5 * rc, rc);
+        drop_crowded(from);
         return;
       }
       // Rings at equal steps of arc length along the profile (pole, hemisphere, side,
@@ -217,6 +225,41 @@ class ConformingSampler {
     out_.pos.push_back(x);
     out_.proj.push_back(analytic_nearest_surface_point(s_, x));
   }
+  // Takes out the core's markers (those from index `from` on) that stand within 0.6 dx of a
+  // layer's marker placed before them. A core is what is left inside the last layer; when that
+  // layer is just over half a spacing deep (a radius or half-height just over a whole number of
+  // spacings), the core's few markers would crowd it, at 0.5-0.6 dx. Mirror images are at the
+  // same distances, so the sampling stays symmetric.
+  void drop_crowded(std::size_t from) {
+    const double reach = 0.6 * dx_;
+    auto cell = [reach](const Vec3& x) {
+      return std::array<long, 3>{std::lround(std::floor(x.x() / reach)), std::lround(std::floor(x.y() / reach)),
+                                 std::lround(std::floor(x.z() / reach))};
+    };
+    std::map<std::array<long, 3>, std::vector<std::size_t>> layers;  // the markers before `from`, by cell
+    for (std::size_t i = 0; i < from; ++i) layers[cell(out_.pos[i])].push_back(i);
+    auto crowded = [&](const Vec3& x) {
+      const auto c = cell(x);
+      for (long i = -1; i <= 1; ++i)
+        for (long j = -1; j <= 1; ++j)
+          for (long k = -1; k <= 1; ++k) {
+            const auto it = layers.find({c[0] + i, c[1] + j, c[2] + k});
+            if (it == layers.end()) continue;
+            for (std::size_t m : it->second)
+              if ((out_.pos[m] - x).norm() <= reach) return true;
+          }
+      return false;
+    };
+    std::size_t kept = from;
+    for (std::size_t i = from; i < out_.pos.size(); ++i) {
+      if (crowded(out_.pos[i])) continue;
+      out_.pos[kept] = out_.pos[i];
+      out_.proj[kept] = out_.proj[i];
+      ++kept;
+    }
+    out_.pos.resize(kept);
+    out_.proj.resize(kept);
+  }
   // A core of radius rc <= dx along the axis from z0 to z1: slices one spacing apart, each with
   // pi rc^2 / dx^2 markers (on the axis, and an even number on a ring at 0.7 rc).
   void core(double z0, double z1, double rc) {
@@ -236,13 +279,15 @@ class ConformingSampler {
   }
   // A ring of radius rho at height z, one marker per spacing, staggered by half a spacing
   // between neighbouring rings. The count is even, so that the ring is its own mirror image
-  // through x = 0 and y = 0 (as the sphere's, below).
+  // through x = 0 and y = 0 (as the sphere's, below). A ring of two stands at least 0.35 dx
+  // out, so that its pair is no nearer than 0.7 dx.
   void ring(double z, double rho, int parity) {
     if (rho < 0.25 * dx_) {
       add(Vec3(0, 0, z));
       return;
     }
     const long n = std::max(2L, 2 * std::lround(std::numbers::pi * rho / dx_));
+    if (n == 2) rho = std::max(rho, 0.35 * dx_);
     const double off = (parity & 1) ? 0.5 : 0.0;
     for (long i = 0; i < n; ++i) {
       const double phi = 2.0 * std::numbers::pi * (i + off) / n;
