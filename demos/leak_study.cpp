@@ -8,8 +8,9 @@
 //
 // The scene is cases::make_leak_tank (demos/cases/leaks.hpp). Prints a line every
 // --report-every seconds and a summary line; --trace 1 prints each particle that first gets
-// past dx/2 (time, position, velocity, density, pressure); --watch ID prints, every 10 steps from
-// --watch-from T, that particle's state and its pressure accelerations from markers and fluid.
+// past dx/2 (time, position, velocity, density, pressure) and each one removed (where it was last
+// seen); --watch ID prints, every 10 steps from --watch-from T, that particle's state and its
+// pressure accelerations from markers and fluid.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -112,6 +113,7 @@ int main(int argc, char** argv) {
     while (sys->time() < end) {
       sys->step();
       ++steps;
+      const std::size_t removed_before = leaks.removals.size();
       leaks.check(*sys);
       const auto& ps = sys->particles();
       if (watch_id >= 0 && sys->time() >= watch_from && steps % 10 == 0) watch(*sys, leaks, watch_id);
@@ -122,6 +124,13 @@ int main(int argc, char** argv) {
                       sys->time(), static_cast<long long>(ps.id[i]), ps.pos[i].x(), ps.pos[i].y(),
                       ps.pos[i].z(), leaks.depth(ps.pos[i]) / sys->dx(), ps.vel[i].x(), ps.vel[i].y(),
                       ps.vel[i].z(), ps.rho[i], ps.p[i]);
+      if (trace)
+        for (std::size_t k = removed_before; k < leaks.removals.size(); ++k) {
+          const auto& r = leaks.removals[k];
+          std::printf("  removed: t %.4f id %lld, last seen at (%.4f %.4f %.4f) depth %.2f dx rho %.1f%s\n", r.time,
+                      static_cast<long long>(r.id), r.last_at.x(), r.last_at.y(), r.last_at.z(), r.last_depth,
+                      r.last_rho, r.spilled ? ", spilled" : "");
+        }
       if (sys->time() >= next - 1e-12) {
         next += every;
         std::printf("t %.2f steps %ld past %ld entered %ld through %ld deepest %.2f dx spilled %ld "

@@ -63,6 +63,8 @@ LeakCounter::LeakCounter(const sph::FluidSystem& sys, const LeakGeometry& geo)
     if (ps.kind[i] == sph::Kind::Fluid) lo = std::min<std::int64_t>(lo, ps.id[i]), hi = std::max<std::int64_t>(hi, ps.id[i]);
   id0_ = hi >= lo ? lo : 0;
   state_.assign(hi >= lo ? hi - lo + 1 : 0, kAbsent);
+  last_at_.assign(state_.size(), sph::Vec3::Zero());
+  last_rho_.assign(state_.size(), 0.0);
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.kind[i] == sph::Kind::Fluid) state_[ps.id[i] - id0_] = kLive;
 }
@@ -96,6 +98,8 @@ void LeakCounter::check(const sph::FluidSystem& sys) {
     const sph::Vec3& x = ps.pos[i];
     const std::size_t k = static_cast<std::size_t>(ps.id[i] - id0_);
     seen_[k] = 1;
+    last_at_[k] = x;
+    last_rho_[k] = ps.rho[i];
     std::uint8_t& s = state_[k];
     if (s & kSpilled) continue;
     const bool outside_plan = x.x() < geo_.lo.x() || x.x() > geo_.hi.x() || x.y() < geo_.lo.y() ||
@@ -125,8 +129,11 @@ void LeakCounter::check(const sph::FluidSystem& sys) {
   for (std::size_t k = 0; k < state_.size(); ++k) {
     if (!(state_[k] & kLive) || seen_[k]) continue;
     state_[k] &= static_cast<std::uint8_t>(~kLive);
-    if (state_[k] & kSpilled) ++removed_spilled;
+    const bool was_spilled = state_[k] & kSpilled;
+    if (was_spilled) ++removed_spilled;
     else ++removed_inside;
+    removals.push_back({id0_ + static_cast<std::int64_t>(k), sys.time(), last_at_[k], depth(last_at_[k]) / dx_,
+                        last_rho_[k], was_spilled});
   }
 }
 

@@ -65,6 +65,16 @@ class LeakCounter {
   sph::Vec3 deepest_at = sph::Vec3::Zero();  // where, m
   int layers = 0;            // marker layers of the tank
   std::vector<std::size_t> new_entries;  // particle indices first past dx/2 in the last check
+  // Each particle removed, as the check before its removal saw it.
+  struct Removal {
+    std::int64_t id = 0;
+    double time = 0.0;        // the time of the check that found it gone, s
+    sph::Vec3 last_at;        // its last position, m
+    double last_depth = 0.0;  // its last depth beyond the solids' surfaces, dx (< 0: in the fluid region)
+    double last_rho = 0.0;    // its last density, kg/m^3
+    bool spilled = false;
+  };
+  std::vector<Removal> removals;
 
   // Depth of x beyond the solids' surfaces, m (<= 0: in the fluid region).
   double depth(const sph::Vec3& x) const;
@@ -76,6 +86,8 @@ class LeakCounter {
   std::int64_t id0_ = 0;
   std::vector<std::uint8_t> state_;  // per fluid id - id0_
   std::vector<std::uint8_t> seen_;
+  std::vector<sph::Vec3> last_at_;  // per fluid id - id0_: the last position and density seen
+  std::vector<double> last_rho_;
 };
 
 }  // namespace cases
