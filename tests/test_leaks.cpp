@@ -68,3 +68,25 @@ TEST_CASE("violent dam break, base case to 2 s: no fluid enters the walls", "[lo
   CHECK(l.entered == 0);
   CHECK(l.deepest < 0.5);
 }
+
+TEST_CASE("violent dam break, h 1.5 dx without artificial viscosity: no fluid crosses the walls",
+          "[long][leaks][!mayfail]") {
+  // The matrix's weakest corner (docs/VALIDATION.md, "the whole product of the extremes"): n 15,
+  // h 1.5 dx, alpha 0, open tank, to t = 2 s (11,000 steps, about a minute on one thread). One
+  // particle went through the back corner in the slosh (t = 1.64 s, 3.14 dx deep, removed at
+  // 0.5 rho0): a particle inside a wall in tension feels no force from the compression-only
+  // wall, and with no viscosity nothing brakes it. Targets kept; hard bounds at the figures
+  // reached (1 through, 1 removed, 75 past dx/2) plus a margin.
+  cases::LeakSpec spec;
+  spec.n = 15;
+  spec.h_over_dx = 1.5;
+  spec.alpha = 0.0;
+  spec.closed = false;
+  spec.threads = 0;
+  const cases::LeakCounter l = run(spec, 2.0);
+  CHECK(l.through == 0);
+  CHECK(l.removed_inside == 0);
+  HARD_CHECK(l.through <= 3);
+  HARD_CHECK(l.removed_inside <= 3);
+  HARD_CHECK(l.entered <= 120);
+}
