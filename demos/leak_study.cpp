@@ -142,11 +142,11 @@ int main(int argc, char** argv) {
     const auto& r = sys->removed_by_reason();
     std::printf("%s: %zu fluid, t %.2f s, %ld steps, past dx/2 now %ld worst %ld, entered %ld, through "
                 "%ld, deepest %.2f dx (t %.3f at %.3f %.3f %.3f), spilled %ld, removed %zu (out of domain "
-                "%zu, too fast %zu, density %zu; spilled %ld, not spilled %ld), wall %.0f s\n",
+                "%zu, too fast %zu, density %zu; spilled %ld, not spilled %ld), backstopped %zu, wall %.0f s\n",
                 label, sys->fluid_count(), sys->time(), steps, leaks.past_now, leaks.past_worst,
                 leaks.entered, leaks.through, leaks.deepest, leaks.deepest_time, leaks.deepest_at.x(),
                 leaks.deepest_at.y(), leaks.deepest_at.z(), leaks.spilled, sys->removed_total(), r[0],
-                r[1], r[2], leaks.removed_spilled, leaks.removed_inside, wall());
+                r[1], r[2], leaks.removed_spilled, leaks.removed_inside, sys->backstopped(), wall());
   } catch (const std::exception& e) {
     std::printf("%s: failed after %.0f s: %s\n", label, wall(), e.what());
     return 1;

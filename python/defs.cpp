@@ -107,6 +107,7 @@ void bind_defs(py::module_& m) {
       .enumeration("no_slip", &SolverSettings::no_slip, kNoSlips, "mirror | linear")
       .field("no_slip_beta_max", &SolverSettings::no_slip_beta_max, "no_slip linear: the largest d_m / d_f")
       .field("wall_tension", &SolverSettings::wall_tension, "walls feel the fluid's tension")
+      .field("wall_backstop", &SolverSettings::wall_backstop, "fluid past a fixed wall's first marker layer goes no deeper")
       .enumeration("out_of_domain", &SolverSettings::out_of_domain, kOutflows, "remove | stop")
       .field("density_min", &SolverSettings::density_min, "density band's lower end, x rho0")
       .field("density_max", &SolverSettings::density_max, "density band's upper end, x rho0")

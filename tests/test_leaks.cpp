@@ -70,13 +70,13 @@ TEST_CASE("violent dam break, base case to 2 s: no fluid enters the walls", "[lo
 }
 
 TEST_CASE("violent dam break, h 1.5 dx without artificial viscosity: no fluid crosses the walls",
-          "[long][leaks][!mayfail]") {
+          "[long][leaks]") {
   // The matrix's weakest corner (docs/VALIDATION.md, "the whole product of the extremes"): n 15,
-  // h 1.5 dx, alpha 0, open tank, to t = 2 s (11,000 steps, about a minute on one thread). One
-  // particle went through the back corner in the slosh (t = 1.64 s, 3.14 dx deep, removed at
-  // 0.5 rho0): a particle inside a wall in tension feels no force from the compression-only
-  // wall, and with no viscosity nothing brakes it. Targets kept; hard bounds at the figures
-  // reached (1 through, 1 removed, 75 past dx/2) plus a margin.
+  // h 1.5 dx, alpha 0, open tank, to t = 2 s (11,000 steps, about a minute on one thread).
+  // Without the wall backstop (SolverSettings::wall_backstop) one particle went through the
+  // back corner in the slosh (t = 1.64 s, 3.14 dx deep, removed at 0.5 rho0): inside a wall and
+  // in tension a particle feels no force from the compression-only wall, and with no viscosity
+  // nothing brakes it. With it: none through, none removed, the deepest 0.51 dx.
   cases::LeakSpec spec;
   spec.n = 15;
   spec.h_over_dx = 1.5;
@@ -86,7 +86,9 @@ TEST_CASE("violent dam break, h 1.5 dx without artificial viscosity: no fluid cr
   const cases::LeakCounter l = run(spec, 2.0);
   CHECK(l.through == 0);
   CHECK(l.removed_inside == 0);
-  HARD_CHECK(l.through <= 3);
-  HARD_CHECK(l.removed_inside <= 3);
-  HARD_CHECK(l.entered <= 120);
+  HARD_CHECK(l.deepest < 1.0);  // none to the second layer's plane (0.51 dx reached)
+  // Target: none past the first layer's plane; reported, with a bound at the figure reached
+  // (57, at most 2 at a time) plus a margin. The backstop holds them at the plane.
+  CHECK_NOFAIL(l.entered == 0);
+  HARD_CHECK(l.entered <= 90);
 }

@@ -128,3 +128,80 @@ TEST_CASE("outflow settings out of range are refused naming the field", "[outflo
   REQUIRE_THROWS_WITH(sph::density_diffusion_from_string("delta"),
                       Contains("\"auto\", \"none\", \"molteni\" or \"fourtakas\", got \"delta\""));
 }
+
+TEST_CASE("a wall's solid: depth and direction past its faces, edges and corners", "[outflow][backstop]") {
+  // The wall backstop's geometry (sph::solid_depth): a tank's shell, open at the top, and a
+  // solid box, each 3 cm thick.
+  const std::array<bool, 3> none{false, false, false};
+  sph::SolidBox tank;
+  tank.lo = sph::Vec3::Zero();
+  tank.hi = sph::Vec3::Constant(1.0);
+  tank.fluid_inside = true;
+  tank.faces = {true, true, true, true, true, false};
+  tank.thickness = 0.03;
+  tank.group = 0;
+  sph::Vec3 into;
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(0.5, 0.5, -0.007), into) == Approx(0.007));
+  CHECK((into - sph::Vec3(0, 0, -1)).norm() < 1e-15);
+  // Past an edge: the depth along the worst axis (the markers fill the edge), the direction
+  // from the fluid region's nearest point.
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.01, -0.02, 0.5), into) == Approx(0.02));
+  CHECK((into - sph::Vec3(-1, -2, 0).normalized()).norm() < 1e-12);
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(0.5, 0.5, 0.5), into) == 0.0);     // in the fluid
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.01, 0.5, 1.02), into) == 0.0);  // over the open top
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(0.5, 0.5, -0.031), into) == 0.0);  // beyond the shell
+  // Along a periodic axis the tank has no walls.
+  CHECK(sph::solid_depth(tank, {true, false, false}, sph::Vec3(-0.01, 0.5, 0.5), into) == 0.0);
+  sph::SolidBox box;
+  box.lo = sph::Vec3::Constant(0.4);
+  box.hi = sph::Vec3::Constant(0.6);
+  box.faces.fill(true);
+  box.thickness = 0.03;
+  box.group = 0;
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.45), into) == Approx(0.01));
+  CHECK((into - sph::Vec3(1, 0, 0)).norm() < 1e-15);
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.5, 0.59, 0.5), into) == Approx(0.01));
+  CHECK((into - sph::Vec3(0, -1, 0)).norm() < 1e-15);
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.39, 0.5, 0.5), into) == 0.0);  // outside
+}
+
+TEST_CASE("the wall backstop stops a particle past the first marker layer from going deeper",
+          "[outflow][backstop]") {
+  // A weightless fluid particle 0.6 dx deep in the floor of a tank, moving down at 1 m/s,
+  // without artificial viscosity: an intruder of the leak study (docs/VALIDATION.md, "the whole
+  // product of the extremes"). Over its first ten steps: without the backstop it goes on down
+  // at about 1 m/s; with it, past the first layer's plane (dx/2 deep), the part of its
+  // velocity that takes it deeper is taken away before each drift, so it is never deeper than
+  // it started.
+  for (bool backstop : {false, true}) {
+    sph::FluidParams f;
+    f.c0 = 10.0;
+    sph::SolverSettings s;
+    s.dx = 0.01;
+    s.artificial_viscosity = 0.0;
+    s.wall_backstop = backstop;
+    s.max_lost_fraction = 1.0;
+    s.domain.lo = sph::Vec3::Constant(-0.1);
+    s.domain.hi = sph::Vec3::Constant(0.2);
+    sph::FluidSystem sys(f, s);
+    sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
+    const double z0 = -0.6 * s.dx;
+    sys.add_fluid(sph::Vec3(0.055, 0.055, z0), sph::Vec3(0, 0, -1.0), 1000.0);
+    REQUIRE(sys.solids().size() == 1);
+    double lowest = z0, elapsed = 0.0;
+    for (int k = 0; k < 10; ++k) {
+      elapsed += sys.step();
+      for (std::size_t i = 0; i < sys.particles().size(); ++i)
+        if (sys.particles().kind[i] == sph::Kind::Fluid) lowest = std::min(lowest, sys.particles().pos[i].z());
+    }
+    INFO("backstop " << backstop << ": lowest " << lowest / s.dx << " dx after " << elapsed << " s, turned "
+                     << sys.backstopped());
+    if (backstop) {
+      CHECK(lowest >= z0);
+      CHECK(sys.backstopped() > 0);
+    } else {
+      CHECK(lowest < z0 - 0.5 * elapsed * 1.0);  // at least half its start speed kept, downwards
+      CHECK(sys.backstopped() == 0);
+    }
+  }
+}

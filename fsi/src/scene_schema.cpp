@@ -288,6 +288,10 @@ const Table<sph::SolverSettings>& solver_table() {
           "false: walls and bodies see the fluid's pressure as max(p, 0), so they push fluid off and never pull it in (needed with a free surface); "
           "true: they see p itself (a sealed box with no free surface, whose reference pressure is arbitrary)")
         .field(&S::wall_tension);
+    t.key("wall_backstop", Boolean, "-",
+          "true: fluid past the first marker layer of a fixed tank, plane wall or solid box loses the velocity that takes it deeper "
+          "(a backstop behind the walls' pressure)")
+        .field(&S::wall_backstop);
     t.key("cfl", Number, "-", "acoustic limit dt <= cfl h / (c0 + v_max), v_max the largest fluid speed")
         .field(&S::cfl).range(gt(0).le(1));
     t.key("viscous_factor", Number, "-", "viscous limit dt <= viscous_factor h^2 / nu").field(&S::viscous_factor).range(gt(0));

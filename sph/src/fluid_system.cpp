@@ -324,6 +324,78 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   state_checked_ = false;
 }
 
+void FluidSystem::add_solid(const SolidBox& s) {
+  if (s.group < 0 || s.group >= group_count())
+    throw InputError(concat("solid's group must be in [0, ", group_count(), "), got ", s.group));
+  if (!finite(s.lo) || !finite(s.hi) || !(s.hi.array() > s.lo.array()).all())
+    throw InputError(concat("solid of group '", groups_[s.group].def.name, "' must have finite lo < hi, got lo ",
+                            fmt(s.lo), ", hi ", fmt(s.hi)));
+  require_positive("solid's thickness", s.thickness);
+  solids_.push_back(s);
+}
+
+Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into) {
+  if (s.fluid_inside) {
+    // Beyond the fluid region's marked faces: the offset from its nearest point.
+    Vec3 u = Vec3::Zero();
+    for (int a = 0; a < 3; ++a) {
+      if (periodic[a]) continue;
+      const bool below = x[a] < s.lo[a], above = x[a] > s.hi[a];
+      if ((below && !s.faces[2 * a]) || (above && !s.faces[2 * a + 1])) return 0.0;  // over an open top
+      if (below) u[a] = x[a] - s.lo[a];
+      if (above) u[a] = x[a] - s.hi[a];
+    }
+    // The depth along the worst axis, as the markers fill the shell's edges and corners.
+    const Real depth = u.cwiseAbs().maxCoeff();
+    if (!(depth > 0.0) || depth > s.thickness) return 0.0;
+    into = u / u.norm();
+    return depth;
+  }
+  if (!(x.array() > s.lo.array()).all() || !(x.array() < s.hi.array()).all()) return 0.0;
+  Real depth = std::numeric_limits<Real>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (s.faces[2 * a] && x[a] - s.lo[a] < depth) {
+      depth = x[a] - s.lo[a];
+      into = Vec3::Unit(a);
+    }
+    if (s.faces[2 * a + 1] && s.hi[a] - x[a] < depth) {
+      depth = s.hi[a] - x[a];
+      into = -Vec3::Unit(a);
+    }
+  }
+  return depth <= s.thickness ? depth : 0.0;
+}
+
+void FluidSystem::backstop() {
+  // A fluid centre past the first marker layer's plane (dx/2 beyond the surface) of a fixed
+  // wall loses the part of its half-step velocity that takes it deeper, so that it drifts no
+  // further in; the walls' pressure then has it to push out. A wall's markers sum the same from
+  // either side of their middle, so past it their pressure would push an intruder out through
+  // the back; the solid's own faces say where the fluid is at any depth, edges and corners.
+  const Real first_layer = 0.5 * settings_.dx;
+  const std::array<bool, 3>& per = settings_.domain.periodic;
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  std::size_t turned = 0;
+#pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (ps_.kind[i] != Kind::Fluid) continue;
+    for (const SolidBox& s : solids_) {
+      const RigidState& g = groups_[s.group].state;
+      if (groups_[s.group].moving()) continue;
+      const Vec3 x_G = g.q_WG.conjugate() * (ps_.pos[i] - g.p_WG);
+      Vec3 into;
+      if (!(solid_depth(s, per, x_G, into) > first_layer)) continue;
+      const Vec3 n_W = g.q_WG * into;
+      const Real deeper = ps_.vel[i].dot(n_W);
+      if (deeper > 0.0) {
+        ps_.vel[i] -= deeper * n_W;
+        ++turned;
+      }
+    }
+  }
+  backstopped_ += turned;
+}
+
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
   require_positive("fluid particle density", rho);
   if (!finite(x) || !finite(v))
@@ -686,6 +758,7 @@ Real FluidSystem::step_limited(Real dt_max) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i)
       if (ps_.kind[i] == Kind::Fluid) ps_.vel[i] += half * ps_.acc[i];
+    if (settings_.wall_backstop && !solids_.empty()) backstop();
   }
   {
     // The rates are read once, by the drift below, which then writes the fluid's vvis: until

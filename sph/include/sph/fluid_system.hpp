@@ -129,6 +129,12 @@ struct SolverSettings {
   // surface whose reference pressure is arbitrary (a sealed or fully periodic box at p = 0,
   // where acoustic noise of either sign must reach the walls unrectified).
   bool wall_tension = false;
+  // A fluid particle past the first marker layer's plane of a fixed wall that registered its
+  // solid (add_solid: tanks, plane walls and solid boxes do) loses the part of its velocity
+  // that takes it deeper (true, the default). A backstop behind the walls' pressure: inside a
+  // wall and in tension a particle feels no force from the compression-only wall, and without
+  // viscosity nothing brakes it (docs/VALIDATION.md, "Walls that hold in violent flows").
+  bool wall_backstop = true;
 
   // Particles out of the domain, above the speed limit or outside the density band.
   OutflowPolicy out_of_domain = OutflowPolicy::Remove;
@@ -166,6 +172,24 @@ struct StageTimes {
   double total() const;
 };
 
+// A fixed wall's solid as a box, for the wall backstop (SolverSettings::wall_backstop).
+// fluid_inside (a tank): the fluid region is [lo, hi] and the solid its shell `thickness`
+// deep beyond the faces marked in `faces`; a point beyond an unmarked face (an open top) is
+// outside the solid, except along a periodic axis, which has no faces. Otherwise the solid is
+// [lo, hi] itself, its marked faces facing the fluid (a solid box all six, a plane wall's slab
+// the one at its plane), filled `thickness` deep from them. Faces: -x, +x, -y, +y, -z, +z.
+struct SolidBox {
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  bool fluid_inside = false;
+  std::array<bool, 6> faces{};
+  Real thickness = 0.0;  // m
+  int group = -1;        // the markers' group: the backstop acts for fixed groups only
+};
+
+// How deep x lies in s beyond its nearest marked face, m (<= 0: not in it, or beyond its
+// thickness), and the unit direction into it there (from the fluid's side).
+Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into);
+
 // Heap memory held by a FluidSystem, by part: allocations (capacities), bytes.
 struct MemoryPart {
   std::string name;
@@ -186,6 +210,10 @@ class FluidSystem {
   // A marker of group g at x_G in the group's frame, with an optional Approach 1 projection
   // point in the same frame (NaN: use the closest fluid particle).
   void add_marker(int g, const Vec3& x_G, const Vec3& proj_G);
+  // A fixed wall's solid, for the wall backstop (SolverSettings::wall_backstop; add_tank,
+  // add_plane_wall and add_solid_box register theirs).
+  void add_solid(const SolidBox& s);
+  const std::vector<SolidBox>& solids() const { return solids_; }
   // A fluid particle of the lattice volume dx^3 at density rho.
   void add_fluid(const Vec3& x, const Vec3& v, Real rho);
   // Fills the box [lo, hi] with fluid on the lattice lo + (i + 1/2) dx, at rest, density rho0.
@@ -282,6 +310,9 @@ class FluidSystem {
   // Fluid particles removed by the outflow policy: in the last step, and in all.
   std::size_t removed_last_step() const { return removed_last_; }
   std::size_t removed_total() const { return removed_total_; }
+  // Fluid velocities the wall backstop has turned since construction (on this process; not
+  // part of the saved state).
+  std::size_t backstopped() const { return backstopped_; }
   std::size_t initial_fluid_count() const { return n_fluid_initial_; }
   // Removed in all, by reason: out of the domain, above the speed limit, density out of band.
   const std::array<std::size_t, 3>& removed_by_reason() const { return removed_by_reason_; }
@@ -393,6 +424,7 @@ class FluidSystem {
   // it may stay.
   int outflow_reason(std::size_t i, const Vec3& v) const;
   void remove_outflow();  // applies the outflow policy after the drift
+  void backstop();        // the wall backstop (SolverSettings::wall_backstop) on v^{n+1/2}
 
   Partition* partition_ = nullptr;
   int rank_ = 0;
@@ -465,6 +497,8 @@ class FluidSystem {
   std::size_t n_fluid_ = 0;
   std::size_t n_fluid_initial_ = 0;
   std::size_t removed_last_ = 0, removed_total_ = 0;
+  std::vector<SolidBox> solids_;
+  std::size_t backstopped_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
   Real time_ = 0.0;
   std::int64_t steps_ = 0;
