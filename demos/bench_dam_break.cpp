@@ -14,6 +14,7 @@
 //                                     particles, --steps steps each; "--sweep default" runs
 //                                     20k, 60k, 200k, 600k, 2M)
 //                   [--memory 1]     (print the engine's heap memory by part)
+//                   [--backstop 0|1] (the wall backstop, SolverSettings::wall_backstop; default 1)
 //
 // Prints particle counts, mean neighbours, steps/s, CPU time per step, fluid-particle-steps/s,
 // neighbour interactions/s, wall seconds per simulated second, peak memory and bytes per
@@ -255,6 +256,7 @@ int run(int argc, char** argv) {
     else if (a == "--approach") o.spec.approach = cases::int_arg(a, v) == 1 ? sph::BceApproach::Projection : sph::BceApproach::Adami;
     else if (a == "--end-time") o.end_time = cases::number_arg(a, v);
     else if (a == "--memory") o.memory = cases::int_arg(a, v) != 0;
+    else if (a == "--backstop") o.spec.wall_backstop = cases::int_arg(a, v) != 0;
     else if (a == "--sweep") {
       o.sweep = v == "default" ? std::vector<double>{2e4, 6e4, 2e5, 6e5, 2e6} : std::vector<double>{};
       if (v != "default")

@@ -21,6 +21,7 @@ std::unique_ptr<sph::FluidSystem> make_dam_break(const DamBreakSpec& s) {
   st.threads = s.threads;
   if (s.max_list_age > 0) st.max_list_age = s.max_list_age;
   if (s.neighbor_skin >= 0.0) st.neighbor_skin = s.neighbor_skin;
+  st.wall_backstop = s.wall_backstop;
   const double m = 5.0 * s.dx;
   st.domain.lo = sph::Vec3(-m, -m, -m);
   st.domain.hi = sph::Vec3(1.6 + m, 0.67 + m, 0.6);

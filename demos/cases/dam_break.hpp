@@ -17,6 +17,7 @@ struct DamBreakSpec {
   int threads = 0;
   int max_list_age = 0;  // > 0: overrides SolverSettings::max_list_age
   double neighbor_skin = -1.0;  // >= 0: overrides SolverSettings::neighbor_skin
+  bool wall_backstop = sph::SolverSettings{}.wall_backstop;
   sph::DensityDiffusion diffusion = sph::SolverSettings{}.density_diffusion;
 };
 

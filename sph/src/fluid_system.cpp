@@ -332,10 +332,15 @@ void FluidSystem::add_solid(const SolidBox& s) {
                             fmt(s.lo), ", hi ", fmt(s.hi)));
   require_positive("solid's thickness", s.thickness);
   solids_.push_back(s);
+  const RigidState& f = groups_[s.group].state;  // a fixed group's frame never changes
+  solid_in_world_.push_back(f.p_WG == Vec3::Zero() && f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
+  if (!groups_[s.group].moving()) fixed_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
 }
 
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into) {
+  const bool in_box = (x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all();
   if (s.fluid_inside) {
+    if (in_box) return 0.0;  // in the fluid region (most fluid, at once)
     // Beyond the fluid region's marked faces: the offset from its nearest point.
     Vec3 u = Vec3::Zero();
     for (int a = 0; a < 3; ++a) {
@@ -351,7 +356,7 @@ Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const V
     into = u / u.norm();
     return depth;
   }
-  if (!(x.array() > s.lo.array()).all() || !(x.array() < s.hi.array()).all()) return 0.0;
+  if (!in_box) return 0.0;
   Real depth = std::numeric_limits<Real>::infinity();
   for (int a = 0; a < 3; ++a) {
     if (s.faces[2 * a] && x[a] - s.lo[a] < depth) {
@@ -366,34 +371,30 @@ Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const V
   return depth <= s.thickness ? depth : 0.0;
 }
 
-void FluidSystem::backstop() {
+int FluidSystem::backstop(std::size_t i) {
   // A fluid centre past the first marker layer's plane (dx/2 beyond the surface) of a fixed
   // wall loses the part of its half-step velocity that takes it deeper, so that it drifts no
   // further in; the walls' pressure then has it to push out. A wall's markers sum the same from
   // either side of their middle, so past it their pressure would push an intruder out through
   // the back; the solid's own faces say where the fluid is at any depth, edges and corners.
   const Real first_layer = 0.5 * settings_.dx;
-  const std::array<bool, 3>& per = settings_.domain.periodic;
-  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
-  std::size_t turned = 0;
-#pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (ps_.kind[i] != Kind::Fluid) continue;
-    for (const SolidBox& s : solids_) {
-      const RigidState& g = groups_[s.group].state;
-      if (groups_[s.group].moving()) continue;
-      const Vec3 x_G = g.q_WG.conjugate() * (ps_.pos[i] - g.p_WG);
-      Vec3 into;
-      if (!(solid_depth(s, per, x_G, into) > first_layer)) continue;
-      const Vec3 n_W = g.q_WG * into;
-      const Real deeper = ps_.vel[i].dot(n_W);
-      if (deeper > 0.0) {
-        ps_.vel[i] -= deeper * n_W;
-        ++turned;
-      }
+  int turned = 0;
+  for (const std::uint32_t k : fixed_solids_) {
+    const SolidBox& s = solids_[k];
+    // The walls' own frame is the world's (solid_in_world_): then no transform per particle.
+    const RigidState& f = groups_[s.group].state;
+    const bool world = solid_in_world_[k];
+    const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * (ps_.pos[i] - f.p_WG));
+    Vec3 into;
+    if (!(solid_depth(s, settings_.domain.periodic, x, into) > first_layer)) continue;
+    const Vec3 n_W = world ? into : Vec3(f.q_WG * into);
+    const Real deeper = ps_.vel[i].dot(n_W);
+    if (deeper > 0.0) {
+      ps_.vel[i] -= deeper * n_W;
+      ++turned;
     }
   }
-  backstopped_ += turned;
+  return turned;
 }
 
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
@@ -755,10 +756,16 @@ Real FluidSystem::step_limited(Real dt_max) {
   // velocity the evaluation reads (the fluid's only use of vvis), so no half-step array is kept.
   {
     StageTimer t(times_, kIntegrate);
-#pragma omp parallel for schedule(static) num_threads(threads_)
+    // With the wall backstop (SolverSettings::wall_backstop) on v^{n+1/2}, in the same pass.
+    const bool stop = settings_.wall_backstop && !fixed_solids_.empty();
+    std::size_t turned = 0;
+#pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i)
-      if (ps_.kind[i] == Kind::Fluid) ps_.vel[i] += half * ps_.acc[i];
-    if (settings_.wall_backstop && !solids_.empty()) backstop();
+      if (ps_.kind[i] == Kind::Fluid) {
+        ps_.vel[i] += half * ps_.acc[i];
+        if (stop) turned += backstop(static_cast<std::size_t>(i));
+      }
+    backstopped_ += turned;
   }
   {
     // The rates are read once, by the drift below, which then writes the fluid's vvis: until

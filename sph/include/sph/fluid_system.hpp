@@ -424,7 +424,8 @@ class FluidSystem {
   // it may stay.
   int outflow_reason(std::size_t i, const Vec3& v) const;
   void remove_outflow();  // applies the outflow policy after the drift
-  void backstop();        // the wall backstop (SolverSettings::wall_backstop) on v^{n+1/2}
+  int backstop(std::size_t i);  // the wall backstop (SolverSettings::wall_backstop) on fluid i's
+                                // v^{n+1/2}: how many of its velocities it turned
 
   Partition* partition_ = nullptr;
   int rank_ = 0;
@@ -498,6 +499,8 @@ class FluidSystem {
   std::size_t n_fluid_initial_ = 0;
   std::size_t removed_last_ = 0, removed_total_ = 0;
   std::vector<SolidBox> solids_;
+  std::vector<bool> solid_in_world_;  // per solid: its group's frame is the world's
+  std::vector<std::uint32_t> fixed_solids_;  // the solids of fixed groups, the backstop's
   std::size_t backstopped_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
   Real time_ = 0.0;
