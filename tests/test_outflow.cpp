@@ -145,8 +145,14 @@ TEST_CASE("a wall's solid: depth and direction past its faces, edges and corners
   CHECK((into - sph::Vec3(0, 0, -1)).norm() < 1e-15);
   // Past an edge: the depth along the worst axis (the markers fill the edge), the direction
   // from the fluid region's nearest point.
-  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.01, -0.02, 0.5), into) == Approx(0.02));
-  CHECK((into - sph::Vec3(-1, -2, 0).normalized()).norm() < 1e-12);
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.005, -0.01, 0.5), into) == Approx(0.01));
+  CHECK(into == sph::Vec3(-1, -1, 0));  // deeper along both axes it lies beyond
+  // Nearer the outer skin (spilled fluid outside): deeper is towards the fluid region; nearer
+  // the rim of the open top: deeper is down.
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.025, 0.5, 0.5), into) == Approx(0.005));
+  CHECK(into == sph::Vec3(1, 0, 0));
+  CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.012, 0.5, 0.996), into) == Approx(0.004));
+  CHECK(into == sph::Vec3(0, 0, -1));
   CHECK(sph::solid_depth(tank, none, sph::Vec3(0.5, 0.5, 0.5), into) == 0.0);     // in the fluid
   CHECK(sph::solid_depth(tank, none, sph::Vec3(-0.01, 0.5, 1.02), into) == 0.0);  // over the open top
   CHECK(sph::solid_depth(tank, none, sph::Vec3(0.5, 0.5, -0.031), into) == 0.0);  // beyond the shell
@@ -159,10 +165,70 @@ TEST_CASE("a wall's solid: depth and direction past its faces, edges and corners
   box.thickness = 0.03;
   box.group = 0;
   CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.45), into) == Approx(0.01));
-  CHECK((into - sph::Vec3(1, 0, 0)).norm() < 1e-15);
+  CHECK(into == sph::Vec3(1, 0, 0));
   CHECK(sph::solid_depth(box, none, sph::Vec3(0.5, 0.59, 0.5), into) == Approx(0.01));
-  CHECK((into - sph::Vec3(0, -1, 0)).norm() < 1e-15);
+  CHECK(into == sph::Vec3(0, -1, 0));
   CHECK(sph::solid_depth(box, none, sph::Vec3(0.39, 0.5, 0.5), into) == 0.0);  // outside
+  // Standing on a floor (its -z face buried): near the foot the nearest face is the side.
+  std::array<bool, 6> floor{};
+  floor[4] = true;
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.403), into, floor) == Approx(0.01));
+  CHECK(into == sph::Vec3(1, 0, 0));
+  // A plane wall's slab, its face at z = 0.6 marked only: nearer its free edge or its back,
+  // the particle is left to the markers.
+  sph::SolidBox slab = box;
+  slab.faces = {false, false, false, false, false, true};
+  CHECK(sph::solid_depth(slab, none, sph::Vec3(0.5, 0.5, 0.59), into) == Approx(0.01));
+  CHECK(into == sph::Vec3(0, 0, -1));
+  CHECK(sph::solid_depth(slab, none, sph::Vec3(0.405, 0.5, 0.58), into) == 0.0);
+}
+
+TEST_CASE("walls register the solids the backstop reads", "[outflow][backstop]") {
+  // Each wall of sph/walls.hpp: its markers lie in its solid, and half a spacing and more
+  // behind its fluid-facing surface is in it, deeper away from the fluid.
+  sph::FluidParams f;
+  f.c0 = 10.0;
+  sph::SolverSettings st;
+  st.dx = 0.01;
+  st.domain.lo = sph::Vec3::Constant(-0.1);
+  st.domain.hi = sph::Vec3::Constant(0.3);
+  for (int kind = 0; kind < 8; ++kind) {
+    sph::FluidSystem sys(f, st);
+    sph::Vec3 probe, want;  // a point 0.7 dx behind the fluid-facing surface, and deeper's sign
+    if (kind < 6) {  // plane walls, each axis and side, the plane at 0.05
+      const int axis = kind / 2, side = kind % 2 == 0 ? 1 : -1;
+      sph::add_plane_wall(sys, axis, side, 0.05, sph::Vec3::Zero(), sph::Vec3::Constant(0.1));
+      probe = sph::Vec3::Constant(0.05);
+      probe[axis] = 0.05 - side * 0.007;
+      want = sph::Vec3::Zero();
+      want[axis] = -side;
+    } else if (kind == 6) {  // an open tank: the floor
+      sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
+      probe = sph::Vec3(0.05, 0.05, -0.007);
+      want = sph::Vec3(0, 0, -1);
+    } else {  // a solid box: its +x face
+      sph::add_solid_box(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1));
+      probe = sph::Vec3(0.093, 0.05, 0.05);
+      want = sph::Vec3(-1, 0, 0);
+    }
+    REQUIRE(sys.solids().size() == 1);
+    const sph::SolidBox& s = sys.solids()[0];
+    const auto& ps = sys.particles();
+    long outside = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const sph::Vec3& x = ps.pos[i];
+      const bool in = s.fluid_inside ? !((x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all()) &&
+                                           ((x.array() > (s.lo.array() - s.thickness)).all() &&
+                                            (x.array() < (s.hi.array() + s.thickness)).all())
+                                     : (x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all();
+      outside += !in;
+    }
+    INFO("wall kind " << kind << ": " << ps.size() << " markers, " << outside << " outside its solid");
+    CHECK(outside == 0);
+    sph::Vec3 into;
+    CHECK(sph::solid_depth(s, st.domain.periodic, probe, into) == Approx(0.007));
+    CHECK(into == want);
+  }
 }
 
 TEST_CASE("the wall backstop stops a particle past the first marker layer from going deeper",
@@ -188,6 +254,7 @@ TEST_CASE("the wall backstop stops a particle past the first marker layer from g
     const double z0 = -0.6 * s.dx;
     sys.add_fluid(sph::Vec3(0.055, 0.055, z0), sph::Vec3(0, 0, -1.0), 1000.0);
     REQUIRE(sys.solids().size() == 1);
+    REQUIRE(sys.fluid_count() == 1);
     double lowest = z0, elapsed = 0.0;
     for (int k = 0; k < 10; ++k) {
       elapsed += sys.step();
@@ -196,6 +263,7 @@ TEST_CASE("the wall backstop stops a particle past the first marker layer from g
     }
     INFO("backstop " << backstop << ": lowest " << lowest / s.dx << " dx after " << elapsed << " s, turned "
                      << sys.backstopped());
+    REQUIRE(sys.fluid_count() == 1);  // not removed: it was there to be looked at
     if (backstop) {
       CHECK(lowest >= z0);
       CHECK(sys.backstopped() > 0);

@@ -225,7 +225,7 @@ class ConformingSampler {
     out_.pos.push_back(x);
     out_.proj.push_back(analytic_nearest_surface_point(s_, x));
   }
-  // Takes out the core's markers (those from index `from` on) that stand within 0.6 dx of a
+  // Takes out the core's markers (those from index `from` on) that stand nearer than 0.6 dx to a
   // layer's marker placed before them. A core is what is left inside the last layer; when that
   // layer is just over half a spacing deep (a radius or half-height just over a whole number of
   // spacings), the core's few markers would crowd it, at 0.5-0.6 dx. Mirror images are at the
@@ -246,7 +246,7 @@ class ConformingSampler {
             const auto it = layers.find({c[0] + i, c[1] + j, c[2] + k});
             if (it == layers.end()) continue;
             for (std::size_t m : it->second)
-              if ((out_.pos[m] - x).norm() <= reach) return true;
+              if ((out_.pos[m] - x).norm() < reach * (1.0 - 1e-9)) return true;  // a tie keeps both images
           }
       return false;
     };

@@ -335,13 +335,38 @@ void FluidSystem::add_solid(const SolidBox& s) {
   const RigidState& f = groups_[s.group].state;  // a fixed group's frame never changes
   solid_in_world_.push_back(f.p_WG == Vec3::Zero() && f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
   if (!groups_[s.group].moving()) fixed_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
+  // A box's face is buried when the point half a spacing beyond its middle lies in another
+  // solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
+  // against the tank's walls): no fluid comes in by it. Solids added later bury faces too, so
+  // all are looked at again.
+  solid_buried_.assign(solids_.size(), std::array<bool, 6>{});
+  for (std::size_t k = 0; k < solids_.size(); ++k) {
+    const SolidBox& b = solids_[k];
+    if (b.fluid_inside) continue;
+    for (int face = 0; face < 6; ++face) {
+      const int a = face / 2;
+      Vec3 p = 0.5 * (b.lo + b.hi);
+      p[a] = face % 2 == 0 ? b.lo[a] - 0.5 * settings_.dx : b.hi[a] + 0.5 * settings_.dx;
+      bool buried = !settings_.domain.periodic[a] && (p[a] < settings_.domain.lo[a] || p[a] > settings_.domain.hi[a]);
+      for (std::size_t o = 0; o < solids_.size() && !buried; ++o) {
+        if (o == k) continue;
+        const SolidBox& t = solids_[o];
+        Vec3 into;
+        buried = t.fluid_inside ? solid_depth(t, settings_.domain.periodic, p, into) > 0.0
+                                : (p.array() > t.lo.array()).all() && (p.array() < t.hi.array()).all();
+      }
+      solid_buried_[k][face] = buried;
+    }
+  }
 }
 
-Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into) {
+Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
+                 const std::array<bool, 6>& buried) {
   const bool in_box = (x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all();
+  into = Vec3::Zero();
   if (s.fluid_inside) {
     if (in_box) return 0.0;  // in the fluid region (most fluid, at once)
-    // Beyond the fluid region's marked faces: the offset from its nearest point.
+    // Beyond the fluid region's marked faces: the offset u from its nearest point.
     Vec3 u = Vec3::Zero();
     for (int a = 0; a < 3; ++a) {
       if (periodic[a]) continue;
@@ -350,25 +375,43 @@ Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const V
       if (below) u[a] = x[a] - s.lo[a];
       if (above) u[a] = x[a] - s.hi[a];
     }
-    // The depth along the worst axis, as the markers fill the shell's edges and corners.
-    const Real depth = u.cwiseAbs().maxCoeff();
-    if (!(depth > 0.0) || depth > s.thickness) return 0.0;
-    into = u / u.norm();
-    return depth;
+    // The depth from the fluid region along the worst axis, as the markers fill the shell's
+    // edges and corners; the shell's other surfaces are its outer skin and, under an open top,
+    // its rim. The nearest of the three is the side the particle came in by.
+    int worst = 0;
+    for (int a = 1; a < 3; ++a)
+      if (std::abs(u[a]) > std::abs(u[worst])) worst = a;
+    const Real inner = std::abs(u[worst]);
+    if (!(inner > 0.0) || inner > s.thickness) return 0.0;
+    const Real outer = s.thickness - inner;
+    const Real rim = !s.faces[5] && !periodic[2] ? s.hi.z() - x.z() : std::numeric_limits<Real>::infinity();
+    if (inner <= outer && inner <= rim) {
+      // Deeper is away from the fluid region along every axis it lies beyond.
+      for (int a = 0; a < 3; ++a) into[a] = u[a] > 0.0 ? 1.0 : u[a] < 0.0 ? -1.0 : 0.0;
+      return inner;
+    }
+    if (rim <= outer) {  // over the rim of an open top: deeper is down
+      into.z() = -1.0;
+      return rim;
+    }
+    into[worst] = u[worst] > 0.0 ? -1.0 : 1.0;  // from outside: deeper is towards the fluid region
+    return outer;
   }
   if (!in_box) return 0.0;
+  // The nearest face that is not buried in another solid: the side the particle came in by.
+  // Only a marked face (one that faces the fluid) gives a depth; nearer an unmarked one (a
+  // plane wall's back or free edge), the particle is left to the markers' pressure.
   Real depth = std::numeric_limits<Real>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (s.faces[2 * a] && x[a] - s.lo[a] < depth) {
-      depth = x[a] - s.lo[a];
-      into = Vec3::Unit(a);
-    }
-    if (s.faces[2 * a + 1] && s.hi[a] - x[a] < depth) {
-      depth = s.hi[a] - x[a];
-      into = -Vec3::Unit(a);
-    }
+  int face = -1;
+  for (int f = 0; f < 6; ++f) {
+    if (buried[f]) continue;
+    const int a = f / 2;
+    const Real d = f % 2 == 0 ? x[a] - s.lo[a] : s.hi[a] - x[a];
+    if (d < depth) depth = d, face = f;
   }
-  return depth <= s.thickness ? depth : 0.0;
+  if (face < 0 || !s.faces[face] || depth > s.thickness) return 0.0;
+  into[face / 2] = face % 2 == 0 ? 1.0 : -1.0;
+  return depth;
 }
 
 int FluidSystem::backstop(std::size_t i) {
@@ -386,12 +429,18 @@ int FluidSystem::backstop(std::size_t i) {
     const bool world = solid_in_world_[k];
     const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * (ps_.pos[i] - f.p_WG));
     Vec3 into;
-    if (!(solid_depth(s, settings_.domain.periodic, x, into) > first_layer)) continue;
-    const Vec3 n_W = world ? into : Vec3(f.q_WG * into);
-    const Real deeper = ps_.vel[i].dot(n_W);
-    if (deeper > 0.0) {
-      ps_.vel[i] -= deeper * n_W;
-      ++turned;
+    if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k]) > first_layer)) continue;
+    // The drift's velocity (v^{n+1/2} and any XSPH term) loses, along each axis on which it
+    // takes the particle deeper, its component there: so the depth along no axis grows (at an
+    // edge or corner two or three of them). In a rotated frame, along the frame's axes.
+    const Vec3 drift_W = xsph_.empty() ? ps_.vel[i] : Vec3(ps_.vel[i] + xsph_[i]);
+    const Vec3 drift = world ? drift_W : Vec3(f.q_WG.conjugate() * drift_W);
+    Vec3 cut = Vec3::Zero();
+    for (int a = 0; a < 3; ++a)
+      if (drift[a] * into[a] > 0.0) cut[a] = drift[a];
+    if (cut != Vec3::Zero()) {
+      ps_.vel[i] -= world ? cut : Vec3(f.q_WG * cut);
+      turned += owned(i) ? 1 : 0;  // a ghost's owner counts it
     }
   }
   return turned;

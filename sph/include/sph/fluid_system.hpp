@@ -186,9 +186,14 @@ struct SolidBox {
   int group = -1;        // the markers' group: the backstop acts for fixed groups only
 };
 
-// How deep x lies in s beyond its nearest marked face, m (<= 0: not in it, or beyond its
-// thickness), and the unit direction into it there (from the fluid's side).
-Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into);
+// How deep x lies in s from the surface it came in by, m (0: not in it, beyond its thickness,
+// or come in by a surface that does not face the fluid), and along which axes deeper is (into:
+// +1, -1 or 0 per axis). A tank's shell: from the fluid region along the worst axis (deeper:
+// away from it along every axis it lies beyond), or from the shell's outer skin or the rim of
+// an open top, whichever is nearest. A box: from its nearest face that is not buried (another
+// solid or the domain's edge behind it), which must be a marked one.
+Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
+                 const std::array<bool, 6>& buried = {});
 
 // Heap memory held by a FluidSystem, by part: allocations (capacities), bytes.
 struct MemoryPart {
@@ -500,6 +505,7 @@ class FluidSystem {
   std::size_t removed_last_ = 0, removed_total_ = 0;
   std::vector<SolidBox> solids_;
   std::vector<bool> solid_in_world_;  // per solid: its group's frame is the world's
+  std::vector<std::array<bool, 6>> solid_buried_;  // per solid: its faces with a solid behind them
   std::vector<std::uint32_t> fixed_solids_;  // the solids of fixed groups, the backstop's
   std::size_t backstopped_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
