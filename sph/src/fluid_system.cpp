@@ -324,6 +324,14 @@ void FluidSystem::add_marker(int g, const Vec3& x_G, const Vec3& proj_G) {
   state_checked_ = false;
 }
 
+namespace {
+
+bool strictly_inside(const SolidBox& s, const Vec3& x) {
+  return (x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all();
+}
+
+}  // namespace
+
 void FluidSystem::add_solid(const SolidBox& s) {
   if (s.group < 0 || s.group >= group_count())
     throw InputError(concat("solid's group must be in [0, ", group_count(), "), got ", s.group));
@@ -352,8 +360,7 @@ void FluidSystem::add_solid(const SolidBox& s) {
         if (o == k) continue;
         const SolidBox& t = solids_[o];
         Vec3 into;
-        buried = t.fluid_inside ? solid_depth(t, settings_.domain.periodic, p, into) > 0.0
-                                : (p.array() > t.lo.array()).all() && (p.array() < t.hi.array()).all();
+        buried = t.fluid_inside ? solid_depth(t, settings_.domain.periodic, p, into) > 0.0 : strictly_inside(t, p);
       }
       solid_buried_[k][face] = buried;
     }
@@ -362,7 +369,7 @@ void FluidSystem::add_solid(const SolidBox& s) {
 
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
                  const std::array<bool, 6>& buried) {
-  const bool in_box = (x.array() > s.lo.array()).all() && (x.array() < s.hi.array()).all();
+  const bool in_box = strictly_inside(s, x);
   into = Vec3::Zero();
   if (s.fluid_inside) {
     if (in_box) return 0.0;  // in the fluid region (most fluid, at once)

@@ -64,19 +64,14 @@ int add_plane_wall(FluidSystem& sys, int axis, int side, Real offset, const Vec3
         proj[axis] = offset;
         sys.add_marker(g, x, proj);
       }
-  SolidBox solid;  // the slab behind the plane, its face at the plane
-  solid.lo = lo;
-  solid.hi = lo;
-  solid.lo[a1] = lo[a1];
-  solid.hi[a1] = lo[a1] + dx * static_cast<Real>(n1);
-  solid.lo[a2] = lo[a2];
-  solid.hi[a2] = lo[a2] + dx * static_cast<Real>(n2);
-  solid.lo[axis] = side > 0 ? offset - layers * dx : offset;
-  solid.hi[axis] = side > 0 ? offset : offset + layers * dx;
-  solid.faces[2 * axis + (side > 0 ? 1 : 0)] = true;
-  solid.thickness = layers * dx;
-  solid.group = g;
-  sys.add_solid(solid);
+  // The slab behind the plane, its face at the plane.
+  SolidBox slab{.lo = lo, .hi = lo, .thickness = layers * dx, .group = g};
+  slab.hi[a1] += dx * static_cast<Real>(n1);
+  slab.hi[a2] += dx * static_cast<Real>(n2);
+  slab.lo[axis] = side > 0 ? offset - layers * dx : offset;
+  slab.hi[axis] = side > 0 ? offset : offset + layers * dx;
+  slab.faces[2 * axis + (side > 0 ? 1 : 0)] = true;
+  sys.add_solid(slab);
   return g;
 }
 
@@ -105,15 +100,11 @@ int add_tank(FluidSystem& sys, const Vec3& lo, const Vec3& hi, bool closed_top,
         const Vec3 proj = x.cwiseMax(lo).cwiseMin(top);  // nearest point of the fluid region
         sys.add_marker(g, x, proj);
       }
-  SolidBox solid;  // the shell around the fluid region
-  solid.lo = lo;
-  solid.hi = top;
-  solid.fluid_inside = true;
-  for (int a = 0; a < 3; ++a) solid.faces[2 * a] = solid.faces[2 * a + 1] = !periodic[a];
-  solid.faces[5] = closed_top && !periodic[2];
-  solid.thickness = L * dx;
-  solid.group = g;
-  sys.add_solid(solid);
+  // The shell around the fluid region: walls on the faces of the axes that are not periodic,
+  // but an open top.
+  const std::array<bool, 6> faces{!periodic[0], !periodic[0], !periodic[1], !periodic[1], !periodic[2],
+                                  closed_top && !periodic[2]};
+  sys.add_solid({.lo = lo, .hi = top, .fluid_inside = true, .faces = faces, .thickness = L * dx, .group = g});
   return g;
 }
 
@@ -141,13 +132,8 @@ int add_solid_box(FluidSystem& sys, const Vec3& lo, const Vec3& hi, const WallOp
         }
         sys.add_marker(g, x, proj);
       }
-  SolidBox solid;  // the box, its markers L deep from every face
-  solid.lo = lo;
-  solid.hi = top;
-  solid.faces.fill(true);
-  solid.thickness = L * dx;
-  solid.group = g;
-  sys.add_solid(solid);
+  // The box, its markers L deep from every face.
+  sys.add_solid({.lo = lo, .hi = top, .faces = {true, true, true, true, true, true}, .thickness = L * dx, .group = g});
   return g;
 }
 
