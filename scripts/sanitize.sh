@@ -17,10 +17,14 @@ start=$(date +%s)
 # time; the solver (sph/) and the test programs at -O2, for the tests' time (its CMakeLists).
 # On 2026-12-22 (fast day, 2 cores, fresh build directory): 289 s in all, the build 152 s;
 # everything at -O2 took 304 s (build 170 s), everything at -O1 about 320 s.
+# A unity build (CMAKE_UNITY_BUILD: the sources of a target compiled in batches of 8, so Eigen,
+# Bullet, Catch2 and the JSON reader are parsed once a batch, not once a file): on 2026-12-25, one
+# core, a slow day, the stage's programs took 224 s of compiling against 310 s file by file. The
+# Release build (dev.sh) stays file by file, so a missing #include still shows there.
 # Python and the install test are left out (the extension module would need the sanitizer
 # runtime preloaded into the interpreter).
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" \
-      -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+      -DCMAKE_UNITY_BUILD=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
       -DSPHFSI_SANITIZE=address,undefined -DSPHFSI_FUZZ=ON -DSPHFSI_FUZZ_SECONDS="$fuzz_seconds" \
       -DSPHFSI_PYTHON=OFF >/dev/null
 # SANITIZE_ALL=1: also the checkpoint tests and the long ones left out below.
