@@ -174,6 +174,14 @@ TEST_CASE("a wall's solid: depth and direction past its faces, edges and corners
   floor[4] = true;
   CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.403), into, floor) == Approx(0.01));
   CHECK(into == sph::Vec3(1, 0, 0));
+  // Below its foot, in the seam down to the floor's first marker layer (seam 5 mm): the box's
+  // too, measured from the side. (The leak study's n 40 obstacle: a particle slid in under the
+  // foot and came up 0.58 dx inside.) Not past a face that is not buried, nor past the seam.
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.397), into, floor) == 0.0);
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.397), into, floor, 0.005) == Approx(0.01));
+  CHECK(into == sph::Vec3(1, 0, 0));
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.394), into, floor, 0.005) == 0.0);
+  CHECK(sph::solid_depth(box, none, sph::Vec3(0.41, 0.5, 0.603), into, floor, 0.005) == 0.0);
   // A plane wall's slab, its face at z = 0.6 marked only: nearer its free edge or its back,
   // the particle is left to the markers.
   sph::SolidBox slab = box;
@@ -272,4 +280,35 @@ TEST_CASE("the wall backstop stops a particle past the first marker layer from g
       CHECK(sys.backstopped() == 0);
     }
   }
+}
+
+TEST_CASE("the wall backstop holds a particle in the seam under a column's foot", "[outflow][backstop]") {
+  // A solid column standing on the floor of a tank; a weightless particle in the seam between
+  // the column's foot and the floor's first marker layer (z = -dx/4), 0.6 dx in from the
+  // column's -x face, moving further in at 1 m/s. In the seam it is in neither solid's box, yet
+  // between marker layers: the column's box reaches dx/2 past its buried foot, so it is held.
+  sph::FluidParams f;
+  f.c0 = 10.0;
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.artificial_viscosity = 0.0;
+  s.max_lost_fraction = 1.0;
+  s.domain.lo = sph::Vec3::Constant(-0.1);
+  s.domain.hi = sph::Vec3::Constant(0.2);
+  sph::FluidSystem sys(f, s);
+  sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
+  sph::add_solid_box(sys, sph::Vec3(0.04, 0.03, 0.0), sph::Vec3(0.08, 0.07, 0.05));
+  const double x0 = 0.04 + 0.6 * s.dx;
+  sys.add_fluid(sph::Vec3(x0, 0.05, -0.25 * s.dx), sph::Vec3(1.0, 0, 0), 1000.0);
+  REQUIRE(sys.solids().size() == 2);
+  double furthest = x0, elapsed = 0.0;
+  for (int k = 0; k < 10; ++k) {
+    elapsed += sys.step();
+    for (std::size_t i = 0; i < sys.particles().size(); ++i)
+      if (sys.particles().kind[i] == sph::Kind::Fluid) furthest = std::max(furthest, sys.particles().pos[i].x());
+  }
+  INFO("furthest " << (furthest - 0.04) / s.dx << " dx in after " << elapsed << " s, turned " << sys.backstopped());
+  REQUIRE(sys.fluid_count() == 1);
+  CHECK(furthest <= x0);
+  CHECK(sys.backstopped() > 0);
 }

@@ -75,9 +75,14 @@ double LeakCounter::depth(const sph::Vec3& x) const {
     d = std::max(d, geo_.lo[a] - x[a]);
     if (a < 2 || geo_.closed) d = std::max(d, x[a] - geo_.hi[a]);
   }
-  if (geo_.obstacle && (x.array() > geo_.olo.array()).all() && (x.array() < geo_.ohi.array()).all()) {
-    // Nearest face from inside; the obstacle stands on the floor, whose face no fluid reaches.
-    const bool on_floor = geo_.olo.z() <= geo_.lo.z();
+  // The obstacle stands on the floor, whose face no fluid reaches; the seam between its foot
+  // and the floor's first marker layer (dx/2 below) is solid too, measured from the obstacle's
+  // faces.
+  const bool on_floor = geo_.olo.z() <= geo_.lo.z();
+  sph::Vec3 olo = geo_.olo;
+  if (on_floor) olo.z() -= 0.5 * dx_;
+  if (geo_.obstacle && (x.array() > olo.array()).all() && (x.array() < geo_.ohi.array()).all()) {
+    // Nearest face from inside.
     double inside = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
       inside = std::min(inside, geo_.ohi[a] - x[a]);

@@ -368,9 +368,16 @@ void FluidSystem::add_solid(const SolidBox& s) {
 }
 
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
-                 const std::array<bool, 6>& buried) {
-  const bool in_box = strictly_inside(s, x);
+                 const std::array<bool, 6>& buried, Real seam) {
   into = Vec3::Zero();
+  bool in_box = strictly_inside(s, x);
+  if (!in_box && !s.fluid_inside && seam > 0.0) {
+    // Across a buried face, the seam between it and the first marker layer of the solid that
+    // buries it (a column's foot on a floor) is the solid's too.
+    in_box = true;
+    for (int a = 0; a < 3 && in_box; ++a)
+      in_box = x[a] > s.lo[a] - (buried[2 * a] ? seam : 0.0) && x[a] < s.hi[a] + (buried[2 * a + 1] ? seam : 0.0);
+  }
   if (s.fluid_inside) {
     if (in_box) return 0.0;  // in the fluid region (most fluid, at once)
     // Beyond the fluid region's marked faces: the offset u from its nearest point.
@@ -436,7 +443,7 @@ int FluidSystem::backstop(std::size_t i) {
     const bool world = solid_in_world_[k];
     const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * (ps_.pos[i] - f.p_WG));
     Vec3 into;
-    if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k]) > first_layer)) continue;
+    if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k], first_layer) > first_layer)) continue;
     // The drift's velocity (v^{n+1/2} and any XSPH term) loses, along each axis on which it
     // takes the particle deeper, its component there: so the depth along no axis grows (at an
     // edge or corner two or three of them). In a rotated frame, along the frame's axes.

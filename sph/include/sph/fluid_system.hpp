@@ -191,9 +191,11 @@ struct SolidBox {
 // +1, -1 or 0 per axis). A tank's shell: from the fluid region along the worst axis (deeper:
 // away from it along every axis it lies beyond), or from the shell's outer skin or the rim of
 // an open top, whichever is nearest. A box: from its nearest face that is not buried (another
-// solid or the domain's edge behind it), which must be a marked one.
+// solid or the domain's edge behind it), which must be a marked one; a box reaches `seam` past
+// each buried face (the fluid's side of the first marker layer of the solid that buries it:
+// between a column's foot and a floor's markers lies solid, not fluid).
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
-                 const std::array<bool, 6>& buried = {});
+                 const std::array<bool, 6>& buried = {}, Real seam = 0.0);
 
 // Heap memory held by a FluidSystem, by part: allocations (capacities), bytes.
 struct MemoryPart {
