@@ -211,6 +211,13 @@ TEST_CASE("World: solid_depth measures how deep a point lies in walls and bodies
   // Inside the solid box: the distance to its nearest face.
   CHECK(w.solid_depth(Vec3(0.15, 0.05, 0.05), &in) == Approx(0.01));
   CHECK(in == "block");
+  // It stands on the floor, so its foot is buried: near the foot the depth is from its side,
+  // and the seam between the foot and the floor's first marker layer (dx/2 below) is the
+  // box's, as the backstop takes it (sph::solid_depth).
+  CHECK(w.solid_depth(Vec3(0.125, 0.05, 0.004), &in) == Approx(0.005));
+  CHECK(in == "block");
+  CHECK(w.solid_depth(Vec3(0.135, 0.05, -0.005), &in) == Approx(0.015));
+  CHECK(in == "block");
   // Inside the sphere: radius less the distance from its centre.
   CHECK(w.solid_depth(Vec3(0.05, 0.15, 0.12), &in) == Approx(0.01).margin(1e-9));
   CHECK(in == "ball");

@@ -2,6 +2,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -115,6 +116,22 @@ double box_depth(const Vec3& lo, const Vec3& hi, const Vec3& x) {
   return depth;
 }
 
+// The same with some faces buried (in another wall, or past the domain's edge: a column on a
+// tank's floor), as the fluid system's backstop takes it (sph::solid_depth): the distance to
+// the nearest face that is not buried, the box reaching `seam` past each buried one (between a
+// column's foot and the floor's first marker layer lies solid, not fluid); outside, <= 0.
+double box_depth(const Vec3& lo, const Vec3& hi, const std::array<bool, 6>& buried, double seam, const Vec3& x) {
+  double depth = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double below = x[k] - lo[k], above = hi[k] - x[k];
+    if (!(below > (buried[2 * k] ? -seam : 0.0)) || !(above > (buried[2 * k + 1] ? -seam : 0.0)))
+      return std::min(0.0, box_depth(lo, hi, x));  // outside: as far as the box alone has it
+    if (!buried[2 * k]) depth = std::min(depth, below);
+    if (!buried[2 * k + 1]) depth = std::min(depth, above);
+  }
+  return std::isinf(depth) ? kOutside : depth;  // no face open to the fluid: the others' solid
+}
+
 }  // namespace
 
 struct World::Impl {
@@ -215,6 +232,7 @@ struct World::Impl {
   // the start (sliding walls) and each coupled body's pose (its shape's frame in the world's).
   struct SolidPoses {
     std::vector<Vec3> wall_shift;
+    std::vector<std::array<bool, 6>> buried;  // per wall: a solid box's buried faces
     std::vector<Eigen::Quaterniond> q_WS;  // per body (unused for uncoupled ones)
     std::vector<Vec3> p_WS;
   };
@@ -636,6 +654,33 @@ World::Impl::SolidPoses World::Impl::solid_poses() const {
   SolidPoses poses;
   const double t = fluid->time();
   for (const Wall& wall : walls) poses.wall_shift.push_back(wall.def.velocity * t);
+  // A solid box's face is buried when the point half a spacing past its middle lies in another
+  // wall (as they stand now) or out of the domain, as the fluid system's backstop takes it.
+  const sph::Domain& dom = fluid->settings().domain;
+  const double half = 0.5 * fluid->dx();
+  poses.buried.assign(walls.size(), std::array<bool, 6>{});
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    const WallDef& d = walls[k].def;
+    if (d.type != WallType::SolidBox) continue;
+    for (int face = 0; face < 6; ++face) {
+      const int a = face / 2;
+      Vec3 p = 0.5 * (d.lo + d.hi);
+      p[a] = face % 2 == 0 ? d.lo[a] - half : d.hi[a] + half;
+      p += poses.wall_shift[k];
+      bool buried = !dom.periodic[a] && (p[a] < dom.lo[a] || p[a] > dom.hi[a]);
+      for (std::size_t o = 0; o < walls.size() && !buried; ++o) {
+        if (o == k) continue;
+        const WallDef& e = walls[o].def;
+        const Vec3 q = p - poses.wall_shift[o];
+        switch (e.type) {
+          case WallType::Tank: buried = tank_depth(e, dom, q, walls[o].thickness) > 0.0; break;
+          case WallType::Plane: buried = plane_depth(e, dom, q) > 0.0; break;
+          case WallType::SolidBox: buried = box_depth(e.lo, e.hi, q) > 0.0; break;
+        }
+      }
+      poses.buried[k][face] = buried;
+    }
+  }
   for (const Body& b : bodies) {
     const rigid::BodyState s = b.fid.index >= 0 ? fsi->body_state(b.fid)
                                : b.group >= 0   ? rigid->state(b.rid)
@@ -674,7 +719,7 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& pose
       case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
       case WallType::SolidBox: {
         const Vec3 centre = 0.5 * (d.lo + d.hi);
-        take(box_depth(d.lo, d.hi, centre + nearest_image(x - shift - centre)), k);
+        take(box_depth(d.lo, d.hi, poses.buried[k], 0.5 * w.fluid->dx(), centre + nearest_image(x - shift - centre)), k);
         break;
       }
     }
