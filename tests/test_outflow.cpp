@@ -239,6 +239,28 @@ TEST_CASE("walls register the solids the backstop reads", "[outflow][backstop]")
   }
 }
 
+namespace {
+
+// A lone weightless particle by an open tank 0.1 m wide, dx 0.01 m, without artificial
+// viscosity, none of its loss stopping the run: the backstop's intruders below.
+sph::FluidParams intruder_fluid() {
+  sph::FluidParams f;
+  f.c0 = 10.0;
+  return f;
+}
+sph::SolverSettings intruder_settings(bool backstop) {
+  sph::SolverSettings s;
+  s.dx = 0.01;
+  s.artificial_viscosity = 0.0;
+  s.wall_backstop = backstop;
+  s.max_lost_fraction = 1.0;
+  s.domain.lo = sph::Vec3::Constant(-0.1);
+  s.domain.hi = sph::Vec3::Constant(0.2);
+  return s;
+}
+
+}  // namespace
+
 TEST_CASE("the wall backstop stops a particle past the first marker layer from going deeper",
           "[outflow][backstop]") {
   // A weightless fluid particle 0.6 dx deep in the floor of a tank, moving down at 1 m/s,
@@ -248,16 +270,8 @@ TEST_CASE("the wall backstop stops a particle past the first marker layer from g
   // velocity that takes it deeper is taken away before each drift, so it is never deeper than
   // it started.
   for (bool backstop : {false, true}) {
-    sph::FluidParams f;
-    f.c0 = 10.0;
-    sph::SolverSettings s;
-    s.dx = 0.01;
-    s.artificial_viscosity = 0.0;
-    s.wall_backstop = backstop;
-    s.max_lost_fraction = 1.0;
-    s.domain.lo = sph::Vec3::Constant(-0.1);
-    s.domain.hi = sph::Vec3::Constant(0.2);
-    sph::FluidSystem sys(f, s);
+    const sph::SolverSettings s = intruder_settings(backstop);
+    sph::FluidSystem sys(intruder_fluid(), s);
     sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
     const double z0 = -0.6 * s.dx;
     sys.add_fluid(sph::Vec3(0.055, 0.055, z0), sph::Vec3(0, 0, -1.0), 1000.0);
@@ -287,15 +301,8 @@ TEST_CASE("the wall backstop holds a particle in the seam under a column's foot"
   // the column's foot and the floor's first marker layer (z = -dx/4), 0.6 dx in from the
   // column's -x face, moving further in at 1 m/s. In the seam it is in neither solid's box, yet
   // between marker layers: the column's box reaches dx/2 past its buried foot, so it is held.
-  sph::FluidParams f;
-  f.c0 = 10.0;
-  sph::SolverSettings s;
-  s.dx = 0.01;
-  s.artificial_viscosity = 0.0;
-  s.max_lost_fraction = 1.0;
-  s.domain.lo = sph::Vec3::Constant(-0.1);
-  s.domain.hi = sph::Vec3::Constant(0.2);
-  sph::FluidSystem sys(f, s);
+  const sph::SolverSettings s = intruder_settings(true);
+  sph::FluidSystem sys(intruder_fluid(), s);
   sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
   sph::add_solid_box(sys, sph::Vec3(0.04, 0.03, 0.0), sph::Vec3(0.08, 0.07, 0.05));
   const double x0 = 0.04 + 0.6 * s.dx;
