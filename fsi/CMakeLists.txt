@@ -56,6 +56,9 @@ endif()
 set_source_files_properties(src/output_files.cpp PROPERTIES COMPILE_DEFINITIONS SPHFSI_VERSION="${PROJECT_VERSION}")
 # Exact orientation predicates: every product and sum rounded on its own (no contraction to FMA).
 set_source_files_properties(src/mesh_query.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# Its own translation unit in a unity build (scripts/sanitize.sh): it defines OMPI_SKIP_MPICXX
+# before including mpi.h, which a file batched before it (hdf5.h of a parallel HDF5) could include.
+set_source_files_properties(src/mpi_partition.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 add_executable(fsi-run app/fsi_run.cpp)
 target_link_libraries(fsi-run PRIVATE fsi sphfsi_warnings)

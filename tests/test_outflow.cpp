@@ -319,3 +319,28 @@ TEST_CASE("the wall backstop holds a particle in the seam under a column's foot"
   CHECK(furthest <= x0);
   CHECK(sys.backstopped() > 0);
 }
+
+TEST_CASE("the wall backstop leaves fluid under an overhang alone", "[outflow][backstop]") {
+  // A cap wider than the pedestal it stands on: the cap's bottom face is buried (its middle
+  // rests on the pedestal), but under its overhang there is fluid, not solid. A particle there,
+  // a quarter spacing under the cap and 0.6 dx in from its -x face, moving in at 1 m/s, keeps
+  // going.
+  const sph::SolverSettings s = intruder_settings(true);
+  sph::FluidSystem sys(intruder_fluid(), s);
+  sph::add_tank(sys, sph::Vec3::Zero(), sph::Vec3::Constant(0.1), false);
+  sph::add_solid_box(sys, sph::Vec3(0.04, 0.03, 0.0), sph::Vec3(0.06, 0.07, 0.04));   // the pedestal
+  sph::add_solid_box(sys, sph::Vec3(0.01, 0.03, 0.04), sph::Vec3(0.09, 0.07, 0.06));  // the cap
+  const double x0 = 0.01 + 0.6 * s.dx;
+  sys.add_fluid(sph::Vec3(x0, 0.05, 0.04 - 0.25 * s.dx), sph::Vec3(1.0, 0, 0), 1000.0);
+  REQUIRE(sys.solids().size() == 3);
+  double x = x0, elapsed = 0.0;
+  for (int k = 0; k < 10; ++k) {
+    elapsed += sys.step();
+    for (std::size_t i = 0; i < sys.particles().size(); ++i)
+      if (sys.particles().kind[i] == sph::Kind::Fluid) x = sys.particles().pos[i].x();
+  }
+  INFO("moved " << (x - x0) / s.dx << " dx in " << elapsed << " s, turned " << sys.backstopped());
+  REQUIRE(sys.fluid_count() == 1);
+  CHECK(x > x0 + 0.5 * elapsed * 1.0);  // at least half its start speed kept
+  CHECK(sys.backstopped() == 0);
+}

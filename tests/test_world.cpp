@@ -255,6 +255,20 @@ TEST_CASE("World: a solid box takes out the fluid inside it, as a body does", "[
   CHECK(w.fluid_in_solids().deepest == 0.0);
 }
 
+TEST_CASE("World: under a solid box's overhang is fluid, in its seam on a floor solid", "[world][solids]") {
+  // A cap 0.02 m wider than its pedestal on each side, standing on the floor of World's tank:
+  // its bottom face is buried in the pedestal, but under the overhang is fluid; under the
+  // pedestal's foot, on the floor, the seam is solid.
+  fsi::World w(small_def());
+  w.add_wall({.name = "tank", .type = fsi::WallType::Tank, .lo = Vec3::Zero(), .hi = Vec3::Constant(0.2), .layers = 2});
+  w.add_wall({.name = "pedestal", .type = fsi::WallType::SolidBox, .lo = Vec3(0.08, 0.04, 0.0), .hi = Vec3(0.12, 0.16, 0.08)});
+  w.add_wall({.name = "cap", .type = fsi::WallType::SolidBox, .lo = Vec3(0.04, 0.04, 0.08), .hi = Vec3(0.16, 0.16, 0.12)});
+  std::string in;
+  CHECK(w.solid_depth(Vec3(0.055, 0.1, 0.075), &in) < 0.0);  // under the overhang, 0.75 dx in
+  CHECK(w.solid_depth(Vec3(0.095, 0.1, -0.005), &in) == Approx(0.015));  // the pedestal's seam
+  CHECK(in == "pedestal");
+}
+
 TEST_CASE("World: a sliding solid box is found where its markers are, across a periodic axis", "[world][solids]") {
   // Periodic along x over [0, 0.4); a solid box [0.32, 0.38] x [0.04, 0.08] x [0.02, 0.06]
   // slides along +x at 1 m/s. At t = 0.05 s it spans [0.37, 0.43]: [0.37, 0.4) and, wrapped,

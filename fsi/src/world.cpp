@@ -129,7 +129,7 @@ double box_depth(const Vec3& lo, const Vec3& hi, const std::array<bool, 6>& buri
     if (!buried[2 * k]) depth = std::min(depth, below);
     if (!buried[2 * k + 1]) depth = std::min(depth, above);
   }
-  return std::isinf(depth) ? kOutside : depth;  // no face open to the fluid: the others' solid
+  return std::isinf(depth) ? box_depth(lo, hi, x) : depth;  // no face open: as the box alone has it
 }
 
 }  // namespace
@@ -237,6 +237,8 @@ struct World::Impl {
     std::vector<Vec3> p_WS;
   };
   SolidPoses solid_poses() const;
+  // Whether x lies in a fixed wall other than k, or out of the domain (a buried face's test).
+  bool behind_wall(std::size_t k, const Vec3& x) const;
   // The deepest solid at x (World::solid_depth): its depth (-inf in none), and which (a wall's
   // index, or walls.size() plus a body's index).
   std::pair<double, std::size_t> deepest_solid(const SolidPoses& poses, const Vec3& x) const;
@@ -655,8 +657,7 @@ World::Impl::SolidPoses World::Impl::solid_poses() const {
   const double t = fluid->time();
   for (const Wall& wall : walls) poses.wall_shift.push_back(wall.def.velocity * t);
   // A solid box's face is buried when the point half a spacing past its middle lies in another
-  // wall (as they stand now) or out of the domain, as the fluid system's backstop takes it.
-  const sph::Domain& dom = fluid->settings().domain;
+  // fixed wall or out of the domain, as the fluid system's backstop takes it.
   const double half = 0.5 * fluid->dx();
   poses.buried.assign(walls.size(), std::array<bool, 6>{});
   for (std::size_t k = 0; k < walls.size(); ++k) {
@@ -666,19 +667,7 @@ World::Impl::SolidPoses World::Impl::solid_poses() const {
       const int a = face / 2;
       Vec3 p = 0.5 * (d.lo + d.hi);
       p[a] = face % 2 == 0 ? d.lo[a] - half : d.hi[a] + half;
-      p += poses.wall_shift[k];
-      bool buried = !dom.periodic[a] && (p[a] < dom.lo[a] || p[a] > dom.hi[a]);
-      for (std::size_t o = 0; o < walls.size() && !buried; ++o) {
-        if (o == k) continue;
-        const WallDef& e = walls[o].def;
-        const Vec3 q = p - poses.wall_shift[o];
-        switch (e.type) {
-          case WallType::Tank: buried = tank_depth(e, dom, q, walls[o].thickness) > 0.0; break;
-          case WallType::Plane: buried = plane_depth(e, dom, q) > 0.0; break;
-          case WallType::SolidBox: buried = box_depth(e.lo, e.hi, q) > 0.0; break;
-        }
-      }
-      poses.buried[k][face] = buried;
+      poses.buried[k][face] = behind_wall(k, p + poses.wall_shift[k]);
     }
   }
   for (const Body& b : bodies) {
@@ -689,6 +678,21 @@ World::Impl::SolidPoses World::Impl::solid_poses() const {
     poses.p_WS.push_back(s.position);
   }
   return poses;
+}
+
+bool World::Impl::behind_wall(std::size_t k, const Vec3& x) const {
+  const sph::Domain& dom = fluid->settings().domain;
+  for (int a = 0; a < 3; ++a)
+    if (!dom.periodic[a] && (x[a] < dom.lo[a] || x[a] > dom.hi[a])) return true;
+  for (std::size_t o = 0; o < walls.size(); ++o) {
+    const WallDef& e = walls[o].def;
+    if (o == k || e.velocity != Vec3::Zero()) continue;  // a sliding wall may leave: it buries nothing
+    const bool in = e.type == WallType::Tank    ? tank_depth(e, dom, x, walls[o].thickness) > 0.0
+                    : e.type == WallType::Plane ? plane_depth(e, dom, x) > 0.0
+                                                : box_depth(e.lo, e.hi, x) > 0.0;
+    if (in) return true;
+  }
+  return false;
 }
 
 std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& poses, const Vec3& x) const {
@@ -719,7 +723,12 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& pose
       case WallType::Plane: take(plane_depth(d, dom, x - shift), k); break;
       case WallType::SolidBox: {
         const Vec3 centre = 0.5 * (d.lo + d.hi);
-        take(box_depth(d.lo, d.hi, poses.buried[k], 0.5 * w.fluid->dx(), centre + nearest_image(x - shift - centre)), k);
+        const Vec3 xl = centre + nearest_image(x - shift - centre);
+        const double plain = box_depth(d.lo, d.hi, xl);
+        // From its open faces; in the seam past a buried face only where the wall that buries
+        // it is behind (not under an overhang, nor in a gap before a wall).
+        const double open = box_depth(d.lo, d.hi, poses.buried[k], 0.5 * w.fluid->dx(), xl);
+        take(plain > 0.0 || (open > 0.0 && w.behind_wall(k, x)) ? std::max(plain, open) : plain, k);
         break;
       }
     }

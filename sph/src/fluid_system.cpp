@@ -344,27 +344,36 @@ void FluidSystem::add_solid(const SolidBox& s) {
   solid_in_world_.push_back(f.p_WG == Vec3::Zero() && f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
   if (!groups_[s.group].moving()) fixed_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
   // A box's face is buried when the point half a spacing beyond its middle lies in another
-  // solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
+  // fixed solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
   // against the tank's walls): no fluid comes in by it. Solids added later bury faces too, so
   // all are looked at again.
   solid_buried_.assign(solids_.size(), std::array<bool, 6>{});
   for (std::size_t k = 0; k < solids_.size(); ++k) {
     const SolidBox& b = solids_[k];
     if (b.fluid_inside) continue;
+    const RigidState& fk = groups_[b.group].state;
     for (int face = 0; face < 6; ++face) {
       const int a = face / 2;
       Vec3 p = 0.5 * (b.lo + b.hi);
       p[a] = face % 2 == 0 ? b.lo[a] - 0.5 * settings_.dx : b.hi[a] + 0.5 * settings_.dx;
-      bool buried = !settings_.domain.periodic[a] && (p[a] < settings_.domain.lo[a] || p[a] > settings_.domain.hi[a]);
-      for (std::size_t o = 0; o < solids_.size() && !buried; ++o) {
-        if (o == k) continue;
-        const SolidBox& t = solids_[o];
-        Vec3 into;
-        buried = t.fluid_inside ? solid_depth(t, settings_.domain.periodic, p, into) > 0.0 : strictly_inside(t, p);
-      }
-      solid_buried_[k][face] = buried;
+      solid_buried_[k][face] = behind_solid(k, solid_in_world_[k] ? p : Vec3(fk.q_WG * p + fk.p_WG));
     }
   }
+}
+
+bool FluidSystem::behind_solid(std::size_t k, const Vec3& x_W) const {
+  const Domain& dom = settings_.domain;
+  for (int a = 0; a < 3; ++a)
+    if (!dom.periodic[a] && (x_W[a] < dom.lo[a] || x_W[a] > dom.hi[a])) return true;
+  for (std::size_t o = 0; o < solids_.size(); ++o) {
+    const SolidBox& t = solids_[o];
+    if (o == k || groups_[t.group].moving()) continue;  // a moving wall may leave: it buries nothing
+    const RigidState& f = groups_[t.group].state;
+    const Vec3 x = solid_in_world_[o] ? x_W : Vec3(f.q_WG.conjugate() * (x_W - f.p_WG));
+    Vec3 into;
+    if (t.fluid_inside ? solid_depth(t, dom.periodic, x, into) > 0.0 : strictly_inside(t, x)) return true;
+  }
+  return false;
 }
 
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
@@ -444,6 +453,9 @@ int FluidSystem::backstop(std::size_t i) {
     const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * (ps_.pos[i] - f.p_WG));
     Vec3 into;
     if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k], first_layer) > first_layer)) continue;
+    // In the seam past a buried face: the box's only where the solid that buries it is behind
+    // (under an overhang of the face, or in a gap narrower than dx/2 before a wall, is fluid).
+    if (!s.fluid_inside && !strictly_inside(s, x) && !behind_solid(k, ps_.pos[i])) continue;
     // The drift's velocity (v^{n+1/2} and any XSPH term) loses, along each axis on which it
     // takes the particle deeper, its component there: so the depth along no axis grows (at an
     // edge or corner two or three of them). In a rotated frame, along the frame's axes.

@@ -193,7 +193,8 @@ struct SolidBox {
 // an open top, whichever is nearest. A box: from its nearest face that is not buried (another
 // solid or the domain's edge behind it), which must be a marked one; a box reaches `seam` past
 // each buried face (the fluid's side of the first marker layer of the solid that buries it:
-// between a column's foot and a floor's markers lies solid, not fluid).
+// between a column's foot and a floor's markers lies solid, not fluid). Whether that solid is
+// behind such a point (not an overhang of the face) is the caller's to check.
 Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const Vec3& x, Vec3& into,
                  const std::array<bool, 6>& buried = {}, Real seam = 0.0);
 
@@ -508,6 +509,8 @@ class FluidSystem {
   std::vector<SolidBox> solids_;
   std::vector<bool> solid_in_world_;  // per solid: its group's frame is the world's
   std::vector<std::array<bool, 6>> solid_buried_;  // per solid: its faces with a solid behind them
+  // Whether x_W lies in a fixed solid other than k, or out of the domain (a buried face's test).
+  bool behind_solid(std::size_t k, const Vec3& x_W) const;
   std::vector<std::uint32_t> fixed_solids_;  // the solids of fixed groups, the backstop's
   std::size_t backstopped_ = 0;
   std::array<std::size_t, 3> removed_by_reason_{};
