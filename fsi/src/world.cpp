@@ -724,11 +724,14 @@ std::pair<double, std::size_t> World::Impl::deepest_solid(const SolidPoses& pose
       case WallType::SolidBox: {
         const Vec3 centre = 0.5 * (d.lo + d.hi);
         const Vec3 xl = centre + nearest_image(x - shift - centre);
-        const double plain = box_depth(d.lo, d.hi, xl);
-        // From its open faces; in the seam past a buried face only where the wall that buries
-        // it is behind (not under an overhang, nor in a gap before a wall).
+        // From its open faces (outside: as the box alone has it); in the seam past a buried
+        // face only where the wall that buries it is behind (not under an overhang, nor in a
+        // gap before a wall).
         const double open = box_depth(d.lo, d.hi, poses.buried[k], 0.5 * w.fluid->dx(), xl);
-        take(plain > 0.0 || (open > 0.0 && w.behind_wall(k, x)) ? std::max(plain, open) : plain, k);
+        if (open > 0.0 && !(box_depth(d.lo, d.hi, xl) > 0.0) && !w.behind_wall(k, x))
+          take(box_depth(d.lo, d.hi, xl), k);
+        else
+          take(open, k);
         break;
       }
     }
