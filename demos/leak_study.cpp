@@ -49,7 +49,7 @@ void watch(const sph::FluidSystem& sys, const cases::LeakCounter& leaks, std::in
               "(%.2f %.2f %.2f) | sum VW markers %.3f fluid %.3f, marker p %.1f\n",
               sys.time(), static_cast<long long>(id), x.x(), x.y(), x.z(), leaks.depth(x) / sys.dx(),
               ps.vel[i].x(), ps.vel[i].y(), ps.vel[i].z(), ps.rho[i], ps.p[i],
-              ps.acc[i].x(), ps.acc[i].y(), ps.acc[i].z(), a_m.x(), a_m.y(), a_m.z(), a_f.x(),
+              ps.fluid_acc(i).x(), ps.fluid_acc(i).y(), ps.fluid_acc(i).z(), a_m.x(), a_m.y(), a_m.z(), a_f.x(),
               a_f.y(), a_f.z(), sw_m, sw_f, sw_m > 0 ? pw / sw_m : 0.0);
 }
 

@@ -30,6 +30,7 @@ add_executable(unit_tests
   test_diffusion.cpp
   test_world.cpp
   test_water_hammer.cpp
+  test_particles.cpp
 )
 target_link_libraries(unit_tests PRIVATE test_main sphcases fsi sphfsi_warnings Catch2::Catch2)
 target_precompile_headers(unit_tests REUSE_FROM test_pch)

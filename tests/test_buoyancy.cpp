@@ -94,7 +94,7 @@ Result submerged_box(sph::BceApproach approach, double gap = -1.0, bool contact 
           }
         }
         if (ps.group[i] != grp) continue;
-        const double fz = ps.mass[i] * ps.acc[i].z();
+        const double fz = fluid.marker_force(i).z();
         (ps.pos[i].z() < zc ? f_low : f_high) += fz;
         const int col = static_cast<int>(std::floor((ps.pos[i].x() - x_lo) / dx));
         if (col >= 0 && col < columns) (ps.pos[i].z() < zc ? col_low : col_high)[col] += fz;

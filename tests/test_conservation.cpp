@@ -21,7 +21,7 @@ TEST_CASE("periodic box conserves mass exactly and momentum to round-off", "[con
   CHECK(worst < 1e-13);
   // The flow did something: viscosity and pressure changed the velocities.
   double change = 0.0;
-  for (std::size_t i = 0; i < sys->particles().size(); ++i) change += sys->particles().acc[i].norm();
+  for (const sph::Vec3& a : sys->particles().acc) change += a.norm();
   CHECK(change > 0.0);
   CHECK(sys->time() > 0.0);
 }

@@ -218,8 +218,8 @@ std::pair<Vec3, double> force_on_fluid(const sph::FluidSystem& fluid) {
   double scale = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != sph::Kind::Fluid) continue;
-    total += ps.mass[i] * ps.acc[i];
-    scale += ps.mass[i] * ps.acc[i].norm();
+    total += ps.mass[i] * ps.fluid_acc(i);
+    scale += ps.mass[i] * ps.fluid_acc(i).norm();
   }
   return {total, scale};
 }

@@ -578,6 +578,11 @@ void MpiPartition::plan(const sph::ParticleSet& ps, const sph::NeighborGrid& gri
                              std::to_string(ghosts_from_[r]));
 }
 
+// Where particle i's element of f stands (sph::HaloField), in elements.
+std::size_t element(const sph::HaloField& f, std::uint32_t i) {
+  return f.fluid_rows ? static_cast<std::size_t>(~f.fluid_rows[i]) : i;
+}
+
 void MpiPartition::refresh(std::initializer_list<sph::HaloField> fields) {
   const auto t0 = Clock::now();
   std::size_t per = 0;
@@ -599,7 +604,11 @@ void MpiPartition::refresh(std::initializer_list<sph::HaloField> fields) {
     for (const sph::HaloField& f : fields) {
       const std::byte* d = static_cast<const std::byte*>(f.data);
       for (const std::uint32_t i : s) {
-        std::memcpy(o, d + static_cast<std::size_t>(i) * f.bytes, f.bytes);
+        // A field of the fluid only sends zeros for a marker, whose ghost has no element.
+        if (f.fluid_rows && f.fluid_rows[i] >= 0)
+          std::memset(o, 0, f.bytes);
+        else
+          std::memcpy(o, d + element(f, i) * f.bytes, f.bytes);
         o += f.bytes;
       }
     }
@@ -616,7 +625,7 @@ void MpiPartition::refresh(std::initializer_list<sph::HaloField> fields) {
     for (const sph::HaloField& f : fields) {
       std::byte* d = static_cast<std::byte*>(f.data);
       for (const std::uint32_t i : g) {
-        std::memcpy(d + static_cast<std::size_t>(i) * f.bytes, in, f.bytes);
+        if (!(f.fluid_rows && f.fluid_rows[i] >= 0)) std::memcpy(d + element(f, i) * f.bytes, in, f.bytes);
         in += f.bytes;
       }
     }

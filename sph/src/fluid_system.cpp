@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <span>
+#include <stdexcept>
 #include <limits>
 #include <numbers>
 #include <type_traits>
@@ -118,6 +120,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
   std::vector<MemoryPart> parts;
   for (const ParticleSet::Field& f : ps_.fields()) parts.push_back({"particles/" + f.name, f.bytes()});
   for (const ParticleSet::Field& f : ps_.marker_fields()) parts.push_back({"markers/" + f.name, f.bytes()});
+  for (const ParticleSet::Field& f : ps_.fluid_fields()) parts.push_back({"fluid/" + f.name, f.bytes()});
   parts.push_back({"particles/reorder buffers", ps_.buffer_bytes()});
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   parts.push_back({"neighbours/start, counts", bytes(list_.start) + bytes(list_.counts)});
@@ -130,7 +133,7 @@ std::vector<MemoryPart> FluidSystem::memory_use() const {
                                    bytes(contact_fill_) + bytes(wet_) + bytes(wet_prev_) +
                                    bytes(p_prev_) + bytes(wet_scratch_)});
   parts.push_back({"pair inputs (p/rho^2 or rho/c^2, m/rho)", bytes(p_over_rho2_) + bytes(volume_)});
-  parts.push_back({"pair moments", bytes(pair_moment_)});
+  parts.push_back({"pair moments, marker forces", bytes(pair_moment_) + bytes(marker_acc_)});
   parts.push_back({"xsph", bytes(xsph_)});
   parts.push_back({"projection lists (Approach 1)", bytes(proj_markers_) + bytes(proj_slot_) +
                                                        bytes(proj_list_.start) + bytes(proj_list_.counts) +
@@ -621,7 +624,7 @@ std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>&
     keep.push_back(static_cast<std::uint32_t>(i));
   }
   if (removed == 0) return 0;
-  ps_.permute(keep, threads_, &ps_.acc);  // the first step's evaluation computes acc
+  ps_.permute(keep, threads_, {}, false);  // the first step's evaluation computes acc
   for (Vec3& a : ps_.acc) a.setZero();
   n_fluid_ -= removed;
   initialized_ = false;
@@ -837,7 +840,7 @@ Real FluidSystem::step_limited(Real dt_max) {
 #pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i)
       if (ps_.kind[i] == Kind::Fluid) {
-        ps_.vel[i] += half * ps_.acc[i];
+        ps_.vel[i] += half * ps_.fluid_acc(i);
         if (stop) turned += backstop(static_cast<std::size_t>(i));
       }
     backstopped_ += turned;
@@ -860,7 +863,7 @@ Real FluidSystem::step_limited(Real dt_max) {
       ps_.rho[i] += dt * ps_.vvis[i].x();  // drho/dt, above
       const Vec3 drift = xs ? Vec3(ps_.vel[i] + xs[i]) : ps_.vel[i];
       ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * drift);
-      ps_.vvis[i] = ps_.vel[i] + half * ps_.acc[i];  // predicted, for the viscous terms
+      ps_.vvis[i] = ps_.vel[i] + half * ps_.fluid_acc(i);  // predicted, for the viscous terms
     }
   }
   time_ += dt;
@@ -898,7 +901,7 @@ Real FluidSystem::step_limited(Real dt_max) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n_now; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
-      ps_.vel[i] += half * ps_.acc[i];
+      ps_.vel[i] += half * ps_.fluid_acc(i);
     }
     if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) shepard_filter();
   }
@@ -932,9 +935,9 @@ void FluidSystem::evaluate() {
     compute_fluid_rates();
     if (partition_) {
       if (xsph_.empty())
-        partition_->refresh({{ps_.acc.data(), sizeof(Vec3)}});
+        partition_->refresh({{ps_.acc.data(), sizeof(Vec3), ps_.row.data()}});
       else
-        partition_->refresh({{ps_.acc.data(), sizeof(Vec3)}, {xsph_.data(), sizeof(Vec3)}});
+        partition_->refresh({{ps_.acc.data(), sizeof(Vec3), ps_.row.data()}, {xsph_.data(), sizeof(Vec3)}});
     }
   }
   {
@@ -1002,8 +1005,22 @@ void FluidSystem::rebuild_lists(bool step_state) {
     if (partition_) redistribute(extra);
     // Valid until the list build below.
     const std::span<const std::uint32_t> order = grid_->sort(ps_.pos, ps_.id, threads_);
-    // acc is written before it is read again (but for a rebuild outside the evaluation).
-    ps_.permute(order, threads_, step_state ? nullptr : &ps_.acc);
+    // acc is written before it is read again (but for a rebuild outside the evaluation), and
+    // the old list is dead: its entries lend their bytes to the reorder.
+    // The reorder's buffer: the old list's entries if they hold a Vec3 a particle, else the
+    // pair inputs' p_over_rho2_, which the evaluation writes after the sort (a real a particle,
+    // through which the Vec3 fields go a component at a time: the first sort, which has no
+    // list, and scenes with short lists). So no sort needs a buffer of its own, which at the
+    // first sort set the dam break's peak (24 bytes a particle, with the state).
+    std::span<std::byte> lent;
+    if (!step_state) {
+      lent = dead_list_bytes();
+      if (lent.size() < order.size() * sizeof(Vec3)) {
+        p_over_rho2_.resize(order.size());
+        lent = {reinterpret_cast<std::byte*>(p_over_rho2_.data()), p_over_rho2_.size() * sizeof(Real)};
+      }
+    }
+    ps_.permute(order, threads_, lent, step_state);
     carry_marker_state(order);
     for (std::vector<Real>* a : extra) {
       std::vector<Real> o(order.size());
@@ -1021,7 +1038,8 @@ void FluidSystem::rebuild_lists(bool step_state) {
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
   // Until the evaluation writes it, acc lends its storage to the build (the markers' counts,
-  // 4 bytes a particle per thread), but for a rebuild outside the evaluation.
+  // 4 bytes a particle per thread, where the fluid's 24 bytes each hold them), but for a
+  // rebuild outside the evaluation.
   const std::span<std::uint32_t> lent =
       step_state ? std::span<std::uint32_t>() : internal::lend_storage<std::uint32_t>(ps_.acc);
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
@@ -1454,7 +1472,7 @@ void FluidSystem::fluid_rates_impl() {
         gy += ay[l];
         gz += az[l];
       }
-      ps_.acc[i] = Vec3(gx, gy, gz);
+      ps_.acc[~row[i]] = Vec3(gx, gy, gz);
     }
   }
 }
@@ -1683,13 +1701,11 @@ void FluidSystem::marker_forces_impl() {
   bool tracked = false;  // the moments are read only for groups whose force is summed
   for (const BoundaryGroup& g : groups_) tracked = tracked || g.track_force();
   pair_moment_.resize(tracked ? ps_.markers() : 0);  // one row per marker (ParticleSet::row)
+  marker_acc_.resize(tracked ? ps_.markers() : 0);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (std::int64_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;  // ghosts' forces are their owners'
-    if (!groups_[ps_.group[i]].track_force()) {
-      ps_.acc[i].setZero();
-      continue;
-    }
+    if (!groups_[ps_.group[i]].track_force()) continue;
     const Vec3 xi = ps_.pos[i], vi = ps_.vvis[i];
     const Real rhoi = ps_.rho[i], pri = p_over_rho2_[i];
     // The wall's angular velocity, rad/s. The viscous pair term of Eq. (5) (Morris et al. 1997)
@@ -1745,9 +1761,29 @@ void FluidSystem::marker_forces_impl() {
         if (!(r2 < support2)) continue;
         a -= (contact_scale_ * ps_.mass[j] * contact_pressures(i, j) * K.F(std::sqrt(r2))) * d;
       }
-    ps_.acc[i] = a;
+    marker_acc_[ps_.row[i]] = a;
     pair_moment_[ps_.row[i]] = 0.5 * moment;
   }
+}
+
+Vec3 FluidSystem::marker_force(std::size_t i) const {
+  if (i >= ps_.size() || ps_.kind[i] == Kind::Fluid)
+    throw std::out_of_range(concat("marker_force: particle ", i, " is not a marker (", ps_.size(), " particles)"));
+  const std::size_t r = static_cast<std::size_t>(ps_.row[i]);
+  if (r >= marker_acc_.size() || !groups_[ps_.group[i]].track_force()) return Vec3::Zero();
+  return ps_.mass[i] * marker_acc_[r];
+}
+
+std::span<std::byte> FluidSystem::dead_list_bytes() {
+  std::span<std::byte> best;
+  const auto consider = [&](auto& a) {
+    const std::size_t b = a.size() * sizeof(a[0]);
+    if (b > best.size()) best = {reinterpret_cast<std::byte*>(a.data()), b};
+  };
+  consider(list_.packed_entries);
+  consider(list_.offset);
+  consider(list_.index);
+  return best;
 }
 
 Real FluidSystem::contact_pressures(std::size_t i, std::size_t j) const {
@@ -1805,7 +1841,7 @@ void FluidSystem::reduce_group_forces() {
     if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;
     BoundaryGroup& g = groups_[ps_.group[i]];
     if (!g.track_force()) continue;
-    Vec3 F = ps_.mass[i] * ps_.acc[i];
+    Vec3 F = ps_.mass[i] * marker_acc_[ps_.row[i]];
     // A wall marker takes the reaction of the body markers pressing on it (compute_marker_forces).
     if (ps_.kind[i] == Kind::Wall && !contact_.start.empty())
       for (std::uint64_t k = contact_.start[i]; k < contact_.end(i); ++k) {
@@ -1964,7 +2000,8 @@ void FluidSystem::remove_outflow() {
   const Real first_speed = named ? ps_.vvis[first].norm() : 0.0, first_rho = named ? ps_.rho[first] : 0.0;
   if (out > 0) {
     const std::span<const std::uint32_t> survivors(keep, kept);
-    ps_.permute(survivors, threads_, &ps_.acc);  // the evaluation that follows writes acc before reading it
+    // The evaluation that follows writes acc before reading it, and rebuilds the lists.
+    ps_.permute(survivors, threads_, dead_list_bytes(), false);
     carry_marker_state(survivors);
   }
   removed_last_ = static_cast<std::size_t>(out_all);
@@ -1998,9 +2035,10 @@ FluidSystem::StateScan FluidSystem::scan_state() const {
     bool ok = finite(ps_.pos[i]) && finite(ps_.vel[i]) && std::isfinite(ps_.rho[i]) &&
               std::isfinite(ps_.p[i]);
     if (ps_.kind[i] == Kind::Fluid) {
-      ok = ok && finite(ps_.acc[i]) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i, ps_.vel[i]) >= 0);
+      const Vec3& a = ps_.fluid_acc(i);
+      ok = ok && finite(a) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i, ps_.vel[i]) >= 0);
       v2 = std::max(v2, ps_.vel[i].squaredNorm());
-      a2 = std::max(a2, ps_.acc[i].squaredNorm());
+      a2 = std::max(a2, a.squaredNorm());
     }
     if (!ok && owned(i)) bad = std::min(bad, i);  // a ghost's owner names it
   }
@@ -2031,7 +2069,8 @@ std::string FluidSystem::describe_bad(std::int64_t step, std::size_t i) const {
   else if (!finite(ps_.vel[i])) what = concat("has a non-finite velocity ", fmt(ps_.vel[i]));
   else if (!std::isfinite(ps_.rho[i]) || !std::isfinite(ps_.p[i]) || !(ps_.rho[i] > 0.0))
     what = concat("has a bad density ", ps_.rho[i], " / pressure ", ps_.p[i]);
-  else if (!finite(ps_.acc[i])) what = concat("has a non-finite acceleration ", fmt(ps_.acc[i]));
+  else if (ps_.kind[i] == Kind::Fluid && !finite(ps_.fluid_acc(i)))
+    what = concat("has a non-finite acceleration ", fmt(ps_.fluid_acc(i)));
   else if (!dom.contains(ps_.pos[i]))
     what = concat("left the domain ", fmt(dom.lo), " - ", fmt(dom.hi), " at ", fmt(ps_.pos[i]));
   else if (!(ps_.vel[i].norm() <= settings_.max_speed_ratio * eos_.c0()))
@@ -2074,7 +2113,7 @@ void FluidSystem::restored() {
   };
   for (const auto& [name, size] :
        {std::pair{"vel", ps_.vel.size()}, {"rho", ps_.rho.size()}, {"p", ps_.p.size()}, {"mass", ps_.mass.size()},
-        {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()}, {"acc", ps_.acc.size()},
+        {"kind", ps_.kind.size()}, {"group", ps_.group.size()}, {"id", ps_.id.size()},
         {"vvis", ps_.vvis.size()}, {"volume", volume_.size()}})
     same(name, size, n);
   same("integrator/xsph", xsph_.size(), settings_.xsph > 0.0 ? n : 0);
@@ -2090,6 +2129,7 @@ void FluidSystem::restored() {
   if (n_fluid_ != fluid)
     throw InputError(concat("restored integrator/n_fluid must be the number of fluid particles, ", fluid, ", got ",
                             n_fluid_));
+  same("fluid/acc", ps_.acc.size(), fluid);
   // The marker fields hold one row per marker, in the markers' particle order; those that
   // this scene does not keep (ParticleSet::keep_marker_fields) are empty, or were kept by an
   // older version and are dropped.

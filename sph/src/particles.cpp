@@ -1,6 +1,7 @@
 #include "sph/particles.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -16,8 +17,31 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
   const bool swap = &to == &fields_;
   to.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
-      [this, field, swap](std::span<const std::uint32_t> order, int threads) {
+      [this, field, swap](std::span<const std::uint32_t> order, int threads, std::byte* narrow) {
         const std::int64_t n = static_cast<std::int64_t>(order.size());
+        if (narrow) {
+          // Through a buffer of 8 bytes an element: a Vec3 field one component at a time (the
+          // components are independent, so each is gathered and written back in turn).
+          static_assert(sizeof(T) <= sizeof(Real) || std::is_same_v<T, Vec3>);
+          if constexpr (std::is_same_v<T, Vec3>) {
+            Real* out = reinterpret_cast<Real*>(narrow);
+            for (int c = 0; c < 3; ++c) {
+              Real* comp = field->data()->data() + c;
+#pragma omp parallel for schedule(static) num_threads(threads)
+              for (std::int64_t i = 0; i < n; ++i) out[i] = comp[3 * std::size_t{order[i]}];
+#pragma omp parallel for schedule(static) num_threads(threads)
+              for (std::int64_t i = 0; i < n; ++i) comp[3 * i] = out[i];
+            }
+            field->resize(order.size());
+          } else {
+            T* out = reinterpret_cast<T*>(narrow);
+#pragma omp parallel for schedule(static) num_threads(threads)
+            for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
+            field->resize(order.size());
+            if (!order.empty()) std::memcpy(field->data(), out, order.size() * sizeof(T));
+          }
+          return;
+        }
         reorder_.resize(order.size());
         if constexpr (std::is_same_v<T, Vec3>) {
           if (!swap) {
@@ -60,9 +84,10 @@ void ParticleSet::register_all() {
   register_field(fields_, "kind", kind);
   register_field(fields_, "group", group);
   register_field(fields_, "id", id);
-  register_field(fields_, "acc", acc);
   register_field(fields_, "vvis", vvis);
   register_field(fields_, "row", row);
+  fluid_fields_.clear();
+  register_field(fluid_fields_, "acc", acc);
   if (motion_) {
     register_field(marker_fields_, "acc_wall", acc_wall);
     register_field(marker_fields_, "pos_body", pos_body);
@@ -100,6 +125,7 @@ std::size_t ParticleSet::buffer_bytes() const { return reorder_.capacity() * siz
 void ParticleSet::shrink_to_fit() {
   for (const Field& f : fields_) f.shrink();
   for (const Field& f : marker_fields_) f.shrink();
+  for (const Field& f : fluid_fields_) f.shrink();
   reorder_.clear();
   reorder_.shrink_to_fit();
   row_order_.clear();
@@ -108,9 +134,10 @@ void ParticleSet::shrink_to_fit() {
 }
 
 void ParticleSet::renumber_rows() {
-  std::int32_t m = 0;
-  for (std::size_t i = 0; i < size(); ++i) row[i] = kind[i] == Kind::Fluid ? -1 : m++;
+  std::int32_t m = 0, f = 0;
+  for (std::size_t i = 0; i < size(); ++i) row[i] = kind[i] == Kind::Fluid ? ~f++ : m++;
   rows_ = static_cast<std::size_t>(m);
+  fluid_rows_ = static_cast<std::size_t>(f);
 }
 
 std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Real m,
@@ -136,6 +163,14 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
     for (const Field& f : marker_fields_) f.resize(r + 1);
     rows_ = r + 1;
   }
+  const std::size_t fr = fluid_rows_;
+  if (k == Kind::Fluid) {
+    if (fr >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+      throw InputError(internal::concat("the fluid particles must be fewer than ", std::numeric_limits<std::int32_t>::max(),
+                                        " (32-bit rows), got one more at ", fr));
+    for (const Field& f : fluid_fields_) f.resize(fr + 1);
+    fluid_rows_ = fr + 1;
+  }
   const Real nan = std::numeric_limits<Real>::quiet_NaN();
   pos[i] = x;
   vel[i] = v;
@@ -145,10 +180,11 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   kind[i] = k;
   group[i] = static_cast<GroupIndex>(k == Kind::Fluid ? -1 : grp);
   id[i] = next_id_++;
-  acc[i].setZero();
   vvis[i] = v;
-  row[i] = -1;
-  if (k != Kind::Fluid) {
+  if (k == Kind::Fluid) {
+    row[i] = ~static_cast<std::int32_t>(fr);
+    acc[fr].setZero();
+  } else {
     row[i] = static_cast<std::int32_t>(r);
     if (motion_) {
       acc_wall[r].setZero();
@@ -160,23 +196,20 @@ std::size_t ParticleSet::add(Kind k, const Vec3& x, const Vec3& v, Real rho0, Re
   return i;
 }
 
-void ParticleSet::permute(std::span<const std::uint32_t> order, int threads, std::vector<Vec3>* scratch) {
-  if (scratch) reorder_.swap(*scratch);
-  permute_fields(order, threads, scratch);
-  if (scratch) {
-    reorder_.swap(*scratch);
-    scratch->resize(order.size());
-  }
+void ParticleSet::permute(std::span<const std::uint32_t> order, int threads, std::span<std::byte> lent,
+                          bool carry_fluid) {
+  permute_fields(order, threads, lent, carry_fluid, false);
 }
 
 void ParticleSet::select(const std::vector<std::uint32_t>& keep, int threads) {
-  permute_fields(keep, threads, nullptr, true);
+  permute_fields(keep, threads, {}, true, true);
 }
 
 std::size_t ParticleSet::record_bytes() const {
   std::size_t b = 0;
   for (const Field& f : fields_) b += f.elem;
   for (const Field& f : marker_fields_) b += f.elem;
+  for (const Field& f : fluid_fields_) b += f.elem;
   return b;
 }
 
@@ -197,11 +230,18 @@ void ParticleSet::pack(const std::vector<std::uint32_t>& which, std::vector<std:
         std::memset(o, 0, f.elem);
       o += f.elem;
     }
+    for (const Field& f : fluid_fields_) {
+      if (row[i] < 0)
+        std::memcpy(o, f.data() + static_cast<std::size_t>(~row[i]) * f.elem, f.elem);
+      else
+        std::memset(o, 0, f.elem);
+      o += f.elem;
+    }
   }
 }
 
 void ParticleSet::append(const std::byte* in, std::size_t count) {
-  const std::size_t n0 = size(), m0 = markers();
+  const std::size_t n0 = size(), m0 = markers(), f0 = fluid_rows();
   // Markers among the records: kind is read from its place in each record.
   std::size_t kind_at = 0;
   for (const Field& f : fields_) {
@@ -214,7 +254,8 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
     if (static_cast<Kind>(in[r * rb + kind_at]) != Kind::Fluid) ++new_markers;
   for (const Field& f : fields_) f.resize(n0 + count);
   for (const Field& f : marker_fields_) f.resize(m0 + new_markers);
-  std::size_t m = m0;
+  for (const Field& f : fluid_fields_) f.resize(f0 + count - new_markers);
+  std::size_t m = m0, fl = f0;
   for (std::size_t r = 0; r < count; ++r) {
     const std::byte* src = in + r * rb;
     const std::size_t i = n0 + r;
@@ -227,34 +268,82 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
       if (marker) std::memcpy(f.data() + m * f.elem, src, f.elem);
       src += f.elem;
     }
-    row[i] = marker ? static_cast<std::int32_t>(m++) : -1;
+    for (const Field& f : fluid_fields_) {
+      if (!marker) std::memcpy(f.data() + fl * f.elem, src, f.elem);
+      src += f.elem;
+    }
+    row[i] = marker ? static_cast<std::int32_t>(m++) : ~static_cast<std::int32_t>(fl++);
   }
   rows_ = m;
+  fluid_rows_ = fl;
 }
 
-void ParticleSet::permute_fields(std::span<const std::uint32_t> order, int threads, const void* skip,
-                                 bool drop_markers) {
+void ParticleSet::permute_fields(std::span<const std::uint32_t> order, int threads, std::span<std::byte> lent,
+                                 bool carry_fluid, bool drop_markers) {
+  const std::int64_t n = static_cast<std::int64_t>(order.size());
+  // With lent bytes, pos is gathered into them and its own array, now dead, serves as the
+  // buffer of the other fields (parked in reorder_); at the end it takes its new values back
+  // from the lent bytes. So a reorder needs no buffer of the set's size of its own, and copies
+  // one field more than it gathers.
+  // With bytes for one real a particle, every field goes through them (ParticleSet::Field).
+  const bool aligned = reinterpret_cast<std::uintptr_t>(lent.data()) % alignof(Vec3) == 0;
+  Vec3* parked = nullptr;
+  std::byte* narrow = nullptr;
+  if (aligned && lent.size() < order.size() * sizeof(Vec3) && lent.size() >= order.size() * sizeof(Real) &&
+      !order.empty())
+    narrow = lent.data();
+  if (aligned && lent.size() >= order.size() * sizeof(Vec3) && pos.size() >= order.size() && !order.empty()) {
+    parked = reinterpret_cast<Vec3*>(lent.data());
+    const Vec3* from = pos.data();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t i = 0; i < n; ++i) parked[i] = from[order[i]];
+    pos.swap(reorder_);
+  }
   for (const Field& f : fields_)
-    if (f.array != skip) f.permute(order, threads);
-  // row[] moved with the particles: it lists the markers' old rows in their new order. A
-  // removal (of fluid) leaves that order as it was; a sort reorders the rows to match. Without
-  // marker fields (a scene whose walls stand still, all of Approach 2) only the rows' numbers
-  // change, and the old rows need not be kept.
+    if (!(parked && f.array == &pos)) f.permute(order, threads, narrow);
+  // row[] moved with the particles: it lists the markers' and the fluid's old rows in their
+  // new order. A removal (of fluid) leaves the markers' order as it was; a sort reorders the
+  // rows to match. Without marker fields (a scene whose walls stand still, all of Approach 2)
+  // only the rows' numbers change, and the old rows need not be kept; nor the fluid's when its
+  // fields are dead.
   const bool gather = !marker_fields_.empty();
+  const bool gather_fluid = carry_fluid && !fluid_fields_.empty();
   row_order_.clear();
-  bool same = true;
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < size(); ++i)
+  std::vector<std::uint32_t> fluid_order;  // only while the fluid's fields are carried
+  if (gather_fluid) fluid_order.reserve(order.size());
+  bool same_markers = true, same_fluid = true;
+  std::size_t kept = 0, kept_fluid = 0;
+  for (std::size_t i = 0; i < row.size(); ++i)  // (pos, parked, is empty)
     if (row[i] >= 0) {
-      same = same && row[i] == static_cast<std::int32_t>(kept);
+      same_markers = same_markers && row[i] == static_cast<std::int32_t>(kept);
       ++kept;
       if (gather) row_order_.push_back(static_cast<std::uint32_t>(row[i]));
+    } else {
+      same_fluid = same_fluid && ~row[i] == static_cast<std::int32_t>(kept_fluid);
+      ++kept_fluid;
+      if (gather_fluid) fluid_order.push_back(static_cast<std::uint32_t>(~row[i]));
     }
   if (kept != markers() && !drop_markers)
     throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ", kept, " kept"));
-  if (same && kept == markers()) return;
-  for (const Field& f : marker_fields_) f.permute(row_order_, threads);
-  renumber_rows();
+  same_markers = same_markers && kept == markers();
+  same_fluid = same_fluid && kept_fluid == fluid_rows();
+  if (!same_markers)
+    for (const Field& f : marker_fields_) f.permute(row_order_, threads, narrow);
+  if (!same_fluid)
+    for (const Field& f : fluid_fields_) {
+      if (gather_fluid)
+        f.permute(fluid_order, threads, narrow);
+      else
+        f.resize(kept_fluid);
+    }
+  if (parked) {
+    pos.swap(reorder_);
+    pos.resize(order.size());
+    Vec3* to = pos.data();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t i = 0; i < n; ++i) to[i] = parked[i];
+  }
+  if (!(same_markers && same_fluid)) renumber_rows();
 }
 
 }  // namespace sph

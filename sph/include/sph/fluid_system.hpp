@@ -300,6 +300,10 @@ class FluidSystem {
     return ps_;
   }
   const ParticleSet& particles() const { return ps_; }
+  // The fluid's force on marker i of the last evaluation, N: the pair forces of Eq. (5) summed
+  // over its fluid neighbours (and, for a body's marker, the other groups' markers pressing on
+  // it); zero for a marker whose group's force is not summed (BoundaryGroup::track_force).
+  Vec3 marker_force(std::size_t i) const;
   const BoundaryGroup& group(int g) const { return groups_.at(g); }
   // Sets the frame of a Body group (the coupling, before each step); update_group_markers()
   // then moves its markers.
@@ -492,6 +496,12 @@ class FluidSystem {
   // Per marker row (ParticleSet::row): sum over its fluid pairs of x_ab x a_ab / 2, m^2/s^2, the moment that moves
   // each pair force to the pair's midpoint in the torque reduction (compute_marker_forces).
   std::vector<Vec3> pair_moment_;
+  // Per marker row, while a group's force is summed: the fluid's force on the marker / its
+  // mass, m/s^2 (compute_marker_forces; reduce_group_forces sums it).
+  std::vector<Vec3> marker_acc_;
+  // The bytes of the neighbour list's entries, lent as scratch while the list is dead (from
+  // the sort to the list build that follows it).
+  std::span<std::byte> dead_list_bytes();
   // Per thread (omp_get_thread_num): the pair loops' staging of a particle's neighbours,
   // kept across steps at the largest size needed so far.
   std::vector<std::vector<Real>> staging_;
@@ -535,7 +545,7 @@ void FluidSystem::visit_state(V& v) {
   v.array("particles/kind", p.kind, "0 fluid, 1 wall marker, 2 body marker");
   v.array("particles/group", p.group, "marker group index, -1 for fluid");
   v.array("particles/id", p.id, "stable particle id");
-  v.array("particles/acc", p.acc, "m/s^2");
+  v.array("fluid/acc", p.acc, "m/s^2, one row per fluid particle in particle order");
   v.array("particles/vvis", p.vvis, "m/s");
   // One row per marker, in the markers' particle order (ParticleSet::row, not saved, is
   // renumbered on restore).

@@ -3,7 +3,9 @@
 // Every per-particle field is registered in ParticleSet::fields(), and every marker field in
 // marker_fields(), the places that sorting, resizing and output walk, so that none can be
 // forgotten. Marker fields hold one row per marker, not per particle: marker i's row is row[i],
-// and the rows stand in the markers' particle order (a sort or a removal keeps them so).
+// and the rows stand in the markers' particle order (a sort or a removal keeps them so). Fluid
+// fields (fluid_fields(), the acceleration) likewise hold one row per fluid particle, in the
+// fluid's particle order: fluid particle i's row is fluid_row(i) = ~row[i].
 #pragma once
 
 #include <cstddef>
@@ -36,8 +38,6 @@ class ParticleSet {
   std::vector<GroupIndex> group;  // boundary group index of a marker; -1 for fluid
   std::vector<ParticleId> id;     // stable id, survives reordering
 
-  // --- rates and integrator scratch ---
-  std::vector<Vec3> acc;          // dv/dt, m/s^2 (markers: fluid force / marker mass)
 
   // Velocity in the viscous term, m/s: a marker's no-slip velocity (TR-2015-09 Eq. 9), a fluid
   // particle's own velocity (the force loop reads one array for both). Within a step, vel holds
@@ -45,7 +45,19 @@ class ParticleSet {
   // reads (FluidSystem::step); from the continuity pass to the drift, a fluid particle's
   // vvis.x() holds its drho/dt (FluidSystem::density_rates gives the rates).
   std::vector<Vec3> vvis;
-  std::vector<std::int32_t> row;  // a marker's row in the marker fields below; -1 for fluid
+  // A marker's row in the marker fields below (>= 0); a fluid particle's, ~r (< 0), where r is
+  // its row in the fluid fields (fluid_row). The force loop tells fluid from marker by its sign.
+  std::vector<std::int32_t> row;
+
+  // --- fluid fields: one row per fluid particle, in the fluid's particle order ---
+  // dv/dt, m/s^2. A marker has none: no pass reads a static wall's, and the coupling's fluid
+  // force on a body's markers is FluidSystem's (marker_force); half the particles of a tank
+  // are markers, so this keeps 12 bytes a particle off the dam break.
+  std::vector<Vec3> acc;
+  std::int32_t fluid_row(std::size_t i) const { return ~row[i]; }
+  // Fluid particle i's acceleration (i must be fluid).
+  const Vec3& fluid_acc(std::size_t i) const { return acc[static_cast<std::size_t>(~row[i])]; }
+  Vec3& fluid_acc(std::size_t i) { return acc[static_cast<std::size_t>(~row[i])]; }
 
   // --- marker fields: one row per marker, in the markers' particle order ---
   // A field no marker needs is kept empty (keep_marker_fields): the motion fields while no group
@@ -57,6 +69,7 @@ class ParticleSet {
 
   std::size_t size() const { return pos.size(); }
   std::size_t markers() const { return rows_; }
+  std::size_t fluid_rows() const { return fluid_rows_; }
 
   // Which marker fields are kept: `motion` acc_wall and pos_body (and proj_body with
   // `projection`), `projection` proj. A field turned off is emptied and freed; one turned on
@@ -72,7 +85,9 @@ class ParticleSet {
   struct Field {
     std::string name;
     std::function<void(std::size_t)> resize;
-    std::function<void(std::span<const std::uint32_t>, int threads)> permute;
+    // Gathers the field through a permutation: through the set's buffer, or through `narrow`
+    // (not null: 8 bytes for each entry of the permutation).
+    std::function<void(std::span<const std::uint32_t>, int threads, std::byte* narrow)> permute;
     std::function<std::size_t()> bytes;  // the array's allocation (capacity), bytes
     std::function<void()> shrink;        // frees the allocation beyond the array's size
     const void* array;                   // the member array itself
@@ -81,8 +96,10 @@ class ParticleSet {
   };
   const std::vector<Field>& fields() const { return fields_; }
   const std::vector<Field>& marker_fields() const { return marker_fields_; }
+  const std::vector<Field>& fluid_fields() const { return fluid_fields_; }
 
-  // Numbers the markers' rows in particle order (after a checkpoint restored the fields).
+  // Numbers the markers' and the fluid's rows in particle order (after a checkpoint restored
+  // the fields).
   void renumber_rows();
 
   // Appends one particle; marker fields get neutral values.
@@ -96,21 +113,27 @@ class ParticleSet {
   std::size_t buffer_bytes() const;
   // Frees what the fields hold beyond their size (the growth of add()), and the buffer.
   void shrink_to_fit();
+  // Frees the reorder buffer alone.
+  void release_buffer() { std::vector<Vec3>().swap(reorder_); }
 
   // Reorders every registered field so that new[i] = old[order[i]].
-  // An array of Vec3 whose contents the caller no longer needs (scratch) may lend its
-  // allocation as the reorder buffer: it comes back with order.size() entries holding some
-  // field's old values, and the set keeps no buffer of its own. The scratch may be one of the
-  // set's own Vec3 fields, which is then not carried (the fluid lends acc, which its next
-  // evaluation writes for every particle before reading it).
-  void permute(std::span<const std::uint32_t> order, int threads, std::vector<Vec3>* scratch = nullptr);
+  // lent: bytes whose contents the caller no longer needs, which serve as the reorder buffer:
+  // if they hold order.size() Vec3 (the old neighbour list, at a rebuild), the fields are
+  // gathered as they are; if they hold order.size() reals (a dead array of reals), the Vec3
+  // fields one component at a time (three gathers each). With fewer, the set's own buffer
+  // serves, and is kept for the next reorder. carry_fluid false: the fluid fields' values are
+  // dead (the next evaluation writes acc for every fluid particle before it reads it), so they
+  // are only resized to the fluid that is kept.
+  void permute(std::span<const std::uint32_t> order, int threads, std::span<std::byte> lent = {},
+               bool carry_fluid = true);
 
   // Like permute, but `keep` may leave markers out (a domain decomposition hands them to another
   // process): their rows go with them. keep must be ascending.
   void select(const std::vector<std::uint32_t>& keep, int threads);
 
   // Whole particles as bytes, for sending to another process: record_bytes() per particle, its
-  // per-particle fields in fields() order, then (markers) its marker row, zeros for fluid.
+  // per-particle fields in fields() order, then its marker row (zeros for fluid), then its fluid
+  // row (zeros for a marker).
   std::size_t record_bytes() const;
   void pack(const std::vector<std::uint32_t>& which, std::vector<std::byte>& out) const;
   // Appends `count` particles packed by pack() (of a set built from the same scene); markers get
@@ -126,11 +149,12 @@ class ParticleSet {
   template <class T>
   void register_field(std::vector<Field>& to, const char* name, std::vector<T>& f);
   void register_all();
-  void permute_fields(std::span<const std::uint32_t> order, int threads, const void* skip,
-                      bool drop_markers = false);
+  void permute_fields(std::span<const std::uint32_t> order, int threads, std::span<std::byte> lent,
+                      bool carry_fluid, bool drop_markers);
 
   std::vector<Field> fields_;
   std::vector<Field> marker_fields_;
+  std::vector<Field> fluid_fields_;
   std::vector<std::uint32_t> row_order_;  // scratch of permute: the markers' old rows, new order
   // The reorder buffer: a Vec3 field is gathered into it and then swapped with it, so the
   // buffer holds the field's old array for the next field; smaller fields are gathered into its
@@ -138,6 +162,7 @@ class ParticleSet {
   std::vector<Vec3> reorder_;
   std::uint64_t next_id_ = 0;  // the id of the next particle (ids are ParticleId; add() checks)
   std::size_t rows_ = 0;  // markers (rows of the marker fields)
+  std::size_t fluid_rows_ = 0;  // fluid particles (rows of the fluid fields)
   bool motion_ = true, projection_ = true;
 };
 

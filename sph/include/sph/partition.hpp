@@ -28,10 +28,13 @@ namespace sph {
 class ParticleSet;
 class NeighborGrid;
 
-// A per-particle array: particle i's element at data + i * bytes.
+// A per-particle array: particle i's element at data + i * bytes. With fluid_rows (the set's
+// row array), an array of the fluid only: fluid particle i's element at data + ~row[i] * bytes,
+// and the markers have none (ParticleSet::acc).
 struct HaloField {
   void* data;
   std::size_t bytes;
+  const std::int32_t* fluid_rows = nullptr;
 };
 
 class Partition {
