@@ -186,6 +186,11 @@ Figures measure(const Options& o, cases::DamBreakSpec spec, int nt, bool quiet) 
               "alpha %.3g, approach %d, skin %.4g\n", spec.dx, spec.h_over_dx, nt, o.boxes,
               sph::to_string(spec.diffusion), spec.alpha, spec.approach == sph::BceApproach::Adami ? 2 : 1,
               sys->neighbor_skin());
+  // OpenMP's wait policy sets what each parallel region's start and end cost: with PASSIVE an
+  // idle thread sleeps at once and must be woken (on this machine, a virtual one, 12% of the
+  // dam break's step on 2 threads; docs/PERFORMANCE.md), ACTIVE spins, unset spins a while.
+  const char* policy = std::getenv("OMP_WAIT_POLICY");
+  std::printf("  OMP_WAIT_POLICY          %s\n", policy ? policy : "(unset: libgomp spins a while, then sleeps)");
   std::printf("  fluid particles          %zu\n", sys->fluid_count());
   std::printf("  markers                  %zu\n", sys->marker_count());
   std::printf("  mean neighbours (fluid)  %.1f\n", nb);
