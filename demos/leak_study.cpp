@@ -44,12 +44,13 @@ void watch(const sph::FluidSystem& sys, const cases::LeakCounter& leaks, std::in
     else a_m += a, sw_m += V * K.W(r), pw += V * K.W(r) * ps.p[j];
   }
   const auto& x = ps.pos[i];
+  const sph::Vec3 a_i = ps.kind[i] == sph::Kind::Fluid ? ps.fluid_acc(i) : sph::Vec3::Zero();  // a marker has none
   std::printf("  watch t %.4f id %lld x (%.4f %.4f %.4f) depth %.3f dx v (%.3f %.3f %.3f) rho %.2f "
               "p %.1f | a (%.2f %.2f %.2f) a_p,markers (%.2f %.2f %.2f) a_p,fluid "
               "(%.2f %.2f %.2f) | sum VW markers %.3f fluid %.3f, marker p %.1f\n",
               sys.time(), static_cast<long long>(id), x.x(), x.y(), x.z(), leaks.depth(x) / sys.dx(),
               ps.vel[i].x(), ps.vel[i].y(), ps.vel[i].z(), ps.rho[i], ps.p[i],
-              ps.fluid_acc(i).x(), ps.fluid_acc(i).y(), ps.fluid_acc(i).z(), a_m.x(), a_m.y(), a_m.z(), a_f.x(),
+              a_i.x(), a_i.y(), a_i.z(), a_m.x(), a_m.y(), a_m.z(), a_f.x(),
               a_f.y(), a_f.z(), sw_m, sw_f, sw_m > 0 ? pw / sw_m : 0.0);
 }
 

@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
         if (ps.id[i] == want && fl.owned(i)) {
           std::vector<std::uint32_t> nb;
           fl.neighbors_of(i, nb);
-          std::fprintf(stderr, "particle %lld rho %.17g acc %.17g %.17g %.17g: %zu neighbours:\n", static_cast<long long>(want), ps.rho[i], ps.fluid_acc(i).x(), ps.fluid_acc(i).y(), ps.fluid_acc(i).z(), nb.size());
+          const sph::Vec3 a_i = ps.kind[i] == sph::Kind::Fluid ? ps.fluid_acc(i) : sph::Vec3::Zero();
+          std::fprintf(stderr, "particle %lld rho %.17g acc %.17g %.17g %.17g: %zu neighbours:\n", static_cast<long long>(want), ps.rho[i], a_i.x(), a_i.y(), a_i.z(), nb.size());
           for (const std::uint32_t j : nb) std::fprintf(stderr, "%lld k%d x %.17g %.17g %.17g v %.17g %.17g %.17g vv %.17g %.17g %.17g rho %.17g p %.17g m %.17g\n", static_cast<long long>(ps.id[j]), int(ps.kind[j]), ps.pos[j].x(), ps.pos[j].y(), ps.pos[j].z(), ps.vel[j].x(), ps.vel[j].y(), ps.vel[j].z(), ps.vvis[j].x(), ps.vvis[j].y(), ps.vvis[j].z(), ps.rho[j], ps.p[j], ps.mass[j]);
         }
     }

@@ -996,6 +996,9 @@ void FluidSystem::sort_and_search() {
 }
 
 void FluidSystem::rebuild_lists(bool step_state) {
+  // The markers' forces are the evaluation's, in its marker order: a reorder outside it (a
+  // restore, the whole state gathered) leaves none until the next evaluation (marker_force).
+  if (step_state) marker_acc_.clear();
   std::vector<std::vector<Real>*> extra;
   if (step_state) {
     extra.push_back(&volume_);
@@ -1046,11 +1049,17 @@ void FluidSystem::rebuild_lists(bool step_state) {
   }
   StageTimer t(times_, kNeighbours);
   static_assert(sizeof(Kind) == 1);
-  // Until the evaluation writes it, acc lends its storage to the build (the markers' counts,
-  // 4 bytes a particle per thread, where the fluid's 24 bytes each hold them), but for a
-  // rebuild outside the evaluation.
-  const std::span<std::uint32_t> lent =
-      step_state ? std::span<std::uint32_t>() : internal::lend_storage<std::uint32_t>(ps_.acc);
+  // Until the evaluation writes them, acc or the pair inputs' p_over_rho2_ (whichever is
+  // larger: 24 bytes a fluid particle, 8 a particle) lend their storage to the build (the
+  // markers' counts, 4 bytes a particle per thread), but for a rebuild outside the evaluation.
+  // With fewer bytes than that the build keeps counts of its own.
+  std::span<std::uint32_t> lent;
+  if (!step_state) {
+    p_over_rho2_.resize(ps_.size());
+    const std::span<std::uint32_t> a = internal::lend_storage<std::uint32_t>(ps_.acc);
+    const std::span<std::uint32_t> p = internal::lend_storage<std::uint32_t>(p_over_rho2_);
+    lent = a.size() >= p.size() ? a : p;
+  }
   grid_->build_list(ps_.pos, reinterpret_cast<const std::uint8_t*>(ps_.kind.data()), list_,
                     threads_, lent);
   build_contact_list();
@@ -1780,7 +1789,7 @@ Vec3 FluidSystem::marker_force(std::size_t i) const {
   if (i >= ps_.size() || ps_.kind[i] == Kind::Fluid)
     throw std::out_of_range(concat("marker_force: particle ", i, " is not a marker (", ps_.size(), " particles)"));
   const std::size_t r = static_cast<std::size_t>(ps_.row[i]);
-  if (r >= marker_acc_.size() || !groups_[ps_.group[i]].track_force()) return Vec3::Zero();
+  if (r >= marker_acc_.size() || !groups_[ps_.group[i]].track_force() || !owned(i)) return Vec3::Zero();
   return ps_.mass[i] * marker_acc_[r];
 }
 

@@ -323,8 +323,10 @@ void ParticleSet::permute_fields(std::span<const std::uint32_t> order, int threa
       ++kept_fluid;
       if (gather_fluid) fluid_order.push_back(static_cast<std::uint32_t>(~row[i]));
     }
-  if (kept != markers() && !drop_markers)
+  if (kept != markers() && !drop_markers) {
+    if (parked) pos.swap(reorder_);  // the fields are broken in any case; pos has its storage back
     throw std::logic_error(internal::concat("a reorder must keep every marker: ", markers(), " markers, ", kept, " kept"));
+  }
   same_markers = same_markers && kept == markers();
   same_fluid = same_fluid && kept_fluid == fluid_rows();
   if (!same_markers)

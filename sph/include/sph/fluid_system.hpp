@@ -302,7 +302,9 @@ class FluidSystem {
   const ParticleSet& particles() const { return ps_; }
   // The fluid's force on marker i of the last evaluation, N: the pair forces of Eq. (5) summed
   // over its fluid neighbours (and, for a body's marker, the other groups' markers pressing on
-  // it); zero for a marker whose group's force is not summed (BoundaryGroup::track_force).
+  // it); zero for a marker whose group's force is not summed (BoundaryGroup::track_force), for
+  // another process's (a ghost), and after a restore until the next step. Throws
+  // std::out_of_range unless i is a marker.
   Vec3 marker_force(std::size_t i) const;
   const BoundaryGroup& group(int g) const { return groups_.at(g); }
   // Sets the frame of a Body group (the coupling, before each step); update_group_markers()
@@ -499,10 +501,12 @@ class FluidSystem {
   // each pair force to the pair's midpoint in the torque reduction (compute_marker_forces).
   std::vector<Vec3> pair_moment_;
   // Per marker row, while a group's force is summed: the fluid's force on the marker / its
-  // mass, m/s^2 (compute_marker_forces; reduce_group_forces sums it).
+  // mass, m/s^2 (compute_marker_forces; reduce_group_forces sums it). Emptied by a reorder
+  // outside the evaluation (rebuild_lists(true)).
   std::vector<Vec3> marker_acc_;
-  // The bytes of the neighbour list's entries, lent as scratch while the list is dead (from
-  // the sort to the list build that follows it).
+  // The bytes of the neighbour list's entries, lent as scratch while the list is dead: from a
+  // sort to the list build that follows it, and from a removal (remove_outflow) to the
+  // rebuild of the next evaluation.
   std::span<std::byte> dead_list_bytes();
   // Per thread (omp_get_thread_num): the pair loops' staging of a particle's neighbours,
   // kept across steps at the largest size needed so far.

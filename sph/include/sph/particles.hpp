@@ -113,8 +113,6 @@ class ParticleSet {
   std::size_t buffer_bytes() const;
   // Frees what the fields hold beyond their size (the growth of add()), and the buffer.
   void shrink_to_fit();
-  // Frees the reorder buffer alone.
-  void release_buffer() { std::vector<Vec3>().swap(reorder_); }
 
   // Reorders every registered field so that new[i] = old[order[i]].
   // lent: bytes whose contents the caller no longer needs, which serve as the reorder buffer:
