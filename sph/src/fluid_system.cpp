@@ -854,32 +854,23 @@ Real FluidSystem::step_limited(Real dt_max) {
     compute_continuity(dt, ps_.vvis.data()->data(), 3);
     if (partition_) partition_->refresh({{ps_.vvis.data(), sizeof(Vec3)}});
   }
-  // The drift also counts the fluid the outflow policy takes out (remove_outflow), in the same
-  // pass: each parallel region costs a wake-up of the threads (docs/PERFORMANCE.md, the wait
-  // policy).
-  std::int64_t out = 0, out_owned = 0;
   {
     StageTimer t(times_, kIntegrate);
     const Vec3* xs = xsph_.empty() ? nullptr : xsph_.data();
-    const bool remove = settings_.out_of_domain == OutflowPolicy::Remove;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : out, out_owned)
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t i = 0; i < n; ++i) {
       if (ps_.kind[i] != Kind::Fluid) continue;
       ps_.rho[i] += dt * ps_.vvis[i].x();  // drho/dt, above
       const Vec3 drift = xs ? Vec3(ps_.vel[i] + xs[i]) : ps_.vel[i];
       ps_.pos[i] = grid_->wrap(ps_.pos[i] + dt * drift);
       ps_.vvis[i] = ps_.vel[i] + half * ps_.fluid_acc(i);  // predicted, for the viscous terms
-      if (remove && finite(ps_.pos[i]) && outflow_reason(static_cast<std::size_t>(i), ps_.vvis[i]) >= 0) {
-        ++out;
-        out_owned += owned(static_cast<std::size_t>(i));
-      }
     }
   }
   time_ += dt;
   ++steps_;
   {
     StageTimer t(times_, kCheck);
-    remove_outflow(out, out_owned);
+    remove_outflow();
   }
   {
     StageTimer t(times_, kMotion);
@@ -1976,9 +1967,17 @@ int FluidSystem::outflow_reason(std::size_t i, const Vec3& v) const {
   return -1;
 }
 
-void FluidSystem::remove_outflow(std::int64_t out, std::int64_t out_owned) {
+void FluidSystem::remove_outflow() {
   removed_last_ = 0;
   if (settings_.out_of_domain != OutflowPolicy::Remove) return;
+  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+  std::int64_t out = 0, out_owned = 0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : out, out_owned)
+  for (std::int64_t i = 0; i < n; ++i)
+    if (ps_.kind[i] == Kind::Fluid && finite(ps_.pos[i]) && outflow_reason(i, ps_.vvis[i]) >= 0) {
+      ++out;
+      out_owned += owned(i);
+    }
   // With a partition, ghosts leave with their owners (the same state, the same test), and the
   // counts are the owners' summed over the processes.
   const std::int64_t out_all = partition_ ? partition_->sum(out_owned) : out;

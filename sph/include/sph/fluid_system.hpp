@@ -437,9 +437,7 @@ class FluidSystem {
   // Why fluid particle i, moving at v, must leave the run (an index of kOutflowReasons); -1 if
   // it may stay.
   int outflow_reason(std::size_t i, const Vec3& v) const;
-  // Applies the outflow policy after the drift, which counted the fluid particles to take out
-  // (out; out_owned of them this process's).
-  void remove_outflow(std::int64_t out, std::int64_t out_owned);
+  void remove_outflow();  // applies the outflow policy after the drift
   int backstop(std::size_t i);  // the wall backstop (SolverSettings::wall_backstop) on fluid i's
                                 // v^{n+1/2}: how many of its velocities it turned
 
