@@ -33,16 +33,10 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
               for (std::int64_t i = 0; i < n; ++i) comp[3 * i] = out[i];
             }
             field->resize(order.size());
-          } else {
-            T* out = reinterpret_cast<T*>(narrow);
-#pragma omp parallel for schedule(static) num_threads(threads)
-            for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
-            field->resize(order.size());
-            if (!order.empty()) std::memcpy(field->data(), out, order.size() * sizeof(T));
+            return;
           }
-          return;
         }
-        reorder_.resize(order.size());
+        if (!narrow) reorder_.resize(order.size());
         if constexpr (std::is_same_v<T, Vec3>) {
           if (!swap) {
             Vec3* out = reorder_.data();
@@ -61,7 +55,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
           // Smaller elements: gathered into the same buffer's bytes and copied back, so that
           // one buffer of the largest element serves every field.
           static_assert(sizeof(T) <= sizeof(Vec3) && std::is_trivially_copyable_v<T>);
-          T* out = reinterpret_cast<T*>(reorder_.data());
+          T* out = narrow ? reinterpret_cast<T*>(narrow) : reinterpret_cast<T*>(reorder_.data());
 #pragma omp parallel for schedule(static) num_threads(threads)
           for (std::int64_t i = 0; i < n; ++i) out[i] = (*field)[order[i]];
           field->resize(order.size());  // a removal's order is shorter than the field
