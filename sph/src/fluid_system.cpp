@@ -810,7 +810,7 @@ Real FluidSystem::step_limited(Real dt_max) {
     // with was checked there, and its step computed in the same pass: unless it was changed
     // through the API since, neither is done again.
     StageTimer t(times_, kCheck);
-    if (!state_checked_) checked_dt_ = check_state(steps_ + 1);
+    if (!state_checked_) checked_dt_ = check_state(steps_ + 1, scan_state());
     state_checked_ = false;  // this step changes the state from here on
   }
   const Real dt_free = settings_.fixed_dt > 0.0 ? settings_.fixed_dt : checked_dt_;
@@ -833,25 +833,16 @@ Real FluidSystem::step_limited(Real dt_max) {
   // The fluid's vel holds v^{n+1/2} from the first kick to the second, and vvis the predicted
   // velocity the evaluation reads (the fluid's only use of vvis), so no half-step array is kept.
   {
-    StageTimer t(times_, kIntegrate);
-    // With the wall backstop (SolverSettings::wall_backstop) on v^{n+1/2}, in the same pass.
-    const bool stop = settings_.wall_backstop && !fixed_solids_.empty();
-    std::size_t turned = 0;
-#pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
-    for (std::int64_t i = 0; i < n; ++i)
-      if (ps_.kind[i] == Kind::Fluid) {
-        ps_.vel[i] += half * ps_.fluid_acc(i);
-        if (stop) turned += backstop(static_cast<std::size_t>(i));
-      }
-    backstopped_ += turned;
-  }
-  {
+    // The first kick, v^{n+1/2} = v^n + dt/2 a^n, with the wall backstop
+    // (SolverSettings::wall_backstop) on v^{n+1/2}, is done in the continuity pass's first
+    // loop, before its pair loop reads the half-step velocities (its time is counted there).
     // The rates are read once, by the drift below, which then writes the fluid's vvis: until
     // then they stand in the first component of the fluid's vvis, which nothing reads from the
     // evaluation's last pass on (the continuity pass reads the half-step vel), so that no array
     // of its own holds them (8 bytes a particle).
     StageTimer t(times_, kFluid);
-    compute_continuity(dt, ps_.vvis.data()->data(), 3);
+    const bool stop = settings_.wall_backstop && !fixed_solids_.empty();
+    backstopped_ += compute_continuity(dt, ps_.vvis.data()->data(), 3, half, stop);
     if (partition_) partition_->refresh({{ps_.vvis.data(), sizeof(Vec3)}});
   }
   {
@@ -895,21 +886,25 @@ Real FluidSystem::step_limited(Real dt_max) {
     }
   }
   evaluate();
-  {
-    StageTimer t(times_, kIntegrate);
-    const std::int64_t n_now = static_cast<std::int64_t>(ps_.size());  // after any removal
+  if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) {
+    // The filter changes the density and pressure the scan reads: kick, filter, then scan.
+    {
+      StageTimer t(times_, kIntegrate);
+      const std::int64_t n_now = static_cast<std::int64_t>(ps_.size());  // after any removal
 #pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::int64_t i = 0; i < n_now; ++i) {
-      if (ps_.kind[i] != Kind::Fluid) continue;
-      ps_.vel[i] += half * ps_.fluid_acc(i);
+      for (std::int64_t i = 0; i < n_now; ++i) {
+        if (ps_.kind[i] != Kind::Fluid) continue;
+        ps_.vel[i] += half * ps_.fluid_acc(i);
+      }
+      shepard_filter();
     }
-    if (settings_.shepard_every > 0 && steps_ % settings_.shepard_every == 0) shepard_filter();
-  }
-  {
     StageTimer t(times_, kCheck);
-    checked_dt_ = check_state(steps_);
-    state_checked_ = true;
+    checked_dt_ = check_state(steps_, scan_state());
+  } else {
+    StageTimer t(times_, kCheck);  // the kick's share of the pass is counted here
+    checked_dt_ = check_state(steps_, kick_and_scan(half));
   }
+  state_checked_ = true;
   last_dt_ = dt;
   return dt;
 }
@@ -1522,14 +1517,13 @@ void FluidSystem::compute_xsph() {
   });
 }
 
-void FluidSystem::compute_continuity(Real dt, Real* out, std::size_t stride) {
+std::size_t FluidSystem::compute_continuity(Real dt, Real* out, std::size_t stride, Real kick, bool backstop) {
   const bool d = settings_.density_diffusion != DensityDiffusion::None;
   if (kernel_.type() == KernelType::CubicSpline)
-    d ? continuity_impl<KernelType::CubicSpline, true>(dt, out, stride)
-      : continuity_impl<KernelType::CubicSpline, false>(dt, out, stride);
-  else
-    d ? continuity_impl<KernelType::WendlandC2, true>(dt, out, stride)
-      : continuity_impl<KernelType::WendlandC2, false>(dt, out, stride);
+    return d ? continuity_impl<KernelType::CubicSpline, true>(dt, out, stride, kick, backstop)
+             : continuity_impl<KernelType::CubicSpline, false>(dt, out, stride, kick, backstop);
+  return d ? continuity_impl<KernelType::WendlandC2, true>(dt, out, stride, kick, backstop)
+           : continuity_impl<KernelType::WendlandC2, false>(dt, out, stride, kick, backstop);
 }
 
 std::vector<Real> FluidSystem::density_rates() {
@@ -1541,7 +1535,7 @@ std::vector<Real> FluidSystem::density_rates() {
 }
 
 template <KernelType KT, bool kDiffuse>
-void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
+std::size_t FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride, Real kick, bool stop) {
   // TR-2015-09 Eq. (4) at the half step: separations x_ab + dt/2 (v_a - v_b) with the half-step
   // velocities. Markers enter with the wall's own velocity (Adami et al. 2012, Sec. 2.3: the
   // prescribed wall velocity, not Eq. (9), in the continuity equation), so the density responds
@@ -1575,11 +1569,19 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
   // evaluation's compute_pair_inputs on, which writes it first (one array fewer per particle).
   std::vector<Real>& hydro_slope = p_over_rho2_;
   if constexpr (kDiffuse) hydro_slope.resize(ps_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    // A marker's slope is -1, which the pair loop reads as "not fluid" (it does not diffuse)
-    // instead of gathering its group.
-    if constexpr (kDiffuse) hydro_slope[i] = ps_.kind[i] == Kind::Fluid ? eos_.hydrostatic_slope(ps_.rho[i]) : -1.0;
+  std::size_t turned = 0;
+  if (kDiffuse || kick > 0.0) {
+#pragma omp parallel for schedule(static) reduction(+ : turned) num_threads(threads_)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const bool fluid = ps_.kind[i] == Kind::Fluid;
+      if (fluid && kick > 0.0) {  // the step's first kick (step_limited), then the backstop
+        ps_.vel[i] += kick * ps_.fluid_acc(i);
+        if (stop) turned += static_cast<std::size_t>(backstop(static_cast<std::size_t>(i)));
+      }
+      // A marker's slope is -1, which the pair loop reads as "not fluid" (it does not diffuse)
+      // instead of gathering its group.
+      if constexpr (kDiffuse) hydro_slope[i] = fluid ? eos_.hydrostatic_slope(ps_.rho[i]) : -1.0;
+    }
   }
   const Real* slope = hydro_slope.data();
   const bool periodic = grid_->period().squaredNorm() > 0.0;
@@ -1686,6 +1688,7 @@ void FluidSystem::continuity_impl(Real dt, Real* out, std::size_t stride) {
       out[i * stride] = rhoi * dr + diff * dd_sum;
     }
   }
+  return turned;
 }
 
 void FluidSystem::compute_marker_forces() {
@@ -2032,31 +2035,36 @@ void FluidSystem::remove_outflow() {
     throw StateError(concat("step ", steps_, " (t = ", time_, " s): every fluid particle has left"));
 }
 
-FluidSystem::StateScan FluidSystem::scan_state() const {
-  const std::int64_t n = static_cast<std::int64_t>(ps_.size());
+template <class Self>
+FluidSystem::StateScan FluidSystem::scan_state_of(Self& self, Real half) {
+  auto& ps = self.ps_;
+  const std::int64_t n = static_cast<std::int64_t>(ps.size());
   // With the Remove policy, particles out of the domain, too fast or outside the density band
   // are taken out after the next drift; here only a broken state stops the run.
-  const bool stop = settings_.out_of_domain == OutflowPolicy::Stop;
+  const bool stop = self.settings_.out_of_domain == OutflowPolicy::Stop;
   std::int64_t bad = n;
   Real v2 = 0.0, a2 = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(min : bad) \
+#pragma omp parallel for schedule(static) num_threads(self.threads_) reduction(min : bad) \
     reduction(max : v2, a2)
   for (std::int64_t i = 0; i < n; ++i) {
-    bool ok = finite(ps_.pos[i]) && finite(ps_.vel[i]) && std::isfinite(ps_.rho[i]) &&
-              std::isfinite(ps_.p[i]);
-    if (ps_.kind[i] == Kind::Fluid) {
-      const Vec3& a = ps_.fluid_acc(i);
-      ok = ok && finite(a) && ps_.rho[i] > 0.0 && !(stop && outflow_reason(i, ps_.vel[i]) >= 0);
-      v2 = std::max(v2, ps_.vel[i].squaredNorm());
+    if constexpr (!std::is_const_v<Self>)
+      if (ps.kind[i] == Kind::Fluid) ps.vel[i] += half * ps.fluid_acc(i);
+    bool ok = finite(ps.pos[i]) && finite(ps.vel[i]) && std::isfinite(ps.rho[i]) && std::isfinite(ps.p[i]);
+    if (ps.kind[i] == Kind::Fluid) {
+      const Vec3& a = ps.fluid_acc(i);
+      ok = ok && finite(a) && ps.rho[i] > 0.0 && !(stop && self.outflow_reason(i, ps.vel[i]) >= 0);
+      v2 = std::max(v2, ps.vel[i].squaredNorm());
       a2 = std::max(a2, a.squaredNorm());
     }
-    if (!ok && owned(i)) bad = std::min(bad, i);  // a ghost's owner names it
+    if (!ok && self.owned(i)) bad = std::min(bad, i);  // a ghost's owner names it
   }
   return StateScan{bad == n ? -1 : bad, v2, a2};
 }
 
-Real FluidSystem::check_state(std::int64_t step) const {
-  const StateScan s = scan_state();
+FluidSystem::StateScan FluidSystem::scan_state() const { return scan_state_of(*this, 0.0); }
+FluidSystem::StateScan FluidSystem::kick_and_scan(Real half) { return scan_state_of(*this, half); }
+
+Real FluidSystem::check_state(std::int64_t step, const StateScan& s) const {
   if (partition_) {
     // Every process learns whether one failed, so none waits for a failed one, and all stop
     // with the message of the lowest-ranked process that failed.

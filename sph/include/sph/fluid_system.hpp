@@ -386,10 +386,13 @@ class FluidSystem {
   template <class F>
   void for_each_fluid_list(F&& f);
   // The continuity pass: drho/dt of each owned fluid particle i into out[i * stride] (markers'
-  // and ghosts' places untouched).
-  void compute_continuity(Real dt, Real* out, std::size_t stride);
+  // and ghosts' places untouched). With `kick` > 0 the step's first kick, v += kick a for the
+  // fluid (and the wall backstop when `backstop`), is done first, in the pass that takes the
+  // hydrostatic slopes (one parallel region a step fewer); returns the velocities the backstop
+  // turned.
+  std::size_t compute_continuity(Real dt, Real* out, std::size_t stride, Real kick = 0.0, bool backstop = false);
   template <KernelType KT, bool kDiffuse>
-  void continuity_impl(Real dt, Real* out, std::size_t stride);
+  std::size_t continuity_impl(Real dt, Real* out, std::size_t stride, Real kick, bool backstop);
   void compute_marker_forces();
   template <KernelType KT>
   void marker_forces_impl();
@@ -430,9 +433,14 @@ class FluidSystem {
     Real v2, a2;
   };
   StateScan scan_state() const;
+  // The step's second kick, v += half a for the fluid, in the same pass as the scan (one
+  // parallel region a step fewer): each particle is kicked, then scanned.
+  StateScan kick_and_scan(Real half);
+  template <class Self>
+  static StateScan scan_state_of(Self& self, Real half);  // kicks only through a non-const self
   Real free_dt(Real v2, Real a2) const;  // the adaptive step for those maxima, s
-  // Throws StateError naming `step` if the state is bad; else returns the free step.
-  Real check_state(std::int64_t step) const;
+  // Throws StateError naming `step` if the scanned state is bad; else returns the free step.
+  Real check_state(std::int64_t step, const StateScan& s) const;
   std::string describe_bad(std::int64_t step, std::size_t i) const;  // check_state's message for particle i
   // Why fluid particle i, moving at v, must leave the run (an index of kOutflowReasons); -1 if
   // it may stay.
