@@ -212,25 +212,22 @@ void ParticleSet::pack(const std::vector<std::uint32_t>& which, std::vector<std:
   const std::size_t at = out.size();
   out.resize(at + which.size() * rb);
   std::byte* o = out.data() + at;
+  // A record holds every field: a particle's entry, or zeros where it has no row.
+  const auto put = [&o](const std::vector<Field>& fs, bool has, std::size_t r) {
+    for (const Field& f : fs) {
+      if (has)
+        std::memcpy(o, f.data() + r * f.elem, f.elem);
+      else
+        std::memset(o, 0, f.elem);
+      o += f.elem;
+    }
+  };
   for (const std::uint32_t i : which) {
-    for (const Field& f : fields_) {
-      std::memcpy(o, f.data() + i * f.elem, f.elem);
-      o += f.elem;
-    }
-    for (const Field& f : marker_fields_) {
-      if (row[i] >= 0)
-        std::memcpy(o, f.data() + static_cast<std::size_t>(row[i]) * f.elem, f.elem);
-      else
-        std::memset(o, 0, f.elem);
-      o += f.elem;
-    }
-    for (const Field& f : fluid_fields_) {
-      if (row[i] < 0)
-        std::memcpy(o, f.data() + static_cast<std::size_t>(~row[i]) * f.elem, f.elem);
-      else
-        std::memset(o, 0, f.elem);
-      o += f.elem;
-    }
+    const bool marker = row[i] >= 0;
+    const std::size_t r = static_cast<std::size_t>(marker ? row[i] : ~row[i]);
+    put(fields_, true, i);
+    put(marker_fields_, marker, r);
+    put(fluid_fields_, !marker, r);
   }
 }
 
@@ -250,22 +247,19 @@ void ParticleSet::append(const std::byte* in, std::size_t count) {
   for (const Field& f : marker_fields_) f.resize(m0 + new_markers);
   for (const Field& f : fluid_fields_) f.resize(f0 + count - new_markers);
   std::size_t m = m0, fl = f0;
+  const std::byte* src = in;
+  const auto take = [&src](const std::vector<Field>& fs, bool has, std::size_t at) {
+    for (const Field& f : fs) {
+      if (has) std::memcpy(f.data() + at * f.elem, src, f.elem);
+      src += f.elem;
+    }
+  };
   for (std::size_t r = 0; r < count; ++r) {
-    const std::byte* src = in + r * rb;
     const std::size_t i = n0 + r;
-    for (const Field& f : fields_) {
-      std::memcpy(f.data() + i * f.elem, src, f.elem);
-      src += f.elem;
-    }
+    take(fields_, true, i);
     const bool marker = kind[i] != Kind::Fluid;
-    for (const Field& f : marker_fields_) {
-      if (marker) std::memcpy(f.data() + m * f.elem, src, f.elem);
-      src += f.elem;
-    }
-    for (const Field& f : fluid_fields_) {
-      if (!marker) std::memcpy(f.data() + fl * f.elem, src, f.elem);
-      src += f.elem;
-    }
+    take(marker_fields_, marker, m);
+    take(fluid_fields_, !marker, fl);
     row[i] = marker ? static_cast<std::int32_t>(m++) : ~static_cast<std::int32_t>(fl++);
   }
   rows_ = m;
