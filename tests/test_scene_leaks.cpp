@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include "fsi/scene.hpp"
@@ -19,8 +22,14 @@ struct SceneLeaks {
   std::string deepest_in;
 };
 
-SceneLeaks run_scene(const std::string& name) {
-  fsi::Scene scene = fsi::load_scene(std::string(SPHFSI_SCENES_DIR) + "/" + name + ".json");
+// `overrides`: fsi-run's --set assignments, applied in order.
+SceneLeaks run_scene(const std::string& name, const std::vector<std::string>& overrides = {},
+                     double end_time = 0.0) {
+  const std::string dir = SPHFSI_SCENES_DIR, path = dir + "/" + name + ".json";
+  fsi::Json json = fsi::parse_json(fsi::read_text_file(path), path);
+  for (const std::string& o : overrides) fsi::apply_override(json, o);
+  fsi::Scene scene = fsi::parse_scene(json, dir);
+  if (end_time > 0.0) scene.end_time = end_time;
   scene.threads = scene.solver.threads = 0;  // all cores
   fsi::World sim = fsi::build_world(scene);
   const double dx = sim.fluid_system().dx();
@@ -39,10 +48,13 @@ SceneLeaks run_scene(const std::string& name) {
     sim.step();
     look();
   }
-  std::printf("scene %s to t = %.3f s (%lld steps, %zu fluid): entered at most %zu at once, through %zu, "
-              "deepest %.2f dx%s%s\n",
-              name.c_str(), sim.time(), static_cast<long long>(sim.steps()), sim.fluid_count(), r.entered_most,
-              r.through_most, r.deepest_dx, r.deepest_in.empty() ? "" : " in ", r.deepest_in.c_str());
+  std::string set;
+  for (const std::string& o : overrides) set += " --set " + o;
+  std::printf("scene %s%s to t = %.3f s (%lld steps, %zu fluid, %zu removed): entered at most %zu at once, "
+              "through %zu, deepest %.2f dx%s%s\n",
+              name.c_str(), set.c_str(), sim.time(), static_cast<long long>(sim.steps()), sim.fluid_count(),
+              sim.fluid_system().removed_total(), r.entered_most, r.through_most, r.deepest_dx,
+              r.deepest_in.empty() ? "" : " in ", r.deepest_in.c_str());
   return r;
 }
 
@@ -58,4 +70,22 @@ TEST_CASE("demo scenes: no fluid enters a wall or a body", "[long][leaks][scene_
       CHECK(r.entered_most == 0);
     }
   }
+}
+
+// A scene made more violent by hand, counted the same way (hidden): SCENE_LEAKS_SCENE names it
+// (default dam_break_box), SCENE_LEAKS_SET holds fsi-run --set assignments separated by
+// spaces, SCENE_LEAKS_END the end time (default the scene's). For example
+//   SCENE_LEAKS_SET="solver.artificial_viscosity=0 solver.h_over_dx=1.5" SCENE_LEAKS_END=2
+//   build/tests/validation_tests "[scene_leaks_env]"
+TEST_CASE("a scene given by the environment: no fluid through a wall or a body", "[.][scene_leaks_env]") {
+  const char* name = std::getenv("SCENE_LEAKS_SCENE");
+  const char* set = std::getenv("SCENE_LEAKS_SET");
+  const char* end = std::getenv("SCENE_LEAKS_END");
+  std::vector<std::string> overrides;
+  if (set) {
+    std::istringstream in(set);
+    for (std::string o; in >> o;) overrides.push_back(o);
+  }
+  const SceneLeaks r = run_scene(name ? name : "dam_break_box", overrides, end ? std::atof(end) : 0.0);
+  CHECK(r.through_most == 0);
 }
