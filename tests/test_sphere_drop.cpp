@@ -8,11 +8,21 @@
 
 #include "cases/tank.hpp"
 #include "fsi/world.hpp"
+#include "hard_bound.hpp"
 
 using fsi::Vec3;
 
-TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside it",
-          "[validation][sphere_drop]") {
+namespace {
+
+struct SphereRest {
+  double t_floor, peak_speed, z, speed, buoy, rho_g_V, R, dx;
+  int contacts;
+  long inside;
+};
+
+// The sphere released at rest just under the surface, turned by `q` (its markers' rings of
+// latitude are about the body's x axis, a marker at each pole: fsi/src/bce_sampling.cpp).
+SphereRest drop_sphere(const rigid::Quat& q) {
   const double g = 9.81, W = 0.1, H = 0.07, R = 0.02, rho_s = 2000.0;
   cases::TankSpec spec = cases::damped_tank(W, H, 0.09, 14, sph::BceApproach::Adami);
   spec.thickness = W;  // 3D: walls on all four sides
@@ -30,6 +40,7 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
   d.radius = R;
   d.density = rho_s;
   d.position = Vec3(0.5 * W, 0.5 * W, H - R - dx);  // just under the surface, at rest
+  d.orientation = q;
   const auto b = fsi.add_body(d);
 
   // Terminal speed bound: the sphere's speed must fall from its peak to near rest on the floor.
@@ -79,10 +90,30 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
               "%.4f N), fluid more than dx/4 inside: %ld particle-steps, deepest %.2f dx\n",
               t_floor, peak_speed, s.position.z(), R, s.velocity.norm(), contacts, buoy,
               1000.0 * g * V, weight, inside, deepest / dx);
-  CHECK(t_floor > 0.0);
-  CHECK(std::abs(s.position.z() - R) < 0.1 * dx);  // on the floor (Bullet's margin is < 0.1 dx)
-  CHECK(s.velocity.norm() < 0.02 * peak_speed);
-  CHECK(contacts > 0);
-  CHECK(inside == 0);
-  CHECK(buoy == Approx(1000.0 * g * V).epsilon(0.05));
+  return {t_floor, peak_speed, s.position.z(), s.velocity.norm(), buoy, 1000.0 * g * V, R, dx, contacts, inside};
+}
+
+}  // namespace
+
+TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside it",
+          "[validation][sphere_drop]") {
+  const SphereRest r = drop_sphere(rigid::Quat::Identity());
+  CHECK(r.t_floor > 0.0);
+  CHECK(std::abs(r.z - r.R) < 0.1 * r.dx);  // on the floor (Bullet's margin is < 0.1 dx)
+  CHECK(r.speed < 0.02 * r.peak_speed);
+  CHECK(r.contacts > 0);
+  CHECK(r.inside == 0);
+  CHECK(r.buoy == Approx(r.rho_g_V).epsilon(0.05));
+}
+
+// The same sphere resting on a pole of its sampling (turned 90 degrees about y, so its x axis
+// is vertical): a single marker at the contact with the nearest ring a spacing away. The fluid
+// carried +5.4% of rho g V in the sampling study (docs/VALIDATION.md, "Heavy sphere dropped
+// into a tank"), outside the 5% target: the target is kept, with a hard bound above the figure.
+TEST_CASE("a heavy sphere resting on a pole of its marker sampling", "[validation][sphere_drop][!mayfail]") {
+  const SphereRest r = drop_sphere(rigid::Quat(Eigen::AngleAxisd(0.5 * M_PI, Vec3::UnitY())));
+  CHECK(std::abs(r.z - r.R) < 0.1 * r.dx);
+  CHECK(r.inside == 0);
+  HARD_CHECK(std::abs(r.buoy / r.rho_g_V - 1.0) < 0.07);
+  CHECK(r.buoy == Approx(r.rho_g_V).epsilon(0.05));
 }
