@@ -18,8 +18,9 @@ namespace {
 
 struct SceneLeaks {
   std::size_t entered_most = 0, through_most = 0;
-  double deepest_dx = 0.0;
+  double deepest_dx = 0.0, deepest_t = 0.0;
   std::string deepest_in;
+  fsi::Vec3 deepest_at = fsi::Vec3::Zero();
 };
 
 // `overrides`: fsi-run's --set assignments, applied in order.
@@ -41,6 +42,8 @@ SceneLeaks run_scene(const std::string& name, const std::vector<std::string>& ov
     if (e.deepest / dx > r.deepest_dx) {
       r.deepest_dx = e.deepest / dx;
       r.deepest_in = e.deepest_in;
+      r.deepest_at = e.deepest_at;
+      r.deepest_t = sim.time();
     }
   };
   look();
@@ -50,11 +53,13 @@ SceneLeaks run_scene(const std::string& name, const std::vector<std::string>& ov
   }
   std::string set;
   for (const std::string& o : overrides) set += " --set " + o;
-  std::printf("scene %s%s to t = %.3f s (%lld steps, %zu fluid, %zu removed): entered at most %zu at once, "
-              "through %zu, deepest %.2f dx%s%s\n",
+  std::printf("scene %s%s to t = %.3f s (%lld steps, %zu fluid, %zu removed: out of the domain %zu, too fast %zu, density %zu): entered at most %zu at once, "
+              "through %zu, deepest %.2f dx%s%s (t %.3f s at %.3f %.3f %.3f)\n",
               name.c_str(), set.c_str(), sim.time(), static_cast<long long>(sim.steps()), sim.fluid_count(),
-              sim.fluid_system().removed_total(), r.entered_most, r.through_most, r.deepest_dx,
-              r.deepest_in.empty() ? "" : " in ", r.deepest_in.c_str());
+              sim.fluid_system().removed_total(), sim.fluid_system().removed_by_reason()[0],
+              sim.fluid_system().removed_by_reason()[1], sim.fluid_system().removed_by_reason()[2], r.entered_most, r.through_most, r.deepest_dx,
+              r.deepest_in.empty() ? "" : " in ", r.deepest_in.c_str(), r.deepest_t, r.deepest_at.x(),
+              r.deepest_at.y(), r.deepest_at.z());
   return r;
 }
 
