@@ -95,6 +95,16 @@ TEST_CASE("a NaN in the state stops the step naming the step and the particle", 
   }
 }
 
+TEST_CASE("a step limited to no time is refused, naming the limit", "[input]") {
+  auto sys = test_scenes::small_dam_break(1, sph::BceApproach::Adami);
+  sys->step();
+  const double t = sys->time();
+  REQUIRE_THROWS_WITH(sys->step(0.0), Contains("dt_max must be > 0") && Contains("got 0"));
+  REQUIRE_THROWS_WITH(sys->step(-1e-4), Contains("dt_max must be > 0"));
+  CHECK(sys->time() == t);  // nothing moved
+  CHECK(sys->step(1e-5) == Approx(1e-5));
+}
+
 TEST_CASE("a runaway particle stops the run with out_of_domain = stop", "[input]") {
   auto sys = test_scenes::small_dam_break(
       2, sph::BceApproach::Adami, sph::DensityDiffusion::None,

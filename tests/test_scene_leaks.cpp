@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <vector>
 #include <string>
@@ -26,10 +27,10 @@ struct SceneLeaks {
 // `overrides`: fsi-run's --set assignments, applied in order.
 SceneLeaks run_scene(const std::string& name, const std::vector<std::string>& overrides = {},
                      double end_time = 0.0) {
-  const std::string dir = SPHFSI_SCENES_DIR, path = dir + "/" + name + ".json";
+  const std::string path = std::string(SPHFSI_SCENES_DIR) + "/" + name + ".json";
   fsi::Json json = fsi::parse_json(fsi::read_text_file(path), path);
   for (const std::string& o : overrides) fsi::apply_override(json, o);
-  fsi::Scene scene = fsi::parse_scene(json, dir);
+  fsi::Scene scene = fsi::parse_scene(json, std::filesystem::path(path).parent_path().string());  // as load_scene
   if (end_time > 0.0) scene.end_time = end_time;
   scene.threads = scene.solver.threads = 0;  // all cores
   fsi::World sim = fsi::build_world(scene);
@@ -91,6 +92,6 @@ TEST_CASE("a scene given by the environment: no fluid through a wall or a body",
     std::istringstream in(set);
     for (std::string o; in >> o;) overrides.push_back(o);
   }
-  const SceneLeaks r = run_scene(name ? name : "dam_break_box", overrides, end ? std::atof(end) : 0.0);
+  const SceneLeaks r = run_scene(name ? name : "dam_break_box", overrides, end ? std::stod(end) : 0.0);
   CHECK(r.through_most == 0);
 }

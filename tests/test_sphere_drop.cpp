@@ -112,8 +112,12 @@ TEST_CASE("a heavy sphere sinks and rests on the tank floor with no fluid inside
 // into a tank"), outside the 5% target: the target is kept, with a hard bound above the figure.
 TEST_CASE("a heavy sphere resting on a pole of its marker sampling", "[validation][sphere_drop][!mayfail]") {
   const SphereRest r = drop_sphere(rigid::Quat(Eigen::AngleAxisd(0.5 * M_PI, Vec3::UnitY())));
-  CHECK(std::abs(r.z - r.R) < 0.1 * r.dx);
-  CHECK(r.inside == 0);
+  // What holds whatever the sampling must fail the run here too ([!mayfail] lets CHECK pass).
+  HARD_CHECK(r.t_floor > 0.0);
+  HARD_CHECK(std::abs(r.z - r.R) < 0.1 * r.dx);
+  HARD_CHECK(r.speed < 0.02 * r.peak_speed);
+  HARD_CHECK(r.contacts > 0);
+  HARD_CHECK(r.inside == 0);
   HARD_CHECK(std::abs(r.buoy / r.rho_g_V - 1.0) < 0.07);
   CHECK(r.buoy == Approx(r.rho_g_V).epsilon(0.05));
 }

@@ -609,7 +609,10 @@ Real FluidSystem::free_dt(Real v2, Real a2) const {
 }
 
 Real FluidSystem::step() { return step_limited(std::numeric_limits<Real>::infinity()); }
-Real FluidSystem::step(Real dt_max) { return step_limited(dt_max); }
+Real FluidSystem::step(Real dt_max) {
+  if (!(dt_max > 0.0)) throw InputError(concat("FluidSystem::step: dt_max must be > 0 s, got ", dt_max));
+  return step_limited(dt_max);
+}
 
 std::size_t FluidSystem::remove_fluid_if(const std::function<bool(const Vec3&)>& inside) {
   if (initialized_ && steps_ > 0) throw InputError("fluid can only be removed before the first step");
