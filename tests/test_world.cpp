@@ -208,6 +208,12 @@ TEST_CASE("World: solid_depth measures how deep a point lies in walls and bodies
   CHECK(w.solid_depth(Vec3(0.1, 0.15, -0.05)) == Approx(0.05));
   // Above the open tank's walls, outside its plan: spilled over them, in no solid.
   CHECK(w.solid_depth(Vec3(0.25, 0.15, 0.21)) < 0.0);
+  // In an open tank's side wall, the depth is from its nearest surface: a centre a quarter
+  // spacing under the rim (come over the top), one a quarter spacing inside the outer skin
+  // (spilled fluid running down the outside), one in the middle of the wall (from either face).
+  CHECK(w.solid_depth(Vec3(0.22, 0.15, 0.195)) == Approx(0.005));
+  CHECK(w.solid_depth(Vec3(0.235, 0.15, 0.1)) == Approx(0.005));
+  CHECK(w.solid_depth(Vec3(0.15, 0.22, 0.1)) == Approx(0.02));
   // Inside the solid box: the distance to its nearest face.
   CHECK(w.solid_depth(Vec3(0.15, 0.05, 0.05), &in) == Approx(0.01));
   CHECK(in == "block");

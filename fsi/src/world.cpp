@@ -2,6 +2,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -99,7 +100,14 @@ double tank_depth(const WallDef& d, const sph::Domain& dom, const Vec3& x, doubl
     depth = std::max(depth, out);
     if (k != 2) plan = std::max(plan, out);
   }
-  return open && plan > thickness ? kOutside : depth;
+  if (!open) return depth;
+  if (plan > thickness) return kOutside;
+  // In an open tank's side wall the fluid may also have come over the rim or down its outer
+  // skin (spilled): the depth is from the nearest of the three surfaces, as the wall backstop
+  // takes it (sph::solid_depth). A splash landing on the rim was counted 1.2 dx deep from the
+  // inner face when it lay at the rim's surface.
+  if (depth > 0.0 && plan > 0.0) depth = std::min({depth, d.hi.z() - x.z(), thickness - plan});
+  return depth;
 }
 
 // x's depth behind a plane wall (fluid on its `side`), within its extent over the other axes.
