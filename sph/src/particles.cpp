@@ -18,6 +18,7 @@ void ParticleSet::register_field(std::vector<Field>& to, const char* name, std::
   to.push_back(Field{
       name, [field](std::size_t n) { field->resize(n); },
       [this, field, swap](std::span<const std::uint32_t> order, int threads, std::byte* narrow) {
+        (void)swap;  // read by the Vec3 fields only
         const std::int64_t n = static_cast<std::int64_t>(order.size());
         if (narrow) {
           // Through a buffer of 8 bytes an element: a Vec3 field one component at a time (the
