@@ -2,6 +2,9 @@
 // away above the speed limit or leaves the density band is removed and counted, and the run goes
 // on; a run that loses more than max_lost_fraction of its fluid stops with a clear message.
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include "scenes.hpp"
 
@@ -343,4 +346,53 @@ TEST_CASE("the wall backstop leaves fluid under an overhang alone", "[outflow][b
   REQUIRE(sys.fluid_count() == 1);
   CHECK(x > x0 + 0.5 * elapsed * 1.0);  // at least half its start speed kept
   CHECK(sys.backstopped() == 0);
+}
+
+TEST_CASE("the backstop holds fluid out of a moving, turning body and hands it the momentum it takes",
+          "[outflow][backstop]") {
+  // A box body 16 dx wide, turned 30 degrees about z, moving at 0.37 m/s and turning at 2 rad/s,
+  // its frame held for the step (no coupling). A weightless particle 7 dx inside its -x face,
+  // beyond the reach of its three marker layers (so no pair force acts), moves relative to the
+  // body at (1.5, 0.4, -0.3) m/s in the body's axes: 1.5 m/s deeper. The backstop takes the
+  // 1.5 m/s away and leaves the rest; the body's force over the step is the momentum the
+  // particle lost, and its torque that momentum's moment about the body's origin.
+  const sph::SolverSettings s = intruder_settings(true);
+  sph::FluidSystem sys(intruder_fluid(), s);
+  const double dx = s.dx;
+  const sph::Vec3 h = sph::Vec3::Constant(8 * dx);
+  sph::GroupDef def;
+  def.name = "box";
+  def.moves = sph::GroupMotion::Body;
+  def.initial.p_WG = sph::Vec3(0.05, 0.05, 0.05);
+  def.initial.q_WG = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 6, sph::Vec3::UnitZ()));
+  def.initial.v_WG = sph::Vec3(0.3, -0.2, 0.1);
+  def.initial.w_WG = sph::Vec3(0.0, 0.0, 2.0);
+  const int g = sys.add_group(def);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 16; ++i) {
+        if (std::min({i, j, k, 15 - i, 15 - j, 15 - k}) >= 3) continue;
+        const sph::Vec3 x = dx * sph::Vec3(i + 0.5, j + 0.5, k + 0.5) - h;
+        sys.add_marker(g, x, sph::Vec3::Constant(std::nan("")));
+      }
+  sys.add_solid({.lo = -h, .hi = h, .faces = {true, true, true, true, true, true}, .thickness = h.x(), .group = g});
+  const sph::RigidState& f = def.initial;
+  const sph::Vec3 x0 = f.p_WG + f.q_WG * sph::Vec3(-h.x() + 7 * dx, 0.25 * dx, 0.5 * dx);
+  const sph::Vec3 r0 = x0 - f.p_WG;
+  const sph::Vec3 v_body = f.v_WG + f.w_WG.cross(r0);
+  const sph::Vec3 v0 = v_body + f.q_WG * sph::Vec3(1.5, 0.4, -0.3);
+  sys.add_fluid(x0, v0, 1000.0);
+  const double dt = sys.step();
+  const auto& ps = sys.particles();
+  std::size_t i = 0;
+  while (ps.kind[i] != sph::Kind::Fluid) ++i;
+  const double m = ps.mass[i];
+  const sph::Vec3 lost = v0 - ps.vel[i];
+  const sph::Vec3 J = sys.group(g).force * dt, L = sys.group(g).torque * dt;
+  INFO("lost " << lost.transpose() << " m/s; body impulse " << J.transpose() << ", angular " << L.transpose()
+               << "; turned " << sys.backstopped());
+  CHECK(sys.backstopped() == 1);
+  CHECK((lost - f.q_WG * sph::Vec3(1.5, 0, 0)).norm() < 1e-12);  // the part going deeper, exactly
+  CHECK((J - m * lost).norm() < 1e-8 * m * lost.norm());         // in whole quanta of 2^-32 m c0
+  CHECK((L - r0.cross(m * lost)).norm() < 1e-8 * m * lost.norm() * r0.norm());
 }

@@ -112,8 +112,26 @@ FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
   b.v = s.velocity;
   b.w = s.angular_velocity;
   for (std::size_t k = 0; k < m.pos.size(); ++k) fluid_.add_marker(b.group, q_BS * m.pos[k], q_BS * m.proj[k]);
+  add_body_solid(b.group, shape, q_BS);
   bodies_.push_back(b);
   return FsiBodyId{static_cast<int>(bodies_.size()) - 1};
+}
+
+void FsiSystem::add_body_solid(int group, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS) {
+  // A box whose axes are the body frame's (up to their order and sign) is a solid box in the
+  // group's frame, all six faces facing the fluid and solid throughout: the wall backstop then
+  // holds fluid out of it as out of a fixed wall, relative to the body's motion. Other shapes
+  // have their markers' pressure alone.
+  if (shape.shape != rigid::ShapeKind::Box) return;
+  const Eigen::Matrix3d R = q_BS.toRotationMatrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double a = std::abs(R(i, j));
+      if (a > 1e-9 && std::abs(a - 1.0) > 1e-9) return;
+    }
+  const Vec3 h = R.cwiseAbs() * shape.half_extents;
+  fluid_.add_solid({.lo = -h, .hi = h, .faces = {true, true, true, true, true, true}, .thickness = h.maxCoeff(),
+                    .group = group});
 }
 
 int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const sph::WallOptions& opt,

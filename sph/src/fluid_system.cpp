@@ -343,17 +343,19 @@ void FluidSystem::add_solid(const SolidBox& s) {
                             fmt(s.lo), ", hi ", fmt(s.hi)));
   require_positive("solid's thickness", s.thickness);
   solids_.push_back(s);
-  const RigidState& f = groups_[s.group].state;  // a fixed group's frame never changes
-  solid_in_world_.push_back(f.p_WG == Vec3::Zero() && f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
-  if (!groups_[s.group].moving()) fixed_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
+  const BoundaryGroup& grp = groups_[s.group];
+  const RigidState& f = grp.state;  // a fixed group's frame never changes
+  solid_in_world_.push_back(!grp.moving() && f.p_WG == Vec3::Zero() &&
+                            f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
+  if (!grp.moving() || grp.is_body()) stop_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
   // A box's face is buried when the point half a spacing beyond its middle lies in another
   // fixed solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
   // against the tank's walls): no fluid comes in by it. Solids added later bury faces too, so
-  // all are looked at again.
+  // all are looked at again. A moving solid's faces are never buried: it may leave.
   solid_buried_.assign(solids_.size(), std::array<bool, 6>{});
   for (std::size_t k = 0; k < solids_.size(); ++k) {
     const SolidBox& b = solids_[k];
-    if (b.fluid_inside) continue;
+    if (b.fluid_inside || groups_[b.group].moving()) continue;
     const RigidState& fk = groups_[b.group].state;
     for (int face = 0; face < 6; ++face) {
       const int a = face / 2;
@@ -442,37 +444,71 @@ Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const V
 
 int FluidSystem::backstop(std::size_t i) {
   // A fluid centre past the first marker layer's plane (dx/2 beyond the surface) of a fixed
-  // wall loses the part of its half-step velocity that takes it deeper, so that it drifts no
-  // further in; the walls' pressure then has it to push out. A wall's markers sum the same from
-  // either side of their middle, so past it their pressure would push an intruder out through
-  // the back; the solid's own faces say where the fluid is at any depth, edges and corners.
+  // wall or a body loses the part of its half-step velocity relative to the solid that takes
+  // it deeper, so that it drifts no further in; the solid's pressure then has it to push out.
+  // A wall's markers sum the same from either side of their middle, so past it their pressure
+  // would push an intruder out through the back; the solid's own faces say where the fluid is
+  // at any depth, edges and corners.
   const Real first_layer = 0.5 * settings_.dx;
   int turned = 0;
-  for (const std::uint32_t k : fixed_solids_) {
+  for (const std::uint32_t k : stop_solids_) {
     const SolidBox& s = solids_[k];
+    const BoundaryGroup& grp = groups_[s.group];
+    const RigidState& f = grp.state;
     // The walls' own frame is the world's (solid_in_world_): then no transform per particle.
-    const RigidState& f = groups_[s.group].state;
     const bool world = solid_in_world_[k];
-    const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * (ps_.pos[i] - f.p_WG));
+    const bool body = grp.is_body();
+    // A body's frame moves: the offset from its origin by the nearest image, as its markers'.
+    const Vec3 r = body ? grid_->separation(ps_.pos[i], f.p_WG) : Vec3(ps_.pos[i] - f.p_WG);
+    if (body && r.squaredNorm() > s.lo.cwiseAbs().cwiseMax(s.hi.cwiseAbs()).squaredNorm())
+      continue;  // beyond the farthest corner of the body's box: cheaper than the rotation
+    const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * r);
     Vec3 into;
     if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k], first_layer) > first_layer)) continue;
     // In the seam past a buried face: the box's only where the solid that buries it is behind
     // (under an overhang of the face, or in a gap narrower than dx/2 before a wall, is fluid).
     if (!s.fluid_inside && !strictly_inside(s, x) && !behind_solid(k, ps_.pos[i])) continue;
-    // The drift's velocity (v^{n+1/2} and any XSPH term) loses, along each axis on which it
-    // takes the particle deeper, its component there: so the depth along no axis grows (at an
-    // edge or corner two or three of them). In a rotated frame, along the frame's axes.
-    const Vec3 drift_W = xsph_.empty() ? ps_.vel[i] : Vec3(ps_.vel[i] + xsph_[i]);
+    // The drift's velocity (v^{n+1/2} and any XSPH term) relative to the solid's at x loses,
+    // along each axis on which it takes the particle deeper, its component there: so the depth
+    // along no axis grows (at an edge or corner two or three of them). In a rotated frame,
+    // along the frame's axes.
+    Vec3 drift_W = xsph_.empty() ? ps_.vel[i] : Vec3(ps_.vel[i] + xsph_[i]);
+    if (body) drift_W -= f.v_WG + f.w_WG.cross(r);
     const Vec3 drift = world ? drift_W : Vec3(f.q_WG.conjugate() * drift_W);
     Vec3 cut = Vec3::Zero();
     for (int a = 0; a < 3; ++a)
       if (drift[a] * into[a] > 0.0) cut[a] = drift[a];
-    if (cut != Vec3::Zero()) {
-      ps_.vel[i] -= world ? cut : Vec3(f.q_WG * cut);
-      turned += owned(i) ? 1 : 0;  // a ghost's owner counts it
+    if (cut == Vec3::Zero()) continue;
+    const Vec3 cut_W = world ? cut : Vec3(f.q_WG * cut);
+    ps_.vel[i] -= cut_W;
+    if (!owned(i)) continue;  // a ghost's owner counts it and hands its momentum on
+    ++turned;
+    if (!grp.track_force()) continue;
+    // The momentum the particle lost goes to the solid, in whole quanta (backstop_quantum).
+    const std::array<Real, 2> q = backstop_quantum();
+    const Vec3 J = ps_.mass[i] * cut_W, L = r.cross(J);
+    std::int64_t* row = backstop_terms_.data() + static_cast<std::size_t>(omp_get_thread_num()) * backstop_row_ +
+                        6 * static_cast<std::size_t>(s.group);
+    for (int a = 0; a < 3; ++a) {
+      const Real jq = J[a] / q[0], lq = L[a] / q[1];
+      // 2^50 quanta is a particle's momentum at 2^18 x the speed of sound: a state long gone bad.
+      if (!(std::abs(jq) < 0x1p50 && std::abs(lq) < 0x1p50))
+        throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the wall backstop's impulse on '",
+                                grp.def.name, "' from fluid particle ", ps_.id[i], " at ", fmt(ps_.pos[i]),
+                                " is out of range: ", fmt(J), " kg m/s"));
+      row[a] += std::llround(jq);
+      row[3 + a] += std::llround(lq);
     }
   }
   return turned;
+}
+
+std::array<Real, 2> FluidSystem::backstop_quantum() const {
+  // 2^-32 of a particle's momentum at the speed of sound: the sum of 2^21 such events over a
+  // step still holds exactly in a double (2^53), which the processes' sum adds.
+  const Real dx = settings_.dx;
+  const Real J = std::ldexp(fluid_.rho0 * dx * dx * dx * eos_.c0(), -32);
+  return {J, J * dx};
 }
 
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
@@ -844,7 +880,12 @@ Real FluidSystem::step_limited(Real dt_max) {
     // evaluation's last pass on (the continuity pass reads the half-step vel), so that no array
     // of its own holds them (8 bytes a particle).
     StageTimer t(times_, kFluid);
-    const bool stop = settings_.wall_backstop && !fixed_solids_.empty();
+    const bool stop = settings_.wall_backstop && !stop_solids_.empty();
+    if (stop) {
+      backstop_row_ = (6 * groups_.size() + 7) / 8 * 8;  // whole cache lines per thread
+      backstop_terms_.assign(static_cast<std::size_t>(threads_) * backstop_row_, 0);
+      backstop_dt_ = dt;
+    }
     backstopped_ += compute_continuity(dt, ps_.vvis.data()->data(), 3, half, stop);
     if (partition_) partition_->refresh({{ps_.vvis.data(), sizeof(Vec3)}});
   }
@@ -1850,8 +1891,23 @@ void FluidSystem::reduce_group_forces() {
   base.assign(groups_.size() + 1, 0);
   for (std::size_t g = 0; g < groups_.size(); ++g)
     base[g + 1] = base[g] + (groups_[g].track_force() ? 6 * groups_[g].markers : 0);
-  if (base.back() == 0) return;
-  reduce_terms_.assign(base.back(), 0.0);
+  // The step's backstop impulses (backstop()), per group, after the markers' slots: whole
+  // quanta, so the processes' sum of them is exact in any order.
+  const bool stopped = !backstop_terms_.empty();
+  const std::size_t extra = stopped ? 6 * groups_.size() : 0;
+  if (base.back() == 0) {
+    backstop_terms_.clear();
+    return;
+  }
+  reduce_terms_.assign(base.back() + extra, 0.0);
+  if (stopped) {
+    for (std::size_t k = 0; k < extra; ++k) {
+      std::int64_t sum = 0;
+      for (std::size_t t = 0; t < backstop_terms_.size(); t += backstop_row_) sum += backstop_terms_[t + k];
+      reduce_terms_[base.back() + k] = static_cast<Real>(sum);
+    }
+    backstop_terms_.clear();
+  }
   const std::size_t n = ps_.size();
   for (std::size_t i = 0; i < n; ++i) {
     if (ps_.kind[i] == Kind::Fluid || !owned(i)) continue;
@@ -1884,6 +1940,16 @@ void FluidSystem::reduce_group_forces() {
       groups_[g].force += Vec3(reduce_terms_[k], reduce_terms_[k + 1], reduce_terms_[k + 2]);
       groups_[g].torque += Vec3(reduce_terms_[k + 3], reduce_terms_[k + 4], reduce_terms_[k + 5]);
     }
+  if (stopped) {
+    // The impulse over the step: the force that gives the solid the momentum the fluid lost.
+    const std::array<Real, 2> q = backstop_quantum();
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      if (!groups_[g].track_force()) continue;
+      const Real* t = reduce_terms_.data() + base.back() + 6 * g;
+      groups_[g].force += (q[0] / backstop_dt_) * Vec3(t[0], t[1], t[2]);
+      groups_[g].torque += (q[1] / backstop_dt_) * Vec3(t[3], t[4], t[5]);
+    }
+  }
 }
 
 void FluidSystem::index_group_slots() {

@@ -129,11 +129,14 @@ struct SolverSettings {
   // surface whose reference pressure is arbitrary (a sealed or fully periodic box at p = 0,
   // where acoustic noise of either sign must reach the walls unrectified).
   bool wall_tension = false;
-  // A fluid particle past the first marker layer's plane of a fixed wall that registered its
-  // solid (add_solid: tanks, plane walls and solid boxes do) loses the part of its velocity
-  // that takes it deeper (true, the default). A backstop behind the walls' pressure: inside a
-  // wall and in tension a particle feels no force from the compression-only wall, and without
-  // viscosity nothing brakes it (docs/VALIDATION.md, "Walls that hold in violent flows").
+  // A fluid particle past the first marker layer's plane of a fixed wall or a body that
+  // registered its solid (add_solid: tanks, plane walls and solid boxes do, and the coupling
+  // for a box body) loses the part of its velocity relative to the solid that takes it deeper
+  // (true, the default). A backstop behind the walls' pressure: inside a wall and in tension a
+  // particle feels no force from the compression-only wall, and without viscosity nothing
+  // brakes it (docs/VALIDATION.md, "Walls that hold in violent flows"). The momentum a
+  // particle loses goes to the solid's group: its force (of a group that tracks it) holds the
+  // step's backstop impulse over dt, so a body takes what the fluid gives up.
   bool wall_backstop = true;
 
   // Particles out of the domain, above the speed limit or outside the density band.
@@ -183,7 +186,7 @@ struct SolidBox {
   bool fluid_inside = false;
   std::array<bool, 6> faces{};
   Real thickness = 0.0;  // m
-  int group = -1;        // the markers' group: the backstop acts for fixed groups only
+  int group = -1;        // the markers' group: the backstop acts for fixed groups and bodies
 };
 
 // How deep x lies in s from the surface it came in by, m (0: not in it, beyond its thickness,
@@ -218,8 +221,10 @@ class FluidSystem {
   // A marker of group g at x_G in the group's frame, with an optional Approach 1 projection
   // point in the same frame (NaN: use the closest fluid particle).
   void add_marker(int g, const Vec3& x_G, const Vec3& proj_G);
-  // A fixed wall's solid, for the wall backstop (SolverSettings::wall_backstop; add_tank,
-  // add_plane_wall and add_solid_box register theirs).
+  // A solid, in its group's frame, for the wall backstop (SolverSettings::wall_backstop;
+  // add_tank, add_plane_wall and add_solid_box register theirs, the coupling a box body's).
+  // The backstop acts for fixed groups and bodies (GroupMotion::Body), whose faces nothing
+  // buries; a prescribed wall's solid is kept but not acted on.
   void add_solid(const SolidBox& s);
   const std::vector<SolidBox>& solids() const { return solids_; }
   // A fluid particle of the lattice volume dx^3 at density rho.
@@ -446,8 +451,14 @@ class FluidSystem {
   // it may stay.
   int outflow_reason(std::size_t i, const Vec3& v) const;
   void remove_outflow();  // applies the outflow policy after the drift
-  int backstop(std::size_t i);  // the wall backstop (SolverSettings::wall_backstop) on fluid i's
-                                // v^{n+1/2}: how many of its velocities it turned
+  // The wall backstop (SolverSettings::wall_backstop) on fluid i's v^{n+1/2}: how many of its
+  // velocities it turned. The momentum taken from an owned particle is added, in units of
+  // backstop_quantum(), to its solid's group's terms in backstop_terms_ (this thread's row).
+  int backstop(std::size_t i);
+  // The impulse and angular impulse (about p_WG) one unit of backstop_terms_ stands for: kg m/s
+  // and kg m^2/s. The terms are integers, so their sum depends neither on the threads nor on
+  // the processes that add them.
+  std::array<Real, 2> backstop_quantum() const;
 
   Partition* partition_ = nullptr;
   int rank_ = 0;
@@ -533,8 +544,14 @@ class FluidSystem {
   std::vector<std::array<bool, 6>> solid_buried_;  // per solid: its faces with a solid behind them
   // Whether x_W lies in a fixed solid other than k, or out of the domain (a buried face's test).
   bool behind_solid(std::size_t k, const Vec3& x_W) const;
-  std::vector<std::uint32_t> fixed_solids_;  // the solids of fixed groups, the backstop's
+  std::vector<std::uint32_t> stop_solids_;  // the solids the backstop acts for (fixed groups', bodies')
   std::size_t backstopped_ = 0;
+  // Per thread (a row of 6 per group, rows padded to a cache line): the step's backstop impulse
+  // and angular impulse on each group, in units of backstop_quantum(); summed and cleared by
+  // reduce_group_forces, which adds them over backstop_dt_ to the groups' force and torque.
+  std::vector<std::int64_t> backstop_terms_;
+  std::size_t backstop_row_ = 0;
+  Real backstop_dt_ = 0.0;
   std::array<std::size_t, 3> removed_by_reason_{};
   Real time_ = 0.0;
   std::int64_t steps_ = 0;
