@@ -396,56 +396,76 @@ TEST_CASE("small curved bodies keep their markers apart at every size", "[fsi][m
   CHECK(shapes == 75 * (1 + 7 + 7));
 }
 
-TEST_CASE("the backstop hands a free box the momentum it takes from fluid inside it", "[fsi][momentum][backstop]") {
-  // A free box 10 dx wide at rest without gravity; a lone fluid particle 0.4 dx inside its -x
-  // face, moving in at 2 m/s. With the backstop it goes no deeper than a step's drift past the
-  // first marker layer's plane (dx/2 deep), and the momentum it loses moves the box: fluid and
-  // box keep their total momentum.
+TEST_CASE("the backstop hands a free body the momentum it takes from fluid inside it", "[fsi][momentum][backstop]") {
+  // A free body 10 dx across (a box, a sphere, a cylinder lying along y) at rest without
+  // gravity; a lone fluid particle 0.4 dx inside its -x side, moving in at 2 m/s. With the
+  // backstop it goes no deeper than a step's drift past the first marker layer's plane (dx/2
+  // deep), and the momentum it loses moves the body: fluid and body keep their total momentum.
   // Without, it goes deeper before the markers' pressure turns it back.
-  std::array<double, 2> deepest_of{};
-  for (const bool backstop : {false, true}) {
-    sph::FluidParams f;
-    f.c0 = 10.0;
-    sph::SolverSettings st;
-    st.dx = 0.01;
-    st.fixed_dt = 2e-4;
-    st.artificial_viscosity = 0.0;
-    st.wall_backstop = backstop;
-    st.max_lost_fraction = 1.0;
-    st.domain.lo = Vec3::Zero();
-    st.domain.hi = Vec3::Constant(0.3);
-    fsi::WorldDef wd;
-    wd.fluid = f;
-    wd.solver = st;
-    wd.gravity = Vec3::Zero();
-    fsi::World world(wd);
-    world.add_fluid({.lo = Vec3::Zero(), .hi = Vec3::Constant(0.02)});  // far off, at rest
-    fsi::BodyDef d;
-    d.name = "box";
-    d.half_extents = Vec3::Constant(0.05);
-    d.density = 500.0;
-    d.position = Vec3::Constant(0.15);
-    const fsi::BodyId box = world.add_body(d);
-    const double x0 = 0.1 + 0.4 * st.dx;
-    world.fluid_system().add_fluid(Vec3(x0, 0.152, 0.147), Vec3(2.0, 0, 0), 1000.0);
-    const double M = world.rigid_world().mass(world.rigid_id(box));
-    const auto total = [&] { return Vec3(world.fluid_system().fluid_momentum() + M * world.body_state(box).velocity); };
-    const Vec3 P0 = total();
-    double deepest = x0;
-    for (int k = 0; k < 20; ++k) {
-      world.step();
-      const auto& ps = world.fluid_system().particles();
-      for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == sph::Kind::Fluid && ps.pos[i].x() > 0.05) deepest = std::max(deepest, ps.pos[i].x());
+  for (const ShapeKind kind : {ShapeKind::Box, ShapeKind::Sphere, ShapeKind::Cylinder}) {
+    std::array<double, 2> deepest_of{};
+    for (const bool backstop : {false, true}) {
+      sph::FluidParams f;
+      f.c0 = 10.0;
+      sph::SolverSettings st;
+      st.dx = 0.01;
+      st.fixed_dt = 2e-4;
+      st.artificial_viscosity = 0.0;
+      st.wall_backstop = backstop;
+      st.max_lost_fraction = 1.0;
+      st.domain.lo = Vec3::Zero();
+      st.domain.hi = Vec3::Constant(0.3);
+      fsi::WorldDef wd;
+      wd.fluid = f;
+      wd.solver = st;
+      wd.gravity = Vec3::Zero();
+      fsi::World world(wd);
+      world.add_fluid({.lo = Vec3::Zero(), .hi = Vec3::Constant(0.02)});  // far off, at rest
+      fsi::BodyDef d;
+      d.name = "body";
+      d.shape = kind;
+      d.half_extents = Vec3::Constant(0.05);
+      d.radius = 0.05;
+      d.half_height = 0.05;
+      d.density = 500.0;
+      d.position = Vec3::Constant(0.15);
+      if (kind == ShapeKind::Cylinder)  // its axis along y: the particle meets its curved side
+        d.orientation = rigid::Quat(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()));
+      const fsi::BodyId body = world.add_body(d);
+      rigid::BodyDesc shape;
+      shape.shape = kind;
+      shape.half_extents = d.half_extents;
+      shape.radius = d.radius;
+      shape.half_height = d.half_height;
+      const auto depth = [&](const Vec3& x) {
+        const fsi::BodyState b = world.body_state(body);
+        return -fsi::signed_distance(shape, b.orientation.conjugate() * (x - b.position));
+      };
+      const Vec3 x0(0.1 + 0.4 * st.dx, 0.152, 0.147);
+      world.fluid_system().add_fluid(x0, Vec3(2.0, 0, 0), 1000.0);
+      const double M = world.rigid_world().mass(world.rigid_id(body));
+      const auto total = [&] { return Vec3(world.fluid_system().fluid_momentum() + M * world.body_state(body).velocity); };
+      const Vec3 P0 = total();
+      double deepest = depth(x0);
+      for (int k = 0; k < 20; ++k) {
+        world.step();
+        const auto& ps = world.fluid_system().particles();
+        for (std::size_t i = 0; i < ps.size(); ++i)
+          if (ps.kind[i] == sph::Kind::Fluid && ps.pos[i].x() > 0.05) deepest = std::max(deepest, depth(ps.pos[i]));
+      }
+      const Vec3 V = world.body_state(body).velocity;
+      const double m_in = 1000.0 * std::pow(st.dx, 3);
+      INFO("shape " << static_cast<int>(kind) << ", backstop " << backstop << ": deepest " << deepest / st.dx << " dx; body at "
+                                  << V.transpose() << " m/s; momentum " << P0.transpose() << " -> "
+                                  << total().transpose() << "; turned " << world.fluid_system().backstopped());
+      CHECK((total() - P0).norm() < 1e-3 * m_in * 2.0);
+      CHECK(V.x() > 0.5 * m_in * 2.0 / M);  // most of the particle's momentum went to the body
+      if (backstop) {
+        CHECK(deepest <= 0.5 * st.dx + 2e-4 * 2.0);
+        CHECK(world.fluid_system().backstopped() > 0);
+      }
+      deepest_of[backstop] = deepest;
     }
-    const Vec3 V = world.body_state(box).velocity;
-    const double m_in = 1000.0 * std::pow(st.dx, 3);
-    INFO("backstop " << backstop << ": deepest " << (deepest - 0.1) / st.dx << " dx in; box at " << V.transpose()
-                     << " m/s; momentum " << P0.transpose() << " -> " << total().transpose());
-    CHECK((total() - P0).norm() < 1e-3 * m_in * 2.0);
-    CHECK(V.x() > 0.5 * m_in * 2.0 / M);  // most of the particle's momentum went to the box
-    if (backstop) CHECK(deepest <= 0.1 + 0.5 * st.dx + 2e-4 * 2.0);  // the box's own drift is 0.002 dx
-    deepest_of[backstop] = deepest;
+    CHECK(deepest_of[0] > deepest_of[1] + 0.1 * 0.01);
   }
-  CHECK(deepest_of[0] > deepest_of[1] + 0.1 * 0.01);
 }

@@ -54,11 +54,11 @@ SceneLeaks run_scene(const std::string& name, const std::vector<std::string>& ov
   }
   std::string set;
   for (const std::string& o : overrides) set += " --set " + o;
-  std::printf("scene %s%s to t = %.3f s (%lld steps, %zu fluid, %zu removed: out of the domain %zu, too fast %zu, density %zu): entered at most %zu at once, "
+  std::printf("scene %s%s to t = %.3f s (%lld steps, %zu fluid, %zu removed: out of the domain %zu, too fast %zu, density %zu; backstop %zu): entered at most %zu at once, "
               "through %zu, deepest %.2f dx%s%s (t %.3f s at %.3f %.3f %.3f)\n",
               name.c_str(), set.c_str(), sim.time(), static_cast<long long>(sim.steps()), sim.fluid_count(),
               sim.fluid_system().removed_total(), sim.fluid_system().removed_by_reason()[0],
-              sim.fluid_system().removed_by_reason()[1], sim.fluid_system().removed_by_reason()[2], r.entered_most, r.through_most, r.deepest_dx,
+              sim.fluid_system().removed_by_reason()[1], sim.fluid_system().removed_by_reason()[2], sim.fluid_system().backstopped(), r.entered_most, r.through_most, r.deepest_dx,
               r.deepest_in.empty() ? "" : " in ", r.deepest_in.c_str(), r.deepest_t, r.deepest_at.x(),
               r.deepest_at.y(), r.deepest_at.z());
   return r;

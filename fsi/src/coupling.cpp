@@ -120,18 +120,45 @@ FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
 void FsiSystem::add_body_solid(int group, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS) {
   // A box whose axes are the body frame's (up to their order and sign) is a solid box in the
   // group's frame, all six faces facing the fluid and solid throughout: the wall backstop then
-  // holds fluid out of it as out of a fixed wall, relative to the body's motion. Other shapes
-  // have their markers' pressure alone.
-  if (shape.shape != rigid::ShapeKind::Box) return;
+  // holds fluid out of it as out of a fixed wall (its edges and corners along two or three
+  // axes), relative to the body's motion. Spheres, cylinders, capsules and turned boxes are a
+  // SolidShape: the depth below the surface and the direction away from the nearest surface
+  // point. Meshes and convex hulls have their markers' pressure alone (their distance queries
+  // are not made to be called from several threads).
+  using rigid::ShapeKind;
+  if (shape.shape == ShapeKind::Mesh || shape.shape == ShapeKind::ConvexHull) return;
   const Eigen::Matrix3d R = q_BS.toRotationMatrix();
-  for (int i = 0; i < 3; ++i)
+  bool aligned = shape.shape == ShapeKind::Box;
+  for (int i = 0; i < 3 && aligned; ++i)
     for (int j = 0; j < 3; ++j) {
       const double a = std::abs(R(i, j));
-      if (a > 1e-9 && std::abs(a - 1.0) > 1e-9) return;
+      if (a > 1e-9 && std::abs(a - 1.0) > 1e-9) aligned = false;
     }
-  const Vec3 h = R.cwiseAbs() * shape.half_extents;
-  fluid_.add_solid({.lo = -h, .hi = h, .faces = {true, true, true, true, true, true}, .thickness = h.maxCoeff(),
-                    .group = group});
+  if (aligned) {
+    const Vec3 h = R.cwiseAbs() * shape.half_extents;
+    fluid_.add_solid(sph::SolidBox{.lo = -h, .hi = h, .faces = {true, true, true, true, true, true},
+                                   .thickness = h.maxCoeff(), .group = group});
+    return;
+  }
+  double reach = 0.0;
+  switch (shape.shape) {
+    case ShapeKind::Box: reach = shape.half_extents.norm(); break;
+    case ShapeKind::Sphere: reach = shape.radius; break;
+    case ShapeKind::Cylinder: reach = std::hypot(shape.radius, shape.half_height); break;
+    case ShapeKind::Capsule: reach = shape.half_height + shape.radius; break;
+    default: return;
+  }
+  sph::SolidShape solid;
+  solid.reach = reach;
+  solid.group = group;
+  solid.depth = [shape, q_SB = q_BS.conjugate(), q_BS](const Vec3& x_B, Vec3& into) {
+    const Vec3 x = q_SB * x_B;
+    const double d = -signed_distance(shape, x);
+    if (!(d > 0.0)) return d;
+    into = q_BS * (x - nearest_surface_point(shape, x)).normalized();
+    return d;
+  };
+  fluid_.add_solid(solid);
 }
 
 int FsiSystem::add_tank(const Vec3& lo, const Vec3& hi, bool closed_top, const sph::WallOptions& opt,

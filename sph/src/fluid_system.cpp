@@ -366,6 +366,14 @@ void FluidSystem::add_solid(const SolidBox& s) {
   }
 }
 
+void FluidSystem::add_solid(const SolidShape& s) {
+  if (s.group < 0 || s.group >= group_count() || !groups_[s.group].is_body())
+    throw InputError(concat("solid shape's group must be a body's, got ", s.group));
+  if (!s.depth) throw InputError(concat("solid shape of body '", groups_[s.group].def.name, "' must have a depth function"));
+  require_positive("solid shape's reach", s.reach);
+  solid_shapes_.push_back(s);
+}
+
 bool FluidSystem::behind_solid(std::size_t k, const Vec3& x_W) const {
   const Domain& dom = settings_.domain;
   for (int a = 0; a < 3; ++a)
@@ -479,28 +487,45 @@ int FluidSystem::backstop(std::size_t i) {
     for (int a = 0; a < 3; ++a)
       if (drift[a] * into[a] > 0.0) cut[a] = drift[a];
     if (cut == Vec3::Zero()) continue;
-    const Vec3 cut_W = world ? cut : Vec3(f.q_WG * cut);
-    ps_.vel[i] -= cut_W;
-    if (!owned(i)) continue;  // a ghost's owner counts it and hands its momentum on
-    ++turned;
-    if (!grp.track_force()) continue;
-    // The momentum the particle lost goes to the solid, in whole quanta (backstop_quantum).
-    const std::array<Real, 2> q = backstop_quantum();
-    const Vec3 J = ps_.mass[i] * cut_W, L = r.cross(J);
-    std::int64_t* row = backstop_terms_.data() + static_cast<std::size_t>(omp_get_thread_num()) * backstop_row_ +
-                        6 * static_cast<std::size_t>(s.group);
-    for (int a = 0; a < 3; ++a) {
-      const Real jq = J[a] / q[0], lq = L[a] / q[1];
-      // 2^50 quanta is a particle's momentum at 2^18 x the speed of sound: a state long gone bad.
-      if (!(std::abs(jq) < 0x1p50 && std::abs(lq) < 0x1p50))
-        throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the wall backstop's impulse on '",
-                                grp.def.name, "' from fluid particle ", ps_.id[i], " at ", fmt(ps_.pos[i]),
-                                " is out of range: ", fmt(J), " kg m/s"));
-      row[a] += std::llround(jq);
-      row[3 + a] += std::llround(lq);
-    }
+    turned += take_into_solid(i, s.group, r, world ? cut : Vec3(f.q_WG * cut));
+  }
+  // Bodies of other shapes: the drift relative to the body loses its part along the direction
+  // deeper, if it takes the particle deeper.
+  for (const SolidShape& s : solid_shapes_) {
+    const RigidState& f = groups_[s.group].state;
+    const Vec3 r = grid_->separation(ps_.pos[i], f.p_WG);
+    if (r.squaredNorm() >= s.reach * s.reach) continue;
+    Vec3 into;
+    if (!(s.depth(f.q_WG.conjugate() * r, into) > first_layer)) continue;
+    const Vec3 drift = (xsph_.empty() ? ps_.vel[i] : Vec3(ps_.vel[i] + xsph_[i])) - f.v_WG - f.w_WG.cross(r);
+    const Vec3 into_W = f.q_WG * into;
+    const Real deeper = drift.dot(into_W);
+    if (deeper > 0.0) turned += take_into_solid(i, s.group, r, deeper * into_W);
   }
   return turned;
+}
+
+int FluidSystem::take_into_solid(std::size_t i, int g, const Vec3& r, const Vec3& cut_W) {
+  ps_.vel[i] -= cut_W;
+  if (!owned(i)) return 0;  // a ghost's owner counts it and hands its momentum on
+  const BoundaryGroup& grp = groups_[g];
+  if (!grp.track_force()) return 1;
+  // The momentum the particle lost goes to the solid, in whole quanta (backstop_quantum).
+  const std::array<Real, 2> q = backstop_quantum();
+  const Vec3 J = ps_.mass[i] * cut_W, L = r.cross(J);
+  std::int64_t* row = backstop_terms_.data() + static_cast<std::size_t>(omp_get_thread_num()) * backstop_row_ +
+                      6 * static_cast<std::size_t>(g);
+  for (int a = 0; a < 3; ++a) {
+    const Real jq = J[a] / q[0], lq = L[a] / q[1];
+    // 2^50 quanta is a particle's momentum at 2^18 x the speed of sound: a state long gone bad.
+    if (!(std::abs(jq) < 0x1p50 && std::abs(lq) < 0x1p50))
+      throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the wall backstop's impulse on '",
+                              grp.def.name, "' from fluid particle ", ps_.id[i], " at ", fmt(ps_.pos[i]),
+                              " is out of range: ", fmt(J), " kg m/s"));
+    row[a] += std::llround(jq);
+    row[3 + a] += std::llround(lq);
+  }
+  return 1;
 }
 
 std::array<Real, 2> FluidSystem::backstop_quantum() const {
@@ -880,7 +905,7 @@ Real FluidSystem::step_limited(Real dt_max) {
     // evaluation's last pass on (the continuity pass reads the half-step vel), so that no array
     // of its own holds them (8 bytes a particle).
     StageTimer t(times_, kFluid);
-    const bool stop = settings_.wall_backstop && !stop_solids_.empty();
+    const bool stop = settings_.wall_backstop && !(stop_solids_.empty() && solid_shapes_.empty());
     if (stop) {
       backstop_row_ = (6 * groups_.size() + 7) / 8 * 8;  // whole cache lines per thread
       backstop_terms_.assign(static_cast<std::size_t>(threads_) * backstop_row_, 0);

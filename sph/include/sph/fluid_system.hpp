@@ -189,6 +189,16 @@ struct SolidBox {
   int group = -1;        // the markers' group: the backstop acts for fixed groups and bodies
 };
 
+// A body's solid of any other shape, for the wall backstop: depth(x, into) is how deep x (in
+// the group's frame) lies below the surface, m (<= 0 outside), and sets `into` to the unit
+// direction deeper there (away from the nearest surface point); it is called from several
+// threads at once. No point of the solid is farther than `reach` from the frame's origin.
+struct SolidShape {
+  std::function<Real(const Vec3& x, Vec3& into)> depth;
+  Real reach = 0.0;  // m
+  int group = -1;    // a body's group
+};
+
 // How deep x lies in s from the surface it came in by, m (0: not in it, beyond its thickness,
 // or come in by a surface that does not face the fluid), and along which axes deeper is (into:
 // +1, -1 or 0 per axis). A tank's shell: from the fluid region along the worst axis (deeper:
@@ -227,6 +237,10 @@ class FluidSystem {
   // buries; a prescribed wall's solid is kept but not acted on.
   void add_solid(const SolidBox& s);
   const std::vector<SolidBox>& solids() const { return solids_; }
+  // A body's solid of another shape (a sphere, cylinder or capsule: the coupling registers
+  // them), for the wall backstop: the velocity cut is the part along `into`.
+  void add_solid(const SolidShape& s);
+  const std::vector<SolidShape>& solid_shapes() const { return solid_shapes_; }
   // A fluid particle of the lattice volume dx^3 at density rho.
   void add_fluid(const Vec3& x, const Vec3& v, Real rho);
   // Fills the box [lo, hi] with fluid on the lattice lo + (i + 1/2) dx, at rest, density rho0.
@@ -459,6 +473,9 @@ class FluidSystem {
   // and kg m^2/s. The terms are integers, so their sum depends neither on the threads nor on
   // the processes that add them.
   std::array<Real, 2> backstop_quantum() const;
+  // Takes cut_W (world frame) from owned-or-ghost fluid i's velocity, and gives the momentum to
+  // group g's backstop terms (r: i's offset from the group's origin); returns 1 if counted.
+  int take_into_solid(std::size_t i, int g, const Vec3& r, const Vec3& cut_W);
 
   Partition* partition_ = nullptr;
   int rank_ = 0;
@@ -545,6 +562,7 @@ class FluidSystem {
   // Whether x_W lies in a fixed solid other than k, or out of the domain (a buried face's test).
   bool behind_solid(std::size_t k, const Vec3& x_W) const;
   std::vector<std::uint32_t> stop_solids_;  // the solids the backstop acts for (fixed groups', bodies')
+  std::vector<SolidShape> solid_shapes_;    // bodies' solids of other shapes
   std::size_t backstopped_ = 0;
   // Per thread (a row of 6 per group, rows padded to a cache line): the step's backstop impulse
   // and angular impulse on each group, in units of backstop_quantum(); summed and cleared by
