@@ -396,3 +396,34 @@ TEST_CASE("the backstop holds fluid out of a moving, turning body and hands it t
   CHECK((J - m * lost).norm() < 1e-8 * m * lost.norm());         // in whole quanta of 2^-32 m c0
   CHECK((L - r0.cross(m * lost)).norm() < 1e-8 * m * lost.norm() * r0.norm());
 }
+
+TEST_CASE("the backstop holds fluid out of a wall sliding along a periodic axis, periods away", "[outflow][backstop]") {
+  // A floor sliding at 1 m/s along x, periodic in x and y with a period of 0.1 m; a weightless
+  // particle 0.6 dx deep in it moving down at 1 m/s. Over 0.3 s the floor's frame moves three
+  // periods, while its markers stay wrapped into the domain: the backstop finds the particle
+  // in the floor's image there, and it goes no deeper.
+  sph::SolverSettings s = intruder_settings(true);
+  s.domain.lo = sph::Vec3(0, 0, -0.1);
+  s.domain.hi = sph::Vec3(0.1, 0.1, 0.2);
+  s.domain.periodic = {true, true, false};
+  s.fixed_dt = 2e-4;
+  sph::FluidSystem sys(intruder_fluid(), s);
+  sph::WallOptions opt;
+  opt.name = "sliding floor";
+  opt.velocity = sph::Vec3(1.0, 0, 0);
+  sph::add_plane_wall(sys, 2, 1, 0.0, sph::Vec3(0, 0, 0), sph::Vec3(0.1, 0.1, 0), opt);
+  const double z0 = -0.6 * s.dx;
+  sys.add_fluid(sph::Vec3(0.055, 0.055, z0), sph::Vec3(0, 0, -1.0), 1000.0);
+  double lowest = z0;
+  while (sys.time() < 0.3) {
+    sys.step();
+    for (std::size_t i = 0; i < sys.particles().size(); ++i)
+      if (sys.particles().kind[i] == sph::Kind::Fluid) lowest = std::min(lowest, sys.particles().pos[i].z());
+  }
+  INFO("lowest " << lowest / s.dx << " dx; the floor's frame at x = " << sys.group(0).state.p_WG.x() << " m; turned "
+                 << sys.backstopped());
+  REQUIRE(sys.fluid_count() == 1);
+  CHECK(sys.group(0).state.p_WG.x() > 0.29);
+  CHECK(lowest >= z0);
+  CHECK(sys.backstopped() > 0);
+}

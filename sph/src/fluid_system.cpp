@@ -347,7 +347,6 @@ void FluidSystem::add_solid(const SolidBox& s) {
   const RigidState& f = grp.state;  // a fixed group's frame never changes
   solid_in_world_.push_back(!grp.moving() && f.p_WG == Vec3::Zero() &&
                             f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs());
-  if (!grp.moving() || grp.is_body()) stop_solids_.push_back(static_cast<std::uint32_t>(solids_.size() - 1));
   // A box's face is buried when the point half a spacing beyond its middle lies in another
   // fixed solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
   // against the tank's walls): no fluid comes in by it. Solids added later bury faces too, so
@@ -459,18 +458,26 @@ int FluidSystem::backstop(std::size_t i) {
   // at any depth, edges and corners.
   const Real first_layer = 0.5 * settings_.dx;
   int turned = 0;
-  for (const std::uint32_t k : stop_solids_) {
+  for (std::size_t k = 0; k < solids_.size(); ++k) {
     const SolidBox& s = solids_[k];
     const BoundaryGroup& grp = groups_[s.group];
     const RigidState& f = grp.state;
     // The walls' own frame is the world's (solid_in_world_): then no transform per particle.
     const bool world = solid_in_world_[k];
-    const bool body = grp.is_body();
-    // A body's frame moves: the offset from its origin by the nearest image, as its markers'.
-    const Vec3 r = body ? grid_->separation(ps_.pos[i], f.p_WG) : Vec3(ps_.pos[i] - f.p_WG);
+    const bool moving = grp.moving(), body = grp.is_body();
+    // A moving frame: the offset from its origin by the nearest image, as its markers'.
+    const Vec3 r = moving ? grid_->separation(ps_.pos[i], f.p_WG) : Vec3(ps_.pos[i] - f.p_WG);
     if (body && r.squaredNorm() > s.lo.cwiseAbs().cwiseMax(s.hi.cwiseAbs()).squaredNorm())
       continue;  // beyond the farthest corner of the body's box: cheaper than the rotation
-    const Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * r);
+    Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * r);
+    if (moving && !body && f.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs()) {
+      // A sliding wall spans or repeats along a periodic axis: the image of x in its first
+      // period from lo (a wall wider than the period covers all of it).
+      for (int a = 0; a < 3; ++a) {
+        const Real L = grid_->period()[a];
+        if (settings_.domain.periodic[a] && L > 0.0) x[a] -= L * std::floor((x[a] - s.lo[a]) / L);
+      }
+    }
     Vec3 into;
     if (!(solid_depth(s, settings_.domain.periodic, x, into, solid_buried_[k], first_layer) > first_layer)) continue;
     // In the seam past a buried face: the box's only where the solid that buries it is behind
@@ -481,7 +488,7 @@ int FluidSystem::backstop(std::size_t i) {
     // along no axis grows (at an edge or corner two or three of them). In a rotated frame,
     // along the frame's axes.
     Vec3 drift_W = xsph_.empty() ? ps_.vel[i] : Vec3(ps_.vel[i] + xsph_[i]);
-    if (body) drift_W -= f.v_WG + f.w_WG.cross(r);
+    if (moving) drift_W -= f.v_WG + f.w_WG.cross(r);
     const Vec3 drift = world ? drift_W : Vec3(f.q_WG.conjugate() * drift_W);
     Vec3 cut = Vec3::Zero();
     for (int a = 0; a < 3; ++a)
@@ -905,7 +912,7 @@ Real FluidSystem::step_limited(Real dt_max) {
     // evaluation's last pass on (the continuity pass reads the half-step vel), so that no array
     // of its own holds them (8 bytes a particle).
     StageTimer t(times_, kFluid);
-    const bool stop = settings_.wall_backstop && !(stop_solids_.empty() && solid_shapes_.empty());
+    const bool stop = settings_.wall_backstop && !(solids_.empty() && solid_shapes_.empty());
     if (stop) {
       backstop_row_ = (6 * groups_.size() + 7) / 8 * 8;  // whole cache lines per thread
       backstop_terms_.assign(static_cast<std::size_t>(threads_) * backstop_row_, 0);

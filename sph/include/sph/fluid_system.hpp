@@ -129,9 +129,10 @@ struct SolverSettings {
   // surface whose reference pressure is arbitrary (a sealed or fully periodic box at p = 0,
   // where acoustic noise of either sign must reach the walls unrectified).
   bool wall_tension = false;
-  // A fluid particle past the first marker layer's plane of a fixed wall or a body that
-  // registered its solid (add_solid: tanks, plane walls and solid boxes do, and the coupling
-  // for a box body) loses the part of its velocity relative to the solid that takes it deeper
+  // A fluid particle past the first marker layer's plane of a wall or a body that registered
+  // its solid (add_solid: tanks, plane walls and solid boxes do, fixed or sliding, and the
+  // coupling for box, sphere, cylinder and capsule bodies) loses the part of its velocity
+  // relative to the solid that takes it deeper
   // (true, the default). A backstop behind the walls' pressure: inside a wall and in tension a
   // particle feels no force from the compression-only wall, and without viscosity nothing
   // brakes it (docs/VALIDATION.md, "Walls that hold in violent flows"). The momentum a
@@ -186,7 +187,7 @@ struct SolidBox {
   bool fluid_inside = false;
   std::array<bool, 6> faces{};
   Real thickness = 0.0;  // m
-  int group = -1;        // the markers' group: the backstop acts for fixed groups and bodies
+  int group = -1;        // the markers' group, whose frame the box is in
 };
 
 // A body's solid of any other shape, for the wall backstop: depth(x, into) is how deep x (in
@@ -233,8 +234,8 @@ class FluidSystem {
   void add_marker(int g, const Vec3& x_G, const Vec3& proj_G);
   // A solid, in its group's frame, for the wall backstop (SolverSettings::wall_backstop;
   // add_tank, add_plane_wall and add_solid_box register theirs, the coupling a box body's).
-  // The backstop acts for fixed groups and bodies (GroupMotion::Body), whose faces nothing
-  // buries; a prescribed wall's solid is kept but not acted on.
+  // The backstop acts for every group's solid: a moving one's (a body's, a prescribed
+  // wall's) faces are never buried, and the velocity it cuts is relative to the solid's.
   void add_solid(const SolidBox& s);
   const std::vector<SolidBox>& solids() const { return solids_; }
   // A body's solid of another shape (a sphere, cylinder or capsule: the coupling registers
@@ -561,7 +562,6 @@ class FluidSystem {
   std::vector<std::array<bool, 6>> solid_buried_;  // per solid: its faces with a solid behind them
   // Whether x_W lies in a fixed solid other than k, or out of the domain (a buried face's test).
   bool behind_solid(std::size_t k, const Vec3& x_W) const;
-  std::vector<std::uint32_t> stop_solids_;  // the solids the backstop acts for (fixed groups', bodies')
   std::vector<SolidShape> solid_shapes_;    // bodies' solids of other shapes
   std::size_t backstopped_ = 0;
   // Per thread (a row of 6 per group, rows padded to a cache line): the step's backstop impulse
