@@ -289,7 +289,8 @@ const Table<sph::SolverSettings>& solver_table() {
           "true: they see p itself (a sealed box with no free surface, whose reference pressure is arbitrary)")
         .field(&S::wall_tension);
     t.key("wall_backstop", Boolean, "-",
-          "true: fluid past the first marker layer of a fixed tank, plane wall or solid box loses the velocity that takes it deeper "
+          "true: fluid past the first marker layer of a tank, plane wall or solid box (fixed or sliding) or of a box, sphere, "
+          "cylinder or capsule body loses the velocity relative to it that takes it deeper, and the solid takes that momentum "
           "(a backstop behind the walls' pressure)")
         .field(&S::wall_backstop);
     t.key("cfl", Number, "-", "acoustic limit dt <= cfl h / (c0 + v_max), v_max the largest fluid speed")
