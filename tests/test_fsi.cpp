@@ -404,7 +404,8 @@ TEST_CASE("the backstop hands a free body the momentum it takes from fluid insid
   // Without, it goes deeper before the markers' pressure turns it back.
   for (const ShapeKind kind : {ShapeKind::Box, ShapeKind::Sphere, ShapeKind::Cylinder}) {
     std::array<double, 2> deepest_of{};
-    for (const bool backstop : {false, true}) {
+    Vec3 V_one_thread = Vec3::Zero();
+    for (const auto& [backstop, threads] : {std::pair{false, 2}, std::pair{true, 1}, std::pair{true, 2}}) {
       sph::FluidParams f;
       f.c0 = 10.0;
       sph::SolverSettings st;
@@ -413,6 +414,7 @@ TEST_CASE("the backstop hands a free body the momentum it takes from fluid insid
       st.artificial_viscosity = 0.0;
       st.wall_backstop = backstop;
       st.max_lost_fraction = 1.0;
+      st.threads = threads;
       st.domain.lo = Vec3::Zero();
       st.domain.hi = Vec3::Constant(0.3);
       fsi::WorldDef wd;
@@ -465,6 +467,8 @@ TEST_CASE("the backstop hands a free body the momentum it takes from fluid insid
         CHECK(world.fluid_system().backstopped() > 0);
       }
       deepest_of[backstop] = deepest;
+      if (backstop && threads == 1) V_one_thread = V;
+      if (backstop && threads == 2) CHECK(V == V_one_thread);  // the same bits on one thread and two
     }
     CHECK(deepest_of[0] > deepest_of[1] + 0.1 * 0.01);
   }

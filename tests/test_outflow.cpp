@@ -350,51 +350,74 @@ TEST_CASE("the wall backstop leaves fluid under an overhang alone", "[outflow][b
 
 TEST_CASE("the backstop holds fluid out of a moving, turning body and hands it the momentum it takes",
           "[outflow][backstop]") {
-  // A box body 16 dx wide, turned 30 degrees about z, moving at 0.37 m/s and turning at 2 rad/s,
-  // its frame held for the step (no coupling). A weightless particle 7 dx inside its -x face,
-  // beyond the reach of its three marker layers (so no pair force acts), moves relative to the
-  // body at (1.5, 0.4, -0.3) m/s in the body's axes: 1.5 m/s deeper. The backstop takes the
-  // 1.5 m/s away and leaves the rest; the body's force over the step is the momentum the
-  // particle lost, and its torque that momentum's moment about the body's origin.
-  const sph::SolverSettings s = intruder_settings(true);
-  sph::FluidSystem sys(intruder_fluid(), s);
-  const double dx = s.dx;
-  const sph::Vec3 h = sph::Vec3::Constant(8 * dx);
-  sph::GroupDef def;
-  def.name = "box";
-  def.moves = sph::GroupMotion::Body;
-  def.initial.p_WG = sph::Vec3(0.05, 0.05, 0.05);
-  def.initial.q_WG = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 6, sph::Vec3::UnitZ()));
-  def.initial.v_WG = sph::Vec3(0.3, -0.2, 0.1);
-  def.initial.w_WG = sph::Vec3(0.0, 0.0, 2.0);
-  const int g = sys.add_group(def);
-  for (int k = 0; k < 16; ++k)
-    for (int j = 0; j < 16; ++j)
-      for (int i = 0; i < 16; ++i) {
-        if (std::min({i, j, k, 15 - i, 15 - j, 15 - k}) >= 3) continue;
-        const sph::Vec3 x = dx * sph::Vec3(i + 0.5, j + 0.5, k + 0.5) - h;
-        sys.add_marker(g, x, sph::Vec3::Constant(std::nan("")));
-      }
-  sys.add_solid({.lo = -h, .hi = h, .faces = {true, true, true, true, true, true}, .thickness = h.x(), .group = g});
-  const sph::RigidState& f = def.initial;
-  const sph::Vec3 x0 = f.p_WG + f.q_WG * sph::Vec3(-h.x() + 7 * dx, 0.25 * dx, 0.5 * dx);
-  const sph::Vec3 r0 = x0 - f.p_WG;
-  const sph::Vec3 v_body = f.v_WG + f.w_WG.cross(r0);
-  const sph::Vec3 v0 = v_body + f.q_WG * sph::Vec3(1.5, 0.4, -0.3);
-  sys.add_fluid(x0, v0, 1000.0);
-  const double dt = sys.step();
-  const auto& ps = sys.particles();
-  std::size_t i = 0;
-  while (ps.kind[i] != sph::Kind::Fluid) ++i;
-  const double m = ps.mass[i];
-  const sph::Vec3 lost = v0 - ps.vel[i];
-  const sph::Vec3 J = sys.group(g).force * dt, L = sys.group(g).torque * dt;
-  INFO("lost " << lost.transpose() << " m/s; body impulse " << J.transpose() << ", angular " << L.transpose()
-               << "; turned " << sys.backstopped());
-  CHECK(sys.backstopped() == 1);
-  CHECK((lost - f.q_WG * sph::Vec3(1.5, 0, 0)).norm() < 1e-12);  // the part going deeper, exactly
-  CHECK((J - m * lost).norm() < 1e-8 * m * lost.norm());         // in whole quanta of 2^-32 m c0
-  CHECK((L - r0.cross(m * lost)).norm() < 1e-8 * m * lost.norm() * r0.norm());
+  // A body 16 dx across (its markers a box's three layers), turned 30 degrees about z, moving at
+  // 0.37 m/s and turning at 2 rad/s, its frame held for the step (no coupling); its solid a box
+  // (sph::SolidBox) or a sphere of radius 8 dx (sph::SolidShape). A weightless particle 7 dx
+  // below the surface, beyond the reach of the markers (so no pair force acts), moves relative
+  // to the body at 1.5 m/s deeper plus 0.5 m/s across. The backstop takes the 1.5 m/s away and
+  // leaves the rest; the body's force over the step is the momentum the particle lost, and its
+  // torque that momentum's moment about the body's origin.
+  for (const bool sphere : {false, true}) {
+    const sph::SolverSettings s = intruder_settings(true);
+    sph::FluidSystem sys(intruder_fluid(), s);
+    const double dx = s.dx, R = 8 * dx;
+    const sph::Vec3 h = sph::Vec3::Constant(R);
+    sph::GroupDef def;
+    def.name = "body";
+    def.moves = sph::GroupMotion::Body;
+    def.initial.p_WG = sph::Vec3(0.05, 0.05, 0.05);
+    def.initial.q_WG = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 6, sph::Vec3::UnitZ()));
+    def.initial.v_WG = sph::Vec3(0.3, -0.2, 0.1);
+    def.initial.w_WG = sph::Vec3(0.0, 0.0, 2.0);
+    const int g = sys.add_group(def);
+    for (int k = 0; k < 16; ++k)
+      for (int j = 0; j < 16; ++j)
+        for (int i = 0; i < 16; ++i) {
+          if (std::min({i, j, k, 15 - i, 15 - j, 15 - k}) >= 3) continue;
+          const sph::Vec3 x = dx * sph::Vec3(i + 0.5, j + 0.5, k + 0.5) - h;
+          sys.add_marker(g, x, sph::Vec3::Constant(std::nan("")));
+        }
+    // The particle's place in the body's frame, the direction deeper there, and across it.
+    sph::Vec3 x_G, into_G, across_G;
+    if (sphere) {
+      sph::SolidShape shape;
+      shape.reach = R;
+      shape.group = g;
+      shape.depth = [R](const sph::Vec3& x, sph::Vec3& into) {
+        into = -x.normalized();
+        return R - x.norm();
+      };
+      sys.add_solid(shape);
+      into_G = -sph::Vec3(1, 1, 0).normalized();
+      x_G = -(R - 7 * dx) * into_G;
+      across_G = 0.4 * sph::Vec3(1, -1, 0).normalized() + sph::Vec3(0, 0, -0.3);
+    } else {
+      sys.add_solid(sph::SolidBox{.lo = -h, .hi = h, .faces = {true, true, true, true, true, true}, .thickness = R, .group = g});
+      x_G = sph::Vec3(-R + 7 * dx, 0.25 * dx, 0.5 * dx);
+      into_G = sph::Vec3(1, 0, 0);
+      across_G = sph::Vec3(0, 0.4, -0.3);
+    }
+    REQUIRE(std::abs(across_G.dot(into_G)) < 1e-12);
+    const sph::RigidState& f = def.initial;
+    const sph::Vec3 x0 = f.p_WG + f.q_WG * x_G;
+    const sph::Vec3 r0 = x0 - f.p_WG;
+    const sph::Vec3 v_body = f.v_WG + f.w_WG.cross(r0);
+    const sph::Vec3 v0 = v_body + f.q_WG * (1.5 * into_G + across_G);
+    sys.add_fluid(x0, v0, 1000.0);
+    const double dt = sys.step();
+    const auto& ps = sys.particles();
+    std::size_t i = 0;
+    while (ps.kind[i] != sph::Kind::Fluid) ++i;
+    const double m = ps.mass[i];
+    const sph::Vec3 lost = v0 - ps.vel[i];
+    const sph::Vec3 J = sys.group(g).force * dt, L = sys.group(g).torque * dt;
+    INFO((sphere ? "sphere" : "box") << ": lost " << lost.transpose() << " m/s; body impulse " << J.transpose()
+                                     << ", angular " << L.transpose() << "; turned " << sys.backstopped());
+    CHECK(sys.backstopped() == 1);
+    CHECK((lost - f.q_WG * (1.5 * into_G)).norm() < 1e-12);  // the part going deeper, exactly
+    CHECK((J - m * lost).norm() < 1e-8 * m * lost.norm());   // in whole quanta of 2^-32 m c0
+    CHECK((L - r0.cross(m * lost)).norm() < 1e-8 * m * lost.norm() * r0.norm());
+  }
 }
 
 TEST_CASE("the backstop holds fluid out of a wall sliding along a periodic axis, periods away", "[outflow][backstop]") {
@@ -414,6 +437,8 @@ TEST_CASE("the backstop holds fluid out of a wall sliding along a periodic axis,
   sph::add_plane_wall(sys, 2, 1, 0.0, sph::Vec3(0, 0, 0), sph::Vec3(0.1, 0.1, 0), opt);
   const double z0 = -0.6 * s.dx;
   sys.add_fluid(sph::Vec3(0.055, 0.055, z0), sph::Vec3(0, 0, -1.0), 1000.0);
+  // And one by the periodic seam of y, where the floor's images meet (its faces there buried).
+  sys.add_fluid(sph::Vec3(0.025, 0.002, z0), sph::Vec3(0, 0, -1.0), 1000.0);
   double lowest = z0;
   while (sys.time() < 0.3) {
     sys.step();
@@ -422,7 +447,7 @@ TEST_CASE("the backstop holds fluid out of a wall sliding along a periodic axis,
   }
   INFO("lowest " << lowest / s.dx << " dx; the floor's frame at x = " << sys.group(0).state.p_WG.x() << " m; turned "
                  << sys.backstopped());
-  REQUIRE(sys.fluid_count() == 1);
+  REQUIRE(sys.fluid_count() == 2);
   CHECK(sys.group(0).state.p_WG.x() > 0.29);
   CHECK(lowest >= z0);
   CHECK(sys.backstopped() > 0);

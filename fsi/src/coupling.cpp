@@ -120,8 +120,8 @@ FsiBodyId FsiSystem::couple(rigid::BodyId id, const rigid::BodyDesc& shape,
 void FsiSystem::add_body_solid(int group, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS) {
   // A box whose axes are the body frame's (up to their order and sign) is a solid box in the
   // group's frame, all six faces facing the fluid and solid throughout: the wall backstop then
-  // holds fluid out of it as out of a fixed wall (its edges and corners along two or three
-  // axes), relative to the body's motion. Spheres, cylinders, capsules and turned boxes are a
+  // holds fluid out of it as out of a fixed wall (along the axis of its nearest face),
+  // relative to the body's motion. Spheres, cylinders, capsules and turned boxes are a
   // SolidShape: the depth below the surface and the direction away from the nearest surface
   // point. Meshes and convex hulls have their markers' pressure alone (their distance queries
   // are not made to be called from several threads).

@@ -100,7 +100,8 @@ class FsiSystem {
     Eigen::Quaterniond q_BS = Eigen::Quaterniond::Identity();  // shape frame -> body frame
     Vec3 v = Vec3::Zero(), w = Vec3::Zero();  // kinematic bodies: last velocities
   };
-  // A box body's solid (sph::SolidBox in its group's frame), for the wall backstop.
+  // A body's solid for the wall backstop: an aligned box's sph::SolidBox in its group's frame,
+  // a sphere's, cylinder's, capsule's or turned box's sph::SolidShape; none for meshes.
   void add_body_solid(int group, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS);
   FsiBodyId couple(rigid::BodyId id, const rigid::BodyDesc& shape, const Eigen::Quaterniond& q_BS,
                    const CouplingOptions& opt);

@@ -350,14 +350,25 @@ void FluidSystem::add_solid(const SolidBox& s) {
   // A box's face is buried when the point half a spacing beyond its middle lies in another
   // fixed solid or out of the domain (a column standing on a tank's floor, a plane wall's edges
   // against the tank's walls): no fluid comes in by it. Solids added later bury faces too, so
-  // all are looked at again. A moving solid's faces are never buried: it may leave.
+  // all are looked at again. A moving solid's faces are never buried by another solid: it may
+  // leave. A box that spans a periodic axis (a plane wall's slab, a sliding floor) has no faces
+  // along it: its images meet there, so both are buried, fixed or moving (else next to them the
+  // nearest face would be one that does not face the fluid, and nothing would hold fluid there).
   solid_buried_.assign(solids_.size(), std::array<bool, 6>{});
+  const Domain& dom = settings_.domain;
   for (std::size_t k = 0; k < solids_.size(); ++k) {
     const SolidBox& b = solids_[k];
-    if (b.fluid_inside || groups_[b.group].moving()) continue;
+    if (b.fluid_inside) continue;
     const RigidState& fk = groups_[b.group].state;
+    const bool aligned = fk.q_WG.coeffs() == Eigen::Quaterniond::Identity().coeffs();
     for (int face = 0; face < 6; ++face) {
       const int a = face / 2;
+      const Real L = dom.hi[a] - dom.lo[a];
+      if (dom.periodic[a] && aligned && b.hi[a] - b.lo[a] >= L * (1.0 - 1e-9)) {
+        solid_buried_[k][face] = true;
+        continue;
+      }
+      if (groups_[b.group].moving()) continue;
       Vec3 p = 0.5 * (b.lo + b.hi);
       p[a] = face % 2 == 0 ? b.lo[a] - 0.5 * settings_.dx : b.hi[a] + 0.5 * settings_.dx;
       solid_buried_[k][face] = behind_solid(k, solid_in_world_[k] ? p : Vec3(fk.q_WG * p + fk.p_WG));
@@ -466,7 +477,8 @@ int FluidSystem::backstop(std::size_t i) {
     const bool world = solid_in_world_[k];
     const bool moving = grp.moving(), body = grp.is_body();
     // A moving frame: the offset from its origin by the nearest image, as its markers'.
-    const Vec3 r = moving ? grid_->separation(ps_.pos[i], f.p_WG) : Vec3(ps_.pos[i] - f.p_WG);
+    // (A body's or a sliding wall's origin may be periods away: it is wrapped first.)
+    const Vec3 r = moving ? grid_->separation(ps_.pos[i], grid_->wrap(f.p_WG)) : Vec3(ps_.pos[i] - f.p_WG);
     if (body && r.squaredNorm() > s.lo.cwiseAbs().cwiseMax(s.hi.cwiseAbs()).squaredNorm())
       continue;  // beyond the farthest corner of the body's box: cheaper than the rotation
     Vec3 x = world ? ps_.pos[i] : Vec3(f.q_WG.conjugate() * r);
@@ -500,7 +512,7 @@ int FluidSystem::backstop(std::size_t i) {
   // deeper, if it takes the particle deeper.
   for (const SolidShape& s : solid_shapes_) {
     const RigidState& f = groups_[s.group].state;
-    const Vec3 r = grid_->separation(ps_.pos[i], f.p_WG);
+    const Vec3 r = grid_->separation(ps_.pos[i], grid_->wrap(f.p_WG));
     if (r.squaredNorm() >= s.reach * s.reach) continue;
     Vec3 into;
     if (!(s.depth(f.q_WG.conjugate() * r, into) > first_layer)) continue;
@@ -524,11 +536,15 @@ int FluidSystem::take_into_solid(std::size_t i, int g, const Vec3& r, const Vec3
                       6 * static_cast<std::size_t>(g);
   for (int a = 0; a < 3; ++a) {
     const Real jq = J[a] / q[0], lq = L[a] / q[1];
-    // 2^50 quanta is a particle's momentum at 2^18 x the speed of sound: a state long gone bad.
-    if (!(std::abs(jq) < 0x1p50 && std::abs(lq) < 0x1p50))
-      throw StateError(concat("step ", steps_ + 1, " (t = ", time_, " s): the wall backstop's impulse on '",
-                              grp.def.name, "' from fluid particle ", ps_.id[i], " at ", fmt(ps_.pos[i]),
-                              " is out of range: ", fmt(J), " kg m/s"));
+    // 2^40 quanta is a particle's momentum at 2^8 x the speed of sound: a state gone bad, which
+    // the step names after the pass (an exception may not leave the parallel region).
+    if (!(std::abs(jq) < 0x1p40 && std::abs(lq) < 0x1p40)) {
+#pragma omp critical(sph_backstop_bad)
+      if (backstop_bad_.empty())
+        backstop_bad_ = concat("the wall backstop's impulse on '", grp.def.name, "' from fluid particle ", ps_.id[i],
+                               " at ", fmt(ps_.pos[i]), " is out of range: ", fmt(J), " kg m/s");
+      return 1;
+    }
     row[a] += std::llround(jq);
     row[3 + a] += std::llround(lq);
   }
@@ -536,11 +552,14 @@ int FluidSystem::take_into_solid(std::size_t i, int g, const Vec3& r, const Vec3
 }
 
 std::array<Real, 2> FluidSystem::backstop_quantum() const {
-  // 2^-32 of a particle's momentum at the speed of sound: the sum of 2^21 such events over a
-  // step still holds exactly in a double (2^53), which the processes' sum adds.
+  // 2^-32 of a particle's momentum at the speed of sound, and that times the domain's largest
+  // extent (no arm about a group's origin is longer, for its images nearest): an event at most
+  // 2^40 quanta (take_into_solid), and a step's sum of them below 2^53 (checked), so that it
+  // holds exactly in a double, which the processes' sum adds.
   const Real dx = settings_.dx;
   const Real J = std::ldexp(fluid_.rho0 * dx * dx * dx * eos_.c0(), -32);
-  return {J, J * dx};
+  const Domain& d = settings_.domain;
+  return {J, J * (d.hi - d.lo).maxCoeff()};
 }
 
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
@@ -593,6 +612,8 @@ Vec3 FluidSystem::body_force_at(Real t) const {
 }
 
 void FluidSystem::initialize() {
+  backstop_terms_.clear();  // a step that threw may have left its impulses
+  backstop_bad_.clear();
   if (n_fluid_ == 0)
     throw InputError("the fluid must hold at least one fluid particle, got 0");
   const Domain& d = settings_.domain;
@@ -1925,19 +1946,28 @@ void FluidSystem::reduce_group_forces() {
     base[g + 1] = base[g] + (groups_[g].track_force() ? 6 * groups_[g].markers : 0);
   // The step's backstop impulses (backstop()), per group, after the markers' slots: whole
   // quanta, so the processes' sum of them is exact in any order.
+  // A last slot says whether any process found the impulses out of range (the sum tells all).
   const bool stopped = !backstop_terms_.empty();
-  const std::size_t extra = stopped ? 6 * groups_.size() : 0;
+  const std::size_t terms = 6 * groups_.size(), extra = stopped ? terms + 1 : 0;
   if (base.back() == 0) {
     backstop_terms_.clear();
+    backstop_bad_.clear();
     return;
   }
   reduce_terms_.assign(base.back() + extra, 0.0);
+  std::string bad;
   if (stopped) {
-    for (std::size_t k = 0; k < extra; ++k) {
+    bad.swap(backstop_bad_);
+    for (std::size_t k = 0; k < terms; ++k) {
       std::int64_t sum = 0;
       for (std::size_t t = 0; t < backstop_terms_.size(); t += backstop_row_) sum += backstop_terms_[t + k];
+      // Below 2^53 the double holds it exactly (2^13 events of 2^40 quanta on this process).
+      if (!(std::abs(sum) < (std::int64_t{1} << 52)) && bad.empty())
+        bad = concat("the wall backstop's impulse on '", groups_[k / 6].def.name, "' over the step is out of range (",
+                     sum, " quanta)");
       reduce_terms_[base.back() + k] = static_cast<Real>(sum);
     }
+    reduce_terms_[base.back() + terms] = bad.empty() ? 0.0 : 1.0;
     backstop_terms_.clear();
   }
   const std::size_t n = ps_.size();
@@ -1973,6 +2003,9 @@ void FluidSystem::reduce_group_forces() {
       groups_[g].torque += Vec3(reduce_terms_[k + 3], reduce_terms_[k + 4], reduce_terms_[k + 5]);
     }
   if (stopped) {
+    if (reduce_terms_[base.back() + terms] > 0.0)
+      throw StateError(concat("step ", steps_, " (t = ", time_, " s): ",
+                              bad.empty() ? std::string("another process's wall backstop found its impulses out of range") : bad));
     // The impulse over the step: the force that gives the solid the momentum the fluid lost.
     const std::array<Real, 2> q = backstop_quantum();
     for (std::size_t g = 0; g < groups_.size(); ++g) {
@@ -2226,6 +2259,8 @@ Real FluidSystem::max_fluid_speed() const {
 // --- checkpoint and restart ---
 
 void FluidSystem::restored() {
+  backstop_terms_.clear();
+  backstop_bad_.clear();
   const std::size_t n = ps_.size();
   const auto same = [&](const char* name, std::size_t size, std::size_t want) {
     if (size != want) throw InputError(concat("restored ", name, " must have ", want, " entries, got ", size));

@@ -176,7 +176,8 @@ struct StageTimes {
   double total() const;
 };
 
-// A fixed wall's solid as a box, for the wall backstop (SolverSettings::wall_backstop).
+// A wall's or a box body's solid as a box in its group's frame, for the wall backstop
+// (SolverSettings::wall_backstop).
 // fluid_inside (a tank): the fluid region is [lo, hi] and the solid its shell `thickness`
 // deep beyond the faces marked in `faces`; a point beyond an unmarked face (an open top) is
 // outside the solid, except along a periodic axis, which has no faces. Otherwise the solid is
@@ -238,8 +239,8 @@ class FluidSystem {
   // wall's) faces are never buried, and the velocity it cuts is relative to the solid's.
   void add_solid(const SolidBox& s);
   const std::vector<SolidBox>& solids() const { return solids_; }
-  // A body's solid of another shape (a sphere, cylinder or capsule: the coupling registers
-  // them), for the wall backstop: the velocity cut is the part along `into`.
+  // A body's solid of another shape (a sphere, cylinder, capsule or turned box: the coupling
+  // registers them), for the wall backstop: the velocity cut is the part along `into`.
   void add_solid(const SolidShape& s);
   const std::vector<SolidShape>& solid_shapes() const { return solid_shapes_; }
   // A fluid particle of the lattice volume dx^3 at density rho.
@@ -564,12 +565,13 @@ class FluidSystem {
   bool behind_solid(std::size_t k, const Vec3& x_W) const;
   std::vector<SolidShape> solid_shapes_;    // bodies' solids of other shapes
   std::size_t backstopped_ = 0;
-  // Per thread (a row of 6 per group, rows padded to a cache line): the step's backstop impulse
+  // Per thread (a row of 6 per group, rows of whole multiples of 64 bytes): the step's backstop impulse
   // and angular impulse on each group, in units of backstop_quantum(); summed and cleared by
   // reduce_group_forces, which adds them over backstop_dt_ to the groups' force and torque.
   std::vector<std::int64_t> backstop_terms_;
   std::size_t backstop_row_ = 0;
   Real backstop_dt_ = 0.0;
+  std::string backstop_bad_;  // an impulse out of range this step (take_into_solid), named
   std::array<std::size_t, 3> removed_by_reason_{};
   Real time_ = 0.0;
   std::int64_t steps_ = 0;

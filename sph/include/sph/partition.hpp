@@ -62,7 +62,8 @@ class Partition {
   virtual bool any(bool v) = 0;
   virtual std::int64_t sum(std::int64_t v) = 0;
   // Element-wise sum over the processes in place. Exact where at most one process holds a
-  // non-zero value in each element (the per-marker terms of the body force reduction).
+  // non-zero value in each element (the per-marker terms of the body force reduction), and
+  // where every value and partial sum is an integer below 2^53 (the backstop's impulses).
   virtual void sum_disjoint(std::vector<Real>& v) = 0;
   // Replaces v by the concatenation of every process's v, in rank order, on every process
   // (gather_all) or on process 0 alone (gather_first; the others' v is left empty).
