@@ -461,8 +461,8 @@ Real solid_depth(const SolidBox& s, const std::array<bool, 3>& periodic, const V
 }
 
 int FluidSystem::backstop(std::size_t i) {
-  // A fluid centre past the first marker layer's plane (dx/2 beyond the surface) of a fixed
-  // wall or a body loses the part of its half-step velocity relative to the solid that takes
+  // A fluid centre past the first marker layer's plane (dx/2 beyond the surface) of a wall
+  // (fixed or sliding) or a body loses the part of its half-step velocity relative to the solid that takes
   // it deeper, so that it drifts no further in; the solid's pressure then has it to push out.
   // A wall's markers sum the same from either side of their middle, so past it their pressure
   // would push an intruder out through the back; the solid's own faces say where the fluid is
@@ -552,14 +552,16 @@ int FluidSystem::take_into_solid(std::size_t i, int g, const Vec3& r, const Vec3
 }
 
 std::array<Real, 2> FluidSystem::backstop_quantum() const {
-  // 2^-32 of a particle's momentum at the speed of sound, and that times the domain's largest
-  // extent (no arm about a group's origin is longer, for its images nearest): an event at most
-  // 2^40 quanta (take_into_solid), and a step's sum of them below 2^53 (checked), so that it
-  // holds exactly in a double, which the processes' sum adds.
+  // 2^-32 of a particle's momentum at the speed of sound, and that times a length no arm about
+  // a group's origin much exceeds (the domain's largest extent, or its farthest coordinate: a
+  // fixed wall's origin is the world's): an event is at most 2^40 quanta (take_into_solid),
+  // and a step's sum of them on a process below 2^52 (checked), so that it and the processes'
+  // sum of them hold exactly in a double.
   const Real dx = settings_.dx;
   const Real J = std::ldexp(fluid_.rho0 * dx * dx * dx * eos_.c0(), -32);
   const Domain& d = settings_.domain;
-  return {J, J * (d.hi - d.lo).maxCoeff()};
+  const Real arm = std::max({(d.hi - d.lo).maxCoeff(), d.lo.cwiseAbs().maxCoeff(), d.hi.cwiseAbs().maxCoeff()});
+  return {J, J * arm};
 }
 
 void FluidSystem::add_fluid(const Vec3& x, const Vec3& v, Real rho) {
@@ -1961,7 +1963,8 @@ void FluidSystem::reduce_group_forces() {
     for (std::size_t k = 0; k < terms; ++k) {
       std::int64_t sum = 0;
       for (std::size_t t = 0; t < backstop_terms_.size(); t += backstop_row_) sum += backstop_terms_[t + k];
-      // Below 2^53 the double holds it exactly (2^13 events of 2^40 quanta on this process).
+      // Below 2^52 (2^12 events of 2^40 quanta on this process), the double and the processes'
+      // sum hold it exactly.
       if (!(std::abs(sum) < (std::int64_t{1} << 52)) && bad.empty())
         bad = concat("the wall backstop's impulse on '", groups_[k / 6].def.name, "' over the step is out of range (",
                      sum, " quanta)");
